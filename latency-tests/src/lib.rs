@@ -1,0 +1,2 @@
+//! swivel's latency benchmarks: IPC, loop jitter, NMPC timing and end to end, reported with
+//! hdrhistogram.

@@ -1,0 +1,2 @@
+//! swivel's planner node: scan matching, the SLAM back end, occupancy mapping and iRotate's
+//! exploration (DESIGN §6).

@@ -1,0 +1,21 @@
+//! swivel's wire: the message types every node meets through, their topics, the transports that carry
+//! them (iceoryx2 shared memory between processes, an in-process FIFO for lockstep runs and tests) and
+//! the recorder that writes them to MCAP.
+//!
+//! Messages are plain `#[repr(C)]` structs of scalars and fixed-size arrays with no implicit padding
+//! (`bytemuck::Pod`), so they can be sent zero-copy, recorded byte for byte and compared bit for bit.
+//! Convert to nalgebra at the edges ([`convert`]).
+
+pub mod convert;
+pub mod header;
+pub mod message;
+pub mod msg;
+pub mod recorder;
+pub mod topic;
+pub mod transport;
+pub mod validate;
+
+pub use header::Header;
+pub use message::Message;
+pub use topic::{Topic, TopicInfo};
+pub use validate::{Invalid, RejectKind};

@@ -1,0 +1,2 @@
+//! swivel's control node and real-time executive: robot and camera EKFs, the merged estimate, the
+//! NMPC on Clarabel and plan following (DESIGN §4).
