@@ -209,6 +209,9 @@ mod tests {
     fn sizing_formula_matches_iceoryx2_worst_case() {
         let s = ServiceSizing::stream(4);
         assert_eq!(s.samples_per_publisher(), 3 * (4 + 1) + 1);
-        assert_eq!(ServiceSizing::latched(2).samples_per_publisher(), 3 * 3 + 1 + 1);
+        assert_eq!(
+            ServiceSizing::latched(2).samples_per_publisher(),
+            3 * 3 + 1 + 1
+        );
     }
 }

@@ -13,7 +13,12 @@ fn same_type_name<T: Message>() {
 }
 
 fn rejected_as<T: Message>(sample: T, mutate: impl FnOnce(&mut T), kind: RejectKind) {
-    assert_eq!(sample.validate(), Ok(()), "{}: sample must be valid", T::TYPE_NAME);
+    assert_eq!(
+        sample.validate(),
+        Ok(()),
+        "{}: sample must be valid",
+        T::TYPE_NAME
+    );
     let mut bad = sample;
     mutate(&mut bad);
     match bad.validate() {
@@ -74,11 +79,19 @@ fn each_type_rejects_what_it_must() {
     rejected_as(loc_fix(1), |m| m.position_cov[0] = -0.1, NotCovariance);
     rejected_as(plan(1), |m| m.count = 129, OverCapacity);
     rejected_as(plan(1), |m| m.waypoints[7].heading = f64::NAN, NonFinite);
-    rejected_as(plan(1), |m| m.waypoints[7].must_reach_heading = 2, UnknownVariant);
+    rejected_as(
+        plan(1),
+        |m| m.waypoints[7].must_reach_heading = 2,
+        UnknownVariant,
+    );
     rejected_as(headings(1), |m| m.count = 17, OverCapacity);
     rejected_as(headings(1), |m| m.headings[0] = 7.0, OutOfRange);
     rejected_as(obstacles(1), |m| m.count = 11, OverCapacity);
-    rejected_as(obstacles(1), |m| m.obstacles[2].velocity[1] = 50.0, OutOfRange);
+    rejected_as(
+        obstacles(1),
+        |m| m.obstacles[2].velocity[1] = 50.0,
+        OutOfRange,
+    );
     rejected_as(diagnostics(1), |m| m.node = 9, UnknownVariant);
 }
 

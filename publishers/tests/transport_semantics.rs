@@ -34,7 +34,11 @@ fn rejects_bad_messages_and_passes_the_next_good_one<Tr: Transport>(tr: &Tr) {
     }
     let got = rx.try_recv().unwrap().expect("the good message passes");
     assert_eq!(got.as_bytes(), good.as_bytes());
-    assert_eq!(rx.try_recv().unwrap(), None, "a stamp going backwards is rejected");
+    assert_eq!(
+        rx.try_recv().unwrap(),
+        None,
+        "a stamp going backwards is rejected"
+    );
     let s = rx.stats();
     assert_eq!(s.received, 4);
     assert_eq!(s.accepted, 1);
@@ -69,9 +73,15 @@ fn full_queue_drops_oldest_and_counts_it<Tr: Transport>(tr: &Tr) {
         tx.send(&common::imu(k)).unwrap();
     }
     let mut seqs = Vec::new();
-    let n = rx.drain(usize::MAX, |m: &Imu| seqs.push(m.header.seq)).unwrap();
+    let n = rx
+        .drain(usize::MAX, |m: &Imu| seqs.push(m.header.seq))
+        .unwrap();
     assert_eq!(n as u64, buffer);
-    assert_eq!(seqs, (4..sent).collect::<Vec<_>>(), "the newest are kept, in order");
+    assert_eq!(
+        seqs,
+        (4..sent).collect::<Vec<_>>(),
+        "the newest are kept, in order"
+    );
     assert_eq!(rx.stats().dropped, 3);
 }
 
@@ -91,7 +101,10 @@ fn late_subscriber_gets_the_latched_plan<Tr: Transport>(tr: &Tr) {
     tx.send(&common::plan(1)).unwrap();
     let mut rx = tr.subscriber(topic::PLAN).unwrap();
     tx.update_connections().unwrap();
-    let got = rx.try_recv().unwrap().expect("history delivers the last plan");
+    let got = rx
+        .try_recv()
+        .unwrap()
+        .expect("history delivers the last plan");
     assert_eq!(got.as_bytes(), common::plan(1).as_bytes());
     assert_eq!(rx.try_recv().unwrap(), None);
 }
@@ -116,7 +129,10 @@ fn limits_are_typed_errors_naming_service_and_limit<Tr: Transport>(tr: &Tr) {
         .collect();
     assert!(matches!(
         tr.publisher(topic::CMD_MOTORS),
-        Err(TransportError::Limit { limit: "max_publishers", .. })
+        Err(TransportError::Limit {
+            limit: "max_publishers",
+            ..
+        })
     ));
 }
 

@@ -35,7 +35,12 @@ impl<Tr: Transport, T: Message> Leg for TypedLeg<Tr, T> {
     fn send(&mut self) {
         for k in 0..PER_TOPIC {
             let msg = (self.make)(k);
-            assert_eq!(msg.validate(), Ok(()), "{}: sample {k} must be valid", self.name);
+            assert_eq!(
+                msg.validate(),
+                Ok(()),
+                "{}: sample {k} must be valid",
+                self.name
+            );
             if k % 2 == 0 {
                 self.tx.send(&msg).unwrap();
             } else {
@@ -54,7 +59,11 @@ impl<Tr: Transport, T: Message> Leg for TypedLeg<Tr, T> {
 
     fn check(&self) -> Result<(), String> {
         if self.got.len() as u64 != PER_TOPIC {
-            return Err(format!("{}: got {} of {PER_TOPIC}", self.name, self.got.len()));
+            return Err(format!(
+                "{}: got {} of {PER_TOPIC}",
+                self.name,
+                self.got.len()
+            ));
         }
         for (k, m) in self.got.iter().enumerate() {
             let want = (self.make)(k as u64);
@@ -63,13 +72,17 @@ impl<Tr: Transport, T: Message> Leg for TypedLeg<Tr, T> {
             }
         }
         if self.rx.stats().rejected_total() != 0 || self.rx.stats().dropped != 0 {
-            return Err(format!("{}: unexpected stats {:?}", self.name, self.rx.stats()));
+            return Err(format!(
+                "{}: unexpected stats {:?}",
+                self.name,
+                self.rx.stats()
+            ));
         }
         Ok(())
     }
 }
 
-fn leg<Tr: Transport, T: Message>(
+fn leg<Tr: Transport + 'static, T: Message>(
     send_on: &Tr,
     recv_on: &Tr,
     topic: Topic<T>,
@@ -78,7 +91,6 @@ fn leg<Tr: Transport, T: Message>(
 where
     Tr::Publisher<T>: 'static,
     Tr::Subscriber<T>: 'static,
-    Tr: 'static,
 {
     Box::new(TypedLeg::<Tr, T> {
         name: topic.name,
@@ -144,7 +156,10 @@ fn every_message_type_round_trips_between_two_processes() {
     }
     let status = child.wait().unwrap();
     assert!(status.success(), "echo child failed: {status}");
-    assert_eq!(lines.next().unwrap().unwrap(), format!("forwarded {expected}"));
+    assert_eq!(
+        lines.next().unwrap().unwrap(),
+        format!("forwarded {expected}")
+    );
     let failures: Vec<String> = legs.iter().filter_map(|l| l.check().err()).collect();
     assert!(failures.is_empty(), "{failures:#?}");
 }

@@ -117,7 +117,9 @@ fn parse_echo(args: &[String]) -> Result<EchoOpts, String> {
             "--to" => to = Some(RunId::new(value).map_err(|e| e.to_string())?),
             "--count" => count = value.parse().map_err(|_| format!("bad --count {value}"))?,
             "--timeout-s" => {
-                let s: f64 = value.parse().map_err(|_| format!("bad --timeout-s {value}"))?;
+                let s: f64 = value
+                    .parse()
+                    .map_err(|_| format!("bad --timeout-s {value}"))?;
                 if !(s.is_finite() && s > 0.0) {
                     return Err(format!("bad --timeout-s {value}"));
                 }

@@ -55,10 +55,20 @@ impl CameraFrame {
         let nr = count("ray_count", self.ray_count, CAMERA_MAX_RAYS)?;
         in_range("fov", &[self.fov], 1e-3, std::f64::consts::PI)?;
         in_range("depth_min", &[self.depth_min], 0.0, MAX_CAMERA_DEPTH)?;
-        in_range("depth_max", &[self.depth_max], self.depth_min, MAX_CAMERA_DEPTH)?;
+        in_range(
+            "depth_max",
+            &[self.depth_max],
+            self.depth_min,
+            MAX_CAMERA_DEPTH,
+        )?;
         let half = 0.5 * self.fov + 1e-9;
         in_range("ray_angle_min", &[self.ray_angle_min], -half, half)?;
-        in_range("ray_angle_increment", &[self.ray_angle_increment], 0.0, self.fov)?;
+        in_range(
+            "ray_angle_increment",
+            &[self.ray_angle_increment],
+            0.0,
+            self.fov,
+        )?;
         in_range("feature_bearing", &self.feature_bearing[..nf], -half, half)?;
         in_range(
             "feature_depth",
@@ -78,7 +88,13 @@ impl CameraFrame {
     /// Features in use as (word, bearing, depth).
     pub fn features(&self) -> impl Iterator<Item = (u32, f64, f64)> + '_ {
         let n = (self.feature_count as usize).min(CAMERA_MAX_FEATURES);
-        (0..n).map(|i| (self.feature_word[i], self.feature_bearing[i], self.feature_depth[i]))
+        (0..n).map(|i| {
+            (
+                self.feature_word[i],
+                self.feature_bearing[i],
+                self.feature_depth[i],
+            )
+        })
     }
 
     /// Ray depths in use.

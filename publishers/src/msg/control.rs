@@ -26,8 +26,18 @@ pub struct MotorCommand {
 
 impl MotorCommand {
     fn check(&self) -> Result<(), Invalid> {
-        in_range("wheel_rates", &self.wheel_rates, -MAX_WHEEL_RATE, MAX_WHEEL_RATE)?;
-        in_range("joint_rate", &[self.joint_rate], -MAX_JOINT_RATE, MAX_JOINT_RATE)
+        in_range(
+            "wheel_rates",
+            &self.wheel_rates,
+            -MAX_WHEEL_RATE,
+            MAX_WHEEL_RATE,
+        )?;
+        in_range(
+            "joint_rate",
+            &[self.joint_rate],
+            -MAX_JOINT_RATE,
+            MAX_JOINT_RATE,
+        )
     }
 }
 impl_message!(MotorCommand, "swivel.MotorCommand");
@@ -96,7 +106,12 @@ impl ControlStatus {
             });
         }
         in_range("kkt", &[self.kkt], 0.0, f64::MAX)?;
-        in_range("distance_to_waypoint", &[self.distance_to_waypoint], 0.0, 1.0e5)
+        in_range(
+            "distance_to_waypoint",
+            &[self.distance_to_waypoint],
+            0.0,
+            1.0e5,
+        )
     }
 }
 impl_message!(ControlStatus, "swivel.ControlStatus");

@@ -35,7 +35,12 @@ impl GroundTruth {
         in_range("pose", &self.pose[..2], -MAX_COORD, MAX_COORD)?;
         in_range("pose", &self.pose[2..], -ANGLE_BOUND, ANGLE_BOUND)?;
         in_range("twist", &self.twist, -100.0, 100.0)?;
-        in_range("camera_angle", &[self.camera_angle], -ANGLE_BOUND, ANGLE_BOUND)?;
+        in_range(
+            "camera_angle",
+            &[self.camera_angle],
+            -ANGLE_BOUND,
+            ANGLE_BOUND,
+        )?;
         in_range("camera_rate", &[self.camera_rate], -100.0, 100.0)?;
         in_range("wheel_rotation", &self.wheel_rotation, 0.0, f64::MAX)?;
         in_range("joint_rotation", &[self.joint_rotation], 0.0, f64::MAX)

@@ -49,7 +49,12 @@ impl Scan {
             2.0 * std::f64::consts::PI / SCAN_BEAMS as f64 * 4.0,
         )?;
         in_range("range_min", &[self.range_min], 0.0, MAX_SCAN_RANGE)?;
-        in_range("range_max", &[self.range_max], self.range_min, MAX_SCAN_RANGE)?;
+        in_range(
+            "range_max",
+            &[self.range_max],
+            self.range_min,
+            MAX_SCAN_RANGE,
+        )?;
         for &r in &self.ranges[..n] {
             if r != f64::INFINITY {
                 finite("ranges", &[r])?;

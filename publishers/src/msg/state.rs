@@ -73,13 +73,21 @@ impl State {
                 value: u64::from(self.slam_source),
             });
         }
-        for (field, pose) in [("robot_pose", &self.robot_pose), ("merged_pose", &self.merged_pose)] {
+        for (field, pose) in [
+            ("robot_pose", &self.robot_pose),
+            ("merged_pose", &self.merged_pose),
+        ] {
             in_range(field, &pose[..2], -MAX_COORD, MAX_COORD)?;
             in_range(field, &pose[2..], -ANGLE_BOUND, ANGLE_BOUND)?;
         }
         in_range("robot_twist", &self.robot_twist, -100.0, 100.0)?;
         in_range("merged_twist", &self.merged_twist, -200.0, 200.0)?;
-        in_range("camera_angle", &[self.camera_angle], -ANGLE_BOUND, ANGLE_BOUND)?;
+        in_range(
+            "camera_angle",
+            &[self.camera_angle],
+            -ANGLE_BOUND,
+            ANGLE_BOUND,
+        )?;
         in_range("camera_rate", &[self.camera_rate], -100.0, 100.0)?;
         in_range("camera_angle_var", &[self.camera_angle_var], 0.0, f64::MAX)?;
         in_range("camera_rate_var", &[self.camera_rate_var], 0.0, f64::MAX)?;

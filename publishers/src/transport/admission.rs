@@ -44,13 +44,14 @@ impl SubscriberStats {
             _ => {}
         }
         self.last_seq = Some(header.seq);
-        let verdict = msg.validate().and_then(|()| match self.last_stamp_ns {
+        let ordered = match self.last_stamp_ns {
             Some(previous_ns) if header.stamp_ns < previous_ns => Err(Invalid::StampBackwards {
                 stamp_ns: header.stamp_ns,
                 previous_ns,
             }),
             _ => Ok(()),
-        });
+        };
+        let verdict = msg.validate().and(ordered);
         match verdict {
             Ok(()) => {
                 self.accepted += 1;

@@ -2,8 +2,8 @@
 //! the sample in shared memory.
 
 use iceoryx2::port::publisher::{Publisher as IoxPublisher, PublisherCreateError};
-use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::port::subscriber::{Subscriber as IoxSubscriber, SubscriberCreateError};
+use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
 use iceoryx2::service::builder::publish_subscribe::{
     PublishSubscribeCreateError, PublishSubscribeOpenError, PublishSubscribeOpenOrCreateError,
@@ -12,9 +12,7 @@ use iceoryx2::service::port_factory::publish_subscribe::PortFactory;
 
 use crate::message::Message;
 use crate::topic::{ServiceSizing, Topic};
-use crate::transport::{
-    Publisher, RunId, Subscriber, SubscriberStats, Transport, TransportError,
-};
+use crate::transport::{Publisher, RunId, Subscriber, SubscriberStats, Transport, TransportError};
 
 /// An iceoryx2 node of one process, creating ports on the services of one run.
 ///
@@ -95,11 +93,15 @@ fn service_error(
     match e {
         PublishSubscribeOpenOrCreateError::PublishSubscribeOpenError(o) => match o {
             O::IncompatibleTypes => TransportError::IncompatibleType { service },
-            O::DoesNotSupportRequestedAmountOfPublishers => limit("max_publishers", s.max_publishers),
+            O::DoesNotSupportRequestedAmountOfPublishers => {
+                limit("max_publishers", s.max_publishers)
+            }
             O::DoesNotSupportRequestedAmountOfSubscribers => {
                 limit("max_subscribers", s.max_subscribers)
             }
-            O::DoesNotSupportRequestedMinBufferSize => limit("subscriber_buffer", s.subscriber_buffer),
+            O::DoesNotSupportRequestedMinBufferSize => {
+                limit("subscriber_buffer", s.subscriber_buffer)
+            }
             O::DoesNotSupportRequestedMinHistorySize => limit("history", s.history),
             O::DoesNotSupportRequestedMinSubscriberBorrowedSamples => {
                 limit("subscriber_borrowed", s.subscriber_borrowed)
@@ -209,7 +211,10 @@ impl<T: Message> IpcPublisher<T> {
 
 impl<T: Message> Publisher<T> for IpcPublisher<T> {
     fn send(&mut self, msg: &T) -> Result<(), TransportError> {
-        let sample = self.publisher.loan_uninit().map_err(|e| self.send_error(e))?;
+        let sample = self
+            .publisher
+            .loan_uninit()
+            .map_err(|e| self.send_error(e))?;
         sample
             .write_payload(*msg)
             .send()
@@ -218,7 +223,10 @@ impl<T: Message> Publisher<T> for IpcPublisher<T> {
     }
 
     fn send_with<F: FnOnce(&mut T)>(&mut self, fill: F) -> Result<(), TransportError> {
-        let mut sample = self.publisher.loan_uninit().map_err(|e| self.send_error(e))?;
+        let mut sample = self
+            .publisher
+            .loan_uninit()
+            .map_err(|e| self.send_error(e))?;
         // Zero the sample first: every byte of a Pod message is then defined, and unused capacity
         // is deterministic, which byte-exact recording relies on.
         sample.payload_mut().write(bytemuck::Zeroable::zeroed());

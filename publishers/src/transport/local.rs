@@ -12,9 +12,7 @@ use std::rc::{Rc, Weak};
 
 use crate::message::Message;
 use crate::topic::{ServiceSizing, Topic};
-use crate::transport::{
-    Publisher, RunId, Subscriber, SubscriberStats, Transport, TransportError,
-};
+use crate::transport::{Publisher, RunId, Subscriber, SubscriberStats, Transport, TransportError};
 
 /// A set of in-process topics for one run.
 pub struct LocalTransport {
@@ -58,7 +56,10 @@ impl LocalTransport {
         }
     }
 
-    fn channel<T: Message>(&self, topic: &Topic<T>) -> Result<Rc<RefCell<Channel<T>>>, TransportError> {
+    fn channel<T: Message>(
+        &self,
+        topic: &Topic<T>,
+    ) -> Result<Rc<RefCell<Channel<T>>>, TransportError> {
         let mut channels = self.channels.borrow_mut();
         let entry = channels.entry(topic.name).or_insert_with(|| {
             Rc::new(RefCell::new(Channel::<T> {
@@ -99,7 +100,10 @@ impl Transport for LocalTransport {
         })
     }
 
-    fn subscriber<T: Message>(&self, topic: Topic<T>) -> Result<LocalSubscriber<T>, TransportError> {
+    fn subscriber<T: Message>(
+        &self,
+        topic: Topic<T>,
+    ) -> Result<LocalSubscriber<T>, TransportError> {
         let channel = self.channel(&topic)?;
         let queue = {
             let mut c = channel.borrow_mut();

@@ -78,6 +78,8 @@ pub trait Transport {
     fn publisher<T: Message>(&self, topic: Topic<T>) -> Result<Self::Publisher<T>, TransportError>;
 
     /// A subscriber on `topic`.
-    fn subscriber<T: Message>(&self, topic: Topic<T>)
-    -> Result<Self::Subscriber<T>, TransportError>;
+    fn subscriber<T: Message>(
+        &self,
+        topic: Topic<T>,
+    ) -> Result<Self::Subscriber<T>, TransportError>;
 }

@@ -48,8 +48,16 @@ fn diag_cov<const N: usize>(k: u64, n: usize) -> [f64; N] {
 pub fn imu(k: u64) -> Imu {
     Imu {
         header: header(k),
-        gyro: [value(k, 0, -3.0, 3.0), value(k, 1, -3.0, 3.0), value(k, 2, -3.0, 3.0)],
-        accel: [value(k, 3, -9.0, 9.0), value(k, 4, -9.0, 9.0), value(k, 5, -9.0, 9.0)],
+        gyro: [
+            value(k, 0, -3.0, 3.0),
+            value(k, 1, -3.0, 3.0),
+            value(k, 2, -3.0, 3.0),
+        ],
+        accel: [
+            value(k, 3, -9.0, 9.0),
+            value(k, 4, -9.0, 9.0),
+            value(k, 5, -9.0, 9.0),
+        ],
     }
 }
 
@@ -113,11 +121,23 @@ pub fn camera(k: u64) -> CameraFrame {
 pub fn ground_truth(k: u64) -> GroundTruth {
     GroundTruth {
         header: header(k),
-        pose: [value(k, 0, -10.0, 10.0), value(k, 1, -10.0, 10.0), value(k, 2, -3.1, 3.1)],
-        twist: [value(k, 3, -1.0, 1.0), value(k, 4, -1.0, 1.0), value(k, 5, -1.0, 1.0)],
+        pose: [
+            value(k, 0, -10.0, 10.0),
+            value(k, 1, -10.0, 10.0),
+            value(k, 2, -3.1, 3.1),
+        ],
+        twist: [
+            value(k, 3, -1.0, 1.0),
+            value(k, 4, -1.0, 1.0),
+            value(k, 5, -1.0, 1.0),
+        ],
         camera_angle: value(k, 6, -3.1, 3.1),
         camera_rate: value(k, 7, -1.0, 1.0),
-        wheel_rotation: [value(k, 8, 0.0, 900.0), value(k, 9, 0.0, 900.0), value(k, 10, 0.0, 900.0)],
+        wheel_rotation: [
+            value(k, 8, 0.0, 900.0),
+            value(k, 9, 0.0, 900.0),
+            value(k, 10, 0.0, 900.0),
+        ],
         joint_rotation: value(k, 11, 0.0, 100.0),
     }
 }
@@ -125,7 +145,11 @@ pub fn ground_truth(k: u64) -> GroundTruth {
 pub fn motor_command(k: u64) -> MotorCommand {
     MotorCommand {
         header: header(k),
-        wheel_rates: [value(k, 0, -25.0, 25.0), value(k, 1, -25.0, 25.0), value(k, 2, -25.0, 25.0)],
+        wheel_rates: [
+            value(k, 0, -25.0, 25.0),
+            value(k, 1, -25.0, 25.0),
+            value(k, 2, -25.0, 25.0),
+        ],
         joint_rate: value(k, 3, -1.0, 1.0),
     }
 }
@@ -133,17 +157,33 @@ pub fn motor_command(k: u64) -> MotorCommand {
 pub fn state(k: u64) -> State {
     State {
         header: header(k),
-        robot_pose: [value(k, 0, -5.0, 5.0), value(k, 1, -5.0, 5.0), value(k, 2, -3.0, 3.0)],
+        robot_pose: [
+            value(k, 0, -5.0, 5.0),
+            value(k, 1, -5.0, 5.0),
+            value(k, 2, -3.0, 3.0),
+        ],
         robot_pose_cov: diag_cov(k, 3),
-        robot_twist: [value(k, 3, -1.0, 1.0), value(k, 4, -1.0, 1.0), value(k, 5, -1.0, 1.0)],
+        robot_twist: [
+            value(k, 3, -1.0, 1.0),
+            value(k, 4, -1.0, 1.0),
+            value(k, 5, -1.0, 1.0),
+        ],
         robot_twist_cov: diag_cov(k + 1, 3),
         camera_angle: value(k, 6, -3.0, 3.0),
         camera_angle_var: value(k, 7, 0.0, 0.1),
         camera_rate: value(k, 8, -1.0, 1.0),
         camera_rate_var: value(k, 9, 0.0, 0.1),
-        merged_pose: [value(k, 10, -5.0, 5.0), value(k, 11, -5.0, 5.0), value(k, 12, -3.0, 3.0)],
+        merged_pose: [
+            value(k, 10, -5.0, 5.0),
+            value(k, 11, -5.0, 5.0),
+            value(k, 12, -3.0, 3.0),
+        ],
         merged_pose_cov: diag_cov(k + 2, 3),
-        merged_twist: [value(k, 13, -1.0, 1.0), value(k, 14, -1.0, 1.0), value(k, 15, -2.0, 2.0)],
+        merged_twist: [
+            value(k, 13, -1.0, 1.0),
+            value(k, 14, -1.0, 1.0),
+            value(k, 15, -2.0, 2.0),
+        ],
         merged_twist_cov: diag_cov(k + 3, 3),
         slam_source: (k % 2) as u32,
         reserved: 0,
@@ -166,7 +206,11 @@ pub fn control_status(k: u64) -> ControlStatus {
 pub fn icp_odometry(k: u64) -> IcpOdometry {
     IcpOdometry {
         header: header(k),
-        twist: [value(k, 0, -1.0, 1.0), value(k, 1, -1.0, 1.0), value(k, 2, -1.0, 1.0)],
+        twist: [
+            value(k, 0, -1.0, 1.0),
+            value(k, 1, -1.0, 1.0),
+            value(k, 2, -1.0, 1.0),
+        ],
         twist_cov: diag_cov(k, 3),
         interval: 0.1,
         inlier_ratio: value(k, 3, 0.5, 1.0),
