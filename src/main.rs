@@ -1,1 +1,11 @@
-fn main() {}
+//! The `swivel` command line (DESIGN §8): one subcommand per module in `cli/`.
+//!
+//! swivel is active visual SLAM for a ground robot whose RGB-D camera turns on its own joint.
+
+mod cli;
+
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    cli::run()
+}

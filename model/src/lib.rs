@@ -1,1 +1,5 @@
-//! What every swivel node shares: kinematics, SE(2) helpers, grids, map I/O, typed configuration.
+//! What every swivel node shares about the robot and the world (DESIGN §1).
+//!
+//! So far: the typed configuration, [`config`].
+
+pub mod config;

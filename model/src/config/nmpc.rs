@@ -1,0 +1,201 @@
+//! Section `nmpc`: the camera-heading NMPC's horizon, weights, limits, solver budget, tolerances.
+//!
+//! Paper eqs. 5–6. The scenarios differ only in values here and in `estimation.merged`: a variant
+//! is a limit, not a code path.
+
+use std::f64::consts::PI;
+
+use serde::{Deserialize, Serialize};
+
+use super::validate::{
+    Checked, Violation, count_at_least, less_than, non_negative, not_above, positive, within,
+};
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NmpcConfig {
+    /// Prediction horizon N, steps.
+    pub horizon: usize,
+    /// Prediction step Ts, s.
+    pub dt: f64,
+
+    /// Weight on vx, per (m/s)².
+    pub q_vel_x: f64,
+    /// Weight on vy, per (m/s)².
+    pub q_vel_y: f64,
+    /// Weight on the robot yaw rate ω_r, per (rad/s)².
+    pub q_vel_yaw_robot: f64,
+    /// Weight on the camera joint rate ω_c, per (rad/s)².
+    pub q_vel_yaw_cam: f64,
+    /// Weight on the x error to the goal (every stage and terminal), per m².
+    pub q_x: f64,
+    /// Weight on the y error to the goal, per m².
+    pub q_y: f64,
+    /// Weight on the camera-heading error ψ_c − ψ*, per rad².
+    pub q_yaw: f64,
+    /// Weight on each obstacle residual exp(obstacle_residual_scale/d²) − 1 (dimensionless).
+    pub q_obs: f64,
+    /// Weight on the robot yaw's error to a ramp towards the path bearing (the non-holonomic
+    /// variant), per rad²; 0 disables the term.
+    pub q_yaw_robot: f64,
+    /// Scale in the obstacle residual exp(scale/d²) − 1, m².
+    pub obstacle_residual_scale: f64,
+
+    /// |vx| bound, m/s.
+    pub v_x_max: f64,
+    /// |vy| bound, m/s.
+    pub v_y_max: f64,
+    /// Bound on the translational speed √(vx² + vy²), m/s.
+    pub v_tr_max: f64,
+    /// |ω_r| bound, rad/s.
+    pub v_yaw_rob_max: f64,
+    /// |ω_c| bound, rad/s.
+    pub v_yaw_cam_max: f64,
+    /// Joint rotation budget |ω_r| + |ω_c|, rad/s.
+    pub v_rot_max: f64,
+    /// Smallest allowed distance to each obstacle point, m.
+    pub min_dist: f64,
+    /// Obstacle points nearer than this are dropped from the obstacle list, m.
+    pub obstacle_discard_dist: f64,
+
+    /// SQP/RTI iterations per control tick at most.
+    pub max_sqp_iterations: u32,
+    /// The SQP loop stops once the KKT value falls below this (dimensionless).
+    pub kkt_tolerance: f64,
+    /// Interior-point iterations per QP at most.
+    pub qp_max_iterations: u32,
+    /// Wall-clock budget of one tick's solve, s.
+    pub solve_deadline: f64,
+    /// Consecutive failed solves after which the status becomes INVALID.
+    pub max_consecutive_failures: u32,
+
+    /// Waypoint reached when the robot is nearer than this, m.
+    pub dist_tolerance: f64,
+    /// ... and, for a must-reach-heading waypoint, |ψ_c − target| is below this, rad.
+    pub angle_tolerance: f64,
+    /// Period of the oscillation check, s.
+    pub oscillation_timeout: f64,
+    /// Less motion than this per check period counts as stuck: distance, m ...
+    pub oscillation_min_distance: f64,
+    /// ... and rotation, rad.
+    pub oscillation_min_rotation: f64,
+    /// A pose jump larger than this within one check period is a big odometry change, m.
+    pub odom_jump_distance: f64,
+    /// No valid solution for this long makes the status INVALID, s.
+    pub invalid_timeout: f64,
+    /// When INVALID, min_dist is multiplied by this (dimensionless, in (0, 1]).
+    pub invalid_min_dist_scale: f64,
+    /// When INVALID, q_obs is lowered by this.
+    pub invalid_q_obs_decrement: f64,
+
+    /// `near` in ψ* = (φ_t·e^(−near·d) + φ_opt·e^(−far/d)) / (e^(−near·d) + e^(−far/d)), 1/m.
+    pub heading_blend_near: f64,
+    /// `far` in the same blend, m.
+    pub heading_blend_far: f64,
+}
+
+impl NmpcConfig {
+    pub(crate) fn validate(&self) -> Checked {
+        count_at_least("horizon", self.horizon, 1)?;
+        positive("dt", self.dt)?;
+
+        for (field, weight) in [
+            ("q_vel_x", self.q_vel_x),
+            ("q_vel_y", self.q_vel_y),
+            ("q_vel_yaw_robot", self.q_vel_yaw_robot),
+            ("q_vel_yaw_cam", self.q_vel_yaw_cam),
+            ("q_x", self.q_x),
+            ("q_y", self.q_y),
+            ("q_yaw", self.q_yaw),
+            ("q_obs", self.q_obs),
+            ("q_yaw_robot", self.q_yaw_robot),
+        ] {
+            non_negative(field, weight)?;
+        }
+        positive("obstacle_residual_scale", self.obstacle_residual_scale)?;
+
+        for (field, limit) in [
+            ("v_x_max", self.v_x_max),
+            ("v_y_max", self.v_y_max),
+            ("v_tr_max", self.v_tr_max),
+            ("v_yaw_rob_max", self.v_yaw_rob_max),
+            ("v_yaw_cam_max", self.v_yaw_cam_max),
+            ("v_rot_max", self.v_rot_max),
+        ] {
+            non_negative(field, limit)?;
+        }
+        // A zero budget would silently veto what the per-axis limits allow.
+        if self.v_tr_max == 0.0 && (self.v_x_max > 0.0 || self.v_y_max > 0.0) {
+            return Err(Violation::new(
+                "v_tr_max",
+                "must be > 0 while v_x_max or v_y_max is, got 0",
+            ));
+        }
+        if self.v_rot_max == 0.0 && (self.v_yaw_rob_max > 0.0 || self.v_yaw_cam_max > 0.0) {
+            return Err(Violation::new(
+                "v_rot_max",
+                "must be > 0 while v_yaw_rob_max or v_yaw_cam_max is, got 0",
+            ));
+        }
+        // The yaw ramp is a target for the base; a base that cannot turn cannot follow it.
+        if self.q_yaw_robot > 0.0 && self.v_yaw_rob_max == 0.0 {
+            return Err(Violation::new(
+                "q_yaw_robot",
+                format!(
+                    "must be 0 while v_yaw_rob_max is 0 (the base cannot turn), got {}",
+                    self.q_yaw_robot
+                ),
+            )
+            .or(
+                "v_yaw_rob_max",
+                format!(
+                    "must be > 0 while q_yaw_robot is ({}), got 0",
+                    self.q_yaw_robot
+                ),
+            ));
+        }
+        positive("min_dist", self.min_dist)?;
+        positive("obstacle_discard_dist", self.obstacle_discard_dist)?;
+        // A kept point nearer than min_dist would violate the constraint at stage 0 already,
+        // making the QP infeasible.
+        not_above(
+            "min_dist",
+            self.min_dist,
+            "obstacle_discard_dist",
+            self.obstacle_discard_dist,
+        )?;
+
+        count_at_least("max_sqp_iterations", self.max_sqp_iterations, 1)?;
+        positive("kkt_tolerance", self.kkt_tolerance)?;
+        count_at_least("qp_max_iterations", self.qp_max_iterations, 1)?;
+        positive("solve_deadline", self.solve_deadline)?;
+        count_at_least("max_consecutive_failures", self.max_consecutive_failures, 1)?;
+
+        positive("dist_tolerance", self.dist_tolerance)?;
+        positive("angle_tolerance", self.angle_tolerance)?;
+        within("angle_tolerance", self.angle_tolerance, 0.0, PI)?;
+        positive("oscillation_timeout", self.oscillation_timeout)?;
+        non_negative("oscillation_min_distance", self.oscillation_min_distance)?;
+        non_negative("oscillation_min_rotation", self.oscillation_min_rotation)?;
+        positive("odom_jump_distance", self.odom_jump_distance)?;
+        // Otherwise every "not stuck" motion would also count as a jump.
+        less_than(
+            "oscillation_min_distance",
+            self.oscillation_min_distance,
+            "odom_jump_distance",
+            self.odom_jump_distance,
+        )?;
+        positive("invalid_timeout", self.invalid_timeout)?;
+        positive("invalid_min_dist_scale", self.invalid_min_dist_scale)?;
+        within(
+            "invalid_min_dist_scale",
+            self.invalid_min_dist_scale,
+            0.0,
+            1.0,
+        )?;
+        non_negative("invalid_q_obs_decrement", self.invalid_q_obs_decrement)?;
+
+        positive("heading_blend_near", self.heading_blend_near)?;
+        positive("heading_blend_far", self.heading_blend_far)
+    }
+}

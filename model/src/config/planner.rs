@@ -1,0 +1,205 @@
+//! Section `planner`: the planner node's SLAM back end, occupancy mapping and iRotate exploration.
+
+use serde::{Deserialize, Serialize};
+
+use super::validate::{
+    Checked, above, below, count_at_least, less_than, non_negative, positive, probability, within,
+};
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlannerConfig {
+    /// Rate of the exploration state machine (goal and recovery decisions), Hz.
+    pub decision_rate_hz: f64,
+    /// Rate of the obstacles topic to the NMPC, Hz.
+    pub obstacle_rate_hz: f64,
+    pub slam: Slam,
+    pub grid: Grid,
+    pub exploration: Exploration,
+    pub recovery: Recovery,
+}
+
+/// The RTAB-Map-like SLAM back end.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Slam {
+    /// Keyframe (graph node) rate at most, Hz.
+    pub keyframe_rate_hz: f64,
+    /// A keyframe needs the camera to have moved more than this, m ...
+    pub linear_update: f64,
+    /// ... or turned more than this (base or camera joint), rad.
+    pub angular_update: f64,
+    /// Inliers needed to accept a visual loop closure in geometric verification.
+    pub min_inliers: u32,
+    /// A closure whose optimised error exceeds this many σ is rejected, σ.
+    pub optimize_max_error: f64,
+    /// Loop closures implying a larger correction than this are rejected, m.
+    pub max_loop_closure_distance: f64,
+    /// Newest keyframes kept out of the loop-closure search (short-term memory), nodes.
+    pub short_term_memory: usize,
+}
+
+/// The occupancy grid built from the camera's depth rays (log-odds).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Grid {
+    /// Cell edge, m.
+    pub cell_size: f64,
+    /// Depth rays shorter than this are ignored, m.
+    pub range_min: f64,
+    /// Depth rays are cut at this range, m.
+    pub range_max: f64,
+    /// Probability that a cell hit by a ray is occupied.
+    pub prob_hit: f64,
+    /// Probability that a cell a ray passes through is occupied.
+    pub prob_miss: f64,
+    /// Lower clamp of a cell's occupancy probability.
+    pub clamp_min: f64,
+    /// Upper clamp of a cell's occupancy probability.
+    pub clamp_max: f64,
+    /// A cell is occupied above this probability, free below it.
+    pub occupancy_threshold: f64,
+}
+
+/// iRotate's three levels: frontier paths, waypoint headings, feature headings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Exploration {
+    /// A frontier cluster must have more cells than this, cells.
+    pub frontier_size_threshold: u32,
+    /// A frontier centroid needs this clearance from occupied cells, m.
+    pub frontier_clearance: f64,
+    /// Frontiers nearer to the robot than this are ignored, m.
+    pub frontier_min_distance: f64,
+    /// Spacing of the waypoints a path is sub-sampled into, m.
+    pub waypoint_spacing: f64,
+    /// Candidate paths scored per decision (the shortest ones).
+    pub max_paths: usize,
+    /// Decay λ of the utility weight e^(−λ·distance travelled), 1/m.
+    pub utility_decay: f64,
+    /// Field of view of the heading window, degrees.
+    pub fov_deg: f64,
+    /// Range within which cells count for a candidate view, m.
+    pub camera_depth: f64,
+    /// Cells nearer than this count as invisible, m.
+    pub min_visible_distance: f64,
+    /// A cell counts as an occluder above this occupancy probability.
+    pub occupied_threshold: f64,
+    /// Divide a path's utility by the sum of its waypoint weights.
+    pub weighted_average: bool,
+    /// Re-optimise the next 1 m waypoint's heading on the latest map before sending it (level 2).
+    pub mid_optimizer: bool,
+    /// Rate of the feature-based heading suggestions (level 3), Hz.
+    pub feature_heading_rate_hz: f64,
+    /// Features farther than this from the target waypoint are ignored for level 3, m.
+    pub max_feature_distance: f64,
+}
+
+/// What the planner does when exploration gets stuck.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Recovery {
+    /// Heading step of the in-place "Recovery 360" turn, degrees.
+    pub spin_step_deg: f64,
+    /// Radius around the robot searched for a graph node to revisit, m.
+    pub revisit_radius: f64,
+    /// A revisited node must have at least this many visual words.
+    pub revisit_min_words: u32,
+    /// Failed attempts (oscillating or invalid) before a new goal is chosen.
+    pub max_failures: u32,
+    /// Replans to the same goal before a new goal is chosen.
+    pub max_replans: u32,
+    /// Base yaw rate of the emergency turn while a new map session starts, rad/s.
+    pub emergency_spin_rate: f64,
+    /// Duration of the emergency turn, s.
+    pub emergency_spin_duration: f64,
+}
+
+impl PlannerConfig {
+    pub(crate) fn validate(&self) -> Checked {
+        positive("decision_rate_hz", self.decision_rate_hz)?;
+        positive("obstacle_rate_hz", self.obstacle_rate_hz)?;
+        self.slam.validate().map_err(|v| v.under("slam"))?;
+        self.grid.validate().map_err(|v| v.under("grid"))?;
+        self.exploration
+            .validate()
+            .map_err(|v| v.under("exploration"))?;
+        self.recovery.validate().map_err(|v| v.under("recovery"))
+    }
+}
+
+impl Slam {
+    fn validate(&self) -> Checked {
+        positive("keyframe_rate_hz", self.keyframe_rate_hz)?;
+        positive("linear_update", self.linear_update)?;
+        positive("angular_update", self.angular_update)?;
+        // Fewer than 3 correspondences cannot determine a relative pose at all.
+        count_at_least("min_inliers", self.min_inliers, 3)?;
+        positive("optimize_max_error", self.optimize_max_error)?;
+        positive("max_loop_closure_distance", self.max_loop_closure_distance)
+    }
+}
+
+impl Grid {
+    fn validate(&self) -> Checked {
+        positive("cell_size", self.cell_size)?;
+        non_negative("range_min", self.range_min)?;
+        positive("range_max", self.range_max)?;
+        less_than("range_min", self.range_min, "range_max", self.range_max)?;
+        probability("prob_hit", self.prob_hit)?;
+        probability("prob_miss", self.prob_miss)?;
+        // A hit must raise the log-odds and a miss lower them, or the map never converges.
+        below("prob_miss", self.prob_miss, 0.5)?;
+        above("prob_hit", self.prob_hit, 0.5)?;
+        probability("clamp_min", self.clamp_min)?;
+        probability("clamp_max", self.clamp_max)?;
+        probability("occupancy_threshold", self.occupancy_threshold)?;
+        // Outside the clamps a cell could never be classified one way.
+        less_than(
+            "clamp_min",
+            self.clamp_min,
+            "occupancy_threshold",
+            self.occupancy_threshold,
+        )?;
+        less_than(
+            "occupancy_threshold",
+            self.occupancy_threshold,
+            "clamp_max",
+            self.clamp_max,
+        )
+    }
+}
+
+impl Exploration {
+    fn validate(&self) -> Checked {
+        non_negative("frontier_clearance", self.frontier_clearance)?;
+        non_negative("frontier_min_distance", self.frontier_min_distance)?;
+        positive("waypoint_spacing", self.waypoint_spacing)?;
+        count_at_least("max_paths", self.max_paths, 1)?;
+        non_negative("utility_decay", self.utility_decay)?;
+        positive("fov_deg", self.fov_deg)?;
+        within("fov_deg", self.fov_deg, 0.0, 360.0)?;
+        positive("camera_depth", self.camera_depth)?;
+        non_negative("min_visible_distance", self.min_visible_distance)?;
+        less_than(
+            "min_visible_distance",
+            self.min_visible_distance,
+            "camera_depth",
+            self.camera_depth,
+        )?;
+        probability("occupied_threshold", self.occupied_threshold)?;
+        positive("feature_heading_rate_hz", self.feature_heading_rate_hz)?;
+        positive("max_feature_distance", self.max_feature_distance)
+    }
+}
+
+impl Recovery {
+    fn validate(&self) -> Checked {
+        positive("spin_step_deg", self.spin_step_deg)?;
+        within("spin_step_deg", self.spin_step_deg, 0.0, 360.0)?;
+        positive("revisit_radius", self.revisit_radius)?;
+        count_at_least("max_failures", self.max_failures, 1)?;
+        positive("emergency_spin_rate", self.emergency_spin_rate)?;
+        non_negative("emergency_spin_duration", self.emergency_spin_duration)
+    }
+}

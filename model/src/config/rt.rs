@@ -1,0 +1,76 @@
+//! Section `rt`: the control node's real-time loop, scheduling, miss policy and input watchdogs.
+
+use serde::{Deserialize, Serialize};
+
+use super::validate::{Checked, Violation, count_at_least, count_within, not_above, positive};
+
+/// Linux's CPU_SETSIZE: no CPU index at or above it can be pinned to.
+const CPU_SET_SIZE: usize = 1024;
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RtConfig {
+    /// Fixed rate of the control loop, Hz.
+    pub loop_rate_hz: f64,
+    /// SCHED_FIFO priority of the loop thread, 1–99.
+    pub sched_priority: u32,
+    /// Lock all memory (mlockall) once the ports exist.
+    pub lock_memory: bool,
+    /// CPUs to pin the loop thread to; empty = no pinning.
+    pub cpu_affinity: Vec<usize>,
+    /// Consecutive missed deadlines after which the last command is held.
+    pub miss_hold_count: u32,
+    /// Consecutive missed deadlines after which the robot is stopped (zero command).
+    pub miss_safe_stop_count: u32,
+    pub stale: Stale,
+}
+
+/// Largest age of each motor-critical input before the command is zeroed, s.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Stale {
+    /// Wheel encoders, s.
+    pub wheel_encoders: f64,
+    /// Camera-joint encoder, s.
+    pub camera_encoder: f64,
+    /// Each IMU, s.
+    pub imu: f64,
+    /// Obstacle list from the planner, s.
+    pub obstacles: f64,
+}
+
+impl RtConfig {
+    pub(crate) fn validate(&self) -> Checked {
+        positive("loop_rate_hz", self.loop_rate_hz)?;
+        count_within("sched_priority", self.sched_priority, 1, 99)?;
+        for (i, &cpu) in self.cpu_affinity.iter().enumerate() {
+            if cpu >= CPU_SET_SIZE {
+                return Err(Violation::new(
+                    "cpu_affinity",
+                    format!(
+                        "holds CPU {cpu}, beyond the largest CPU index {}",
+                        CPU_SET_SIZE - 1
+                    ),
+                ));
+            }
+            if self.cpu_affinity[..i].contains(&cpu) {
+                return Err(Violation::new(
+                    "cpu_affinity",
+                    format!("holds CPU {cpu} twice"),
+                ));
+            }
+        }
+        count_at_least("miss_hold_count", self.miss_hold_count, 1)?;
+        // Holding is the milder reaction, so it must come first.
+        not_above(
+            "miss_hold_count",
+            self.miss_hold_count,
+            "miss_safe_stop_count",
+            self.miss_safe_stop_count,
+        )?;
+        positive("stale.wheel_encoders", self.stale.wheel_encoders)?;
+        positive("stale.camera_encoder", self.stale.camera_encoder)?;
+        positive("stale.imu", self.stale.imu)?;
+        positive("stale.obstacles", self.stale.obstacles)
+    }
+}

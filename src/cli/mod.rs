@@ -1,0 +1,38 @@
+//! The command-line parser and dispatch to one module per subcommand.
+
+mod check;
+
+use std::io::Write;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Exit code for usage, configuration and input errors (DESIGN §9); clap uses it for usage errors.
+const EXIT_BAD_INPUT: u8 = 2;
+
+#[derive(Parser)]
+#[command(
+    name = "swivel",
+    version,
+    about = "Active visual SLAM for a ground robot with an independently rotating camera"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    Check(check::Args),
+}
+
+pub fn run() -> ExitCode {
+    match Cli::parse().command {
+        Command::Check(args) => check::run(&args),
+    }
+}
+
+/// One line on stderr. A closed stderr is not worth a panic, so the write error is dropped.
+fn say(line: &dyn std::fmt::Display) {
+    let _ = writeln!(std::io::stderr().lock(), "{line}");
+}
