@@ -3,7 +3,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::validate::{
-    Checked, Violation, below, count_at_least, less_than, non_negative, positive,
+    Checked, Violation, below, count_at_least, count_within, less_than, non_negative, positive,
+    within,
 };
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -47,6 +48,14 @@ pub struct Encoder {
     /// σ of the noise on the measured joint rate, rad/s.
     pub rate_noise: f64,
 }
+
+/// Beam capacity of the scan message (`publishers::msg::scan::SCAN_BEAMS`; `model` may not depend
+/// on `publishers`, so a test of the binary keeps the two equal).
+pub const MAX_SCAN_BEAMS: usize = 360;
+/// Longest range the scan message admits, m (`publishers::msg::scan::MAX_SCAN_RANGE`).
+pub const MAX_SCAN_RANGE: f64 = 100.0;
+/// Farthest depth the camera message admits, m (`publishers::msg::camera::MAX_CAMERA_DEPTH`).
+pub const MAX_CAMERA_DEPTH: f64 = 20.0;
 
 /// The 2-D laser range finder (scan).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -148,9 +157,10 @@ impl Encoder {
 impl Lidar {
     fn validate(&self) -> Checked {
         positive("rate_hz", self.rate_hz)?;
-        count_at_least("beams", self.beams, 1)?;
+        count_within("beams", self.beams, 1, MAX_SCAN_BEAMS)?;
         positive("range_min", self.range_min)?;
         positive("range_max", self.range_max)?;
+        within("range_max", self.range_max, 0.0, MAX_SCAN_RANGE)?;
         less_than("range_min", self.range_min, "range_max", self.range_max)?;
         non_negative("range_noise", self.range_noise)?;
         non_negative("range_resolution", self.range_resolution)
@@ -166,6 +176,7 @@ impl Camera {
         below("hfov_deg", self.hfov_deg, 180.0)?;
         positive("depth_min", self.depth_min)?;
         positive("depth_max", self.depth_max)?;
+        within("depth_max", self.depth_max, 0.0, MAX_CAMERA_DEPTH)?;
         less_than("depth_min", self.depth_min, "depth_max", self.depth_max)
     }
 }
