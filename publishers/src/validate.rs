@@ -143,6 +143,12 @@ pub fn reserved_zero(field: &'static str, value: u32) -> Result<(), Invalid> {
     }
 }
 
+/// An SE(2) pose `[x, y, yaw]`: coordinates within ±`max_coord`, yaw wrapped.
+pub fn pose(field: &'static str, pose: &[f64; 3], max_coord: f64) -> Result<(), Invalid> {
+    in_range(field, &pose[..2], -max_coord, max_coord)?;
+    in_range(field, &pose[2..], -ANGLE_BOUND, ANGLE_BOUND)
+}
+
 /// A 0/1 flag.
 pub fn flag(field: &'static str, value: u32) -> Result<(), Invalid> {
     if value <= 1 {

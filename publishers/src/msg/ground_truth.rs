@@ -5,7 +5,7 @@ use iceoryx2::prelude::ZeroCopySend;
 
 use crate::header::Header;
 use crate::message::impl_message;
-use crate::validate::{ANGLE_BOUND, Invalid, in_range};
+use crate::validate::{ANGLE_BOUND, Invalid, in_range, pose};
 
 /// Largest |coordinate| any pose may have, m: far beyond any map, small enough to catch garbage.
 pub const MAX_COORD: f64 = 1.0e4;
@@ -32,8 +32,7 @@ pub struct GroundTruth {
 
 impl GroundTruth {
     fn check(&self) -> Result<(), Invalid> {
-        in_range("pose", &self.pose[..2], -MAX_COORD, MAX_COORD)?;
-        in_range("pose", &self.pose[2..], -ANGLE_BOUND, ANGLE_BOUND)?;
+        pose("pose", &self.pose, MAX_COORD)?;
         in_range("twist", &self.twist, -100.0, 100.0)?;
         in_range(
             "camera_angle",

@@ -6,7 +6,7 @@ use iceoryx2::prelude::ZeroCopySend;
 use crate::header::Header;
 use crate::message::impl_message;
 use crate::msg::ground_truth::MAX_COORD;
-use crate::validate::{ANGLE_BOUND, Invalid, covariance, in_range};
+use crate::validate::{ANGLE_BOUND, Invalid, covariance, in_range, pose};
 
 /// Which estimate the planner's SLAM must use as odometry.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -73,13 +73,8 @@ impl State {
                 value: u64::from(self.slam_source),
             });
         }
-        for (field, pose) in [
-            ("robot_pose", &self.robot_pose),
-            ("merged_pose", &self.merged_pose),
-        ] {
-            in_range(field, &pose[..2], -MAX_COORD, MAX_COORD)?;
-            in_range(field, &pose[2..], -ANGLE_BOUND, ANGLE_BOUND)?;
-        }
+        pose("robot_pose", &self.robot_pose, MAX_COORD)?;
+        pose("merged_pose", &self.merged_pose, MAX_COORD)?;
         in_range("robot_twist", &self.robot_twist, -100.0, 100.0)?;
         in_range("merged_twist", &self.merged_twist, -200.0, 200.0)?;
         in_range(
