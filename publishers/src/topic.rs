@@ -206,7 +206,7 @@ mod tests {
     }
 
     #[test]
-    fn sizing_formula_matches_iceoryx2_worst_case() {
+    fn samples_per_publisher_counts_every_queue_slot() {
         let s = ServiceSizing::stream(4);
         assert_eq!(s.samples_per_publisher(), 3 * (4 + 1) + 1);
         assert_eq!(

@@ -35,6 +35,9 @@ pub enum Invalid {
     /// The stamp is older than the previous accepted message's on the same subscriber.
     #[error("stamp {stamp_ns} ns is before the previous {previous_ns} ns")]
     StampBackwards { stamp_ns: u64, previous_ns: u64 },
+    /// The stamp jumps implausibly far ahead of the previous accepted message's.
+    #[error("stamp {stamp_ns} ns jumps too far ahead of the previous {previous_ns} ns")]
+    StampJump { stamp_ns: u64, previous_ns: u64 },
 }
 
 /// Rejection reasons as counter indices, for per-subscriber statistics.
@@ -48,11 +51,12 @@ pub enum RejectKind {
     NotCovariance,
     ReservedNonZero,
     StampBackwards,
+    StampJump,
 }
 
 impl RejectKind {
     /// Number of kinds, the length of a counter array indexed by `RejectKind`.
-    pub const COUNT: usize = 7;
+    pub const COUNT: usize = 8;
     /// Every kind, in index order.
     pub const ALL: [RejectKind; Self::COUNT] = [
         RejectKind::NonFinite,
@@ -62,6 +66,7 @@ impl RejectKind {
         RejectKind::NotCovariance,
         RejectKind::ReservedNonZero,
         RejectKind::StampBackwards,
+        RejectKind::StampJump,
     ];
 
     /// Stable snake_case name, for reports.
@@ -74,6 +79,7 @@ impl RejectKind {
             RejectKind::NotCovariance => "not_covariance",
             RejectKind::ReservedNonZero => "reserved_non_zero",
             RejectKind::StampBackwards => "stamp_backwards",
+            RejectKind::StampJump => "stamp_jump",
         }
     }
 }
@@ -89,6 +95,7 @@ impl Invalid {
             Invalid::NotCovariance { .. } => RejectKind::NotCovariance,
             Invalid::ReservedNonZero { .. } => RejectKind::ReservedNonZero,
             Invalid::StampBackwards { .. } => RejectKind::StampBackwards,
+            Invalid::StampJump { .. } => RejectKind::StampJump,
         }
     }
 }

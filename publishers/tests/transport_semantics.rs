@@ -136,6 +136,83 @@ fn limits_are_typed_errors_naming_service_and_limit<Tr: Transport>(tr: &Tr) {
     ));
 }
 
+fn restarted_publisher_starts_a_new_stream<Tr: Transport>(tr: &Tr) {
+    let mut rx = tr.subscriber(topic::ENCODERS_WHEELS).unwrap();
+    let mut tx = tr.publisher(topic::ENCODERS_WHEELS).unwrap();
+    for k in 5..7 {
+        tx.send(&common::wheel_encoders(k)).unwrap();
+    }
+    let mut seqs = Vec::new();
+    rx.drain(usize::MAX, |m| seqs.push(m.header.seq)).unwrap();
+    // iceoryx2 takes a dead publisher's unread samples with it, so read before it goes.
+    drop(tx);
+    // The restarted publisher counts from 0 again and its simulated clock restarts too.
+    let mut tx = tr.publisher(topic::ENCODERS_WHEELS).unwrap();
+    tx.send(&common::wheel_encoders(0)).unwrap();
+    tx.send(&common::wheel_encoders(1)).unwrap();
+    rx.drain(usize::MAX, |m| seqs.push(m.header.seq)).unwrap();
+    assert_eq!(seqs, vec![5, 6, 0, 1]);
+    assert_eq!(rx.stats().publisher_restarts, 1);
+    assert_eq!(rx.stats().dropped, 0);
+    assert_eq!(rx.stats().rejected_total(), 0);
+}
+
+fn one_wild_stamp_or_seq_does_not_lock_the_stream_out<Tr: Transport>(tr: &Tr) {
+    let mut tx = tr.publisher(topic::ENCODERS_CAMERA).unwrap();
+    let mut rx = tr.subscriber(topic::ENCODERS_CAMERA).unwrap();
+    tx.send(&common::camera_encoder(0)).unwrap();
+    let mut future = common::camera_encoder(1);
+    future.header.stamp_ns = u64::MAX;
+    tx.send(&future).unwrap();
+    tx.send(&common::camera_encoder(2)).unwrap();
+    let mut seqs = Vec::new();
+    rx.drain(usize::MAX, |m| seqs.push(m.header.seq)).unwrap();
+    assert_eq!(seqs, vec![0, 2]);
+    assert_eq!(rx.stats().rejected(RejectKind::StampJump), 1);
+
+    // Invalid content with a garbage seq is rejected without faking drops or a restart.
+    let mut imu_tx = tr.publisher(topic::IMU_BASE).unwrap();
+    let mut imu_rx = tr.subscriber(topic::IMU_BASE).unwrap();
+    imu_tx.send(&common::imu(0)).unwrap();
+    let mut bad = common::imu(1);
+    bad.header.seq = 1 << 40;
+    bad.gyro[0] = f64::NAN;
+    imu_tx.send(&bad).unwrap();
+    imu_tx.send(&common::imu(1)).unwrap();
+    assert_eq!(imu_rx.drain(usize::MAX, |_| {}).unwrap(), 2);
+    let s = imu_rx.stats();
+    assert_eq!((s.dropped, s.publisher_restarts), (0, 0));
+}
+
+fn send_with_starts_from_a_zeroed_sample<Tr: Transport>(tr: &Tr) {
+    let mut tx = tr.publisher(topic::CAMERA).unwrap();
+    let mut rx = tr.subscriber(topic::CAMERA).unwrap();
+    // Dirty every slot the transport may reuse, then fill only the header and a few entries.
+    for k in 0..4 {
+        if k % 2 == 0 {
+            tx.send(&common::camera(k)).unwrap();
+        } else {
+            tx.send_with(|m| *m = common::camera(k)).unwrap();
+        }
+    }
+    while rx.try_recv().unwrap().is_some() {}
+    for k in 4..8 {
+        tx.send_with(|m| {
+            m.header = common::header(k);
+            m.fov = 1.0;
+            m.depth_min = 0.4;
+            m.depth_max = 4.0;
+            m.feature_count = 1;
+            m.feature_depth[0] = 1.0;
+        })
+        .unwrap();
+        let got = rx.try_recv().unwrap().expect("a valid frame");
+        assert!(got.feature_word.iter().all(|&w| w == 0));
+        assert!(got.feature_depth[1..].iter().all(|&d| d.to_bits() == 0));
+        assert!(got.ray_depth.iter().all(|&d| d.to_bits() == 0));
+    }
+}
+
 macro_rules! both {
     ($name:ident) => {
         mod $name {
@@ -156,6 +233,9 @@ both!(full_queue_drops_oldest_and_counts_it);
 both!(drain_is_bounded);
 both!(late_subscriber_gets_the_latched_plan);
 both!(limits_are_typed_errors_naming_service_and_limit);
+both!(restarted_publisher_starts_a_new_stream);
+both!(one_wild_stamp_or_seq_does_not_lock_the_stream_out);
+both!(send_with_starts_from_a_zeroed_sample);
 
 #[test]
 fn two_runs_on_one_topic_never_see_each_other() {
