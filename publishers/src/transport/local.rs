@@ -2,8 +2,9 @@
 //!
 //! Single-threaded by design (the lockstep executive runs every node on one thread). It keeps
 //! iceoryx2's semantics where they matter to a node: per-subscriber queues of the topic's buffer
-//! size with safe overflow (a full queue drops its oldest message), a history for late subscribers,
-//! and the same publisher/subscriber limits.
+//! size with safe overflow (a full queue drops its oldest message), a history that reaches late
+//! subscribers when a live publisher next sends or updates its connections, and the same
+//! publisher/subscriber limits.
 
 use std::any::Any;
 use std::cell::RefCell;
@@ -24,11 +25,27 @@ struct Channel<T> {
     sizing: ServiceSizing,
     publishers: usize,
     subscribers: Vec<Weak<RefCell<VecDeque<T>>>>,
+    /// Subscribers that joined since a publisher last ran: like iceoryx2, they get the history
+    /// only when a live publisher sends or updates its connections.
+    joined: Vec<Weak<RefCell<VecDeque<T>>>>,
     history: VecDeque<T>,
 }
 
 impl<T: Message> Channel<T> {
+    fn hand_over_history(&mut self) {
+        let skip = self
+            .history
+            .len()
+            .saturating_sub(self.sizing.subscriber_buffer);
+        for queue in self.joined.drain(..).filter_map(|q| q.upgrade()) {
+            queue
+                .borrow_mut()
+                .extend(self.history.iter().skip(skip).copied());
+        }
+    }
+
     fn deliver(&mut self, msg: &T) {
+        self.hand_over_history();
         let cap = self.sizing.subscriber_buffer;
         self.subscribers.retain(|q| q.strong_count() > 0);
         for queue in self.subscribers.iter().filter_map(Weak::upgrade) {
@@ -66,6 +83,7 @@ impl LocalTransport {
                 sizing: topic.sizing,
                 publishers: 0,
                 subscribers: Vec::new(),
+                joined: Vec::new(),
                 history: VecDeque::with_capacity(topic.sizing.history),
             }))
         });
@@ -115,11 +133,11 @@ impl Transport for LocalTransport {
                     max: c.sizing.max_subscribers,
                 });
             }
-            let mut items = VecDeque::with_capacity(c.sizing.subscriber_buffer);
-            let skip = c.history.len().saturating_sub(c.sizing.subscriber_buffer);
-            items.extend(c.history.iter().skip(skip).copied());
-            let queue = Rc::new(RefCell::new(items));
+            let queue = Rc::new(RefCell::new(VecDeque::with_capacity(
+                c.sizing.subscriber_buffer,
+            )));
             c.subscribers.push(Rc::downgrade(&queue));
+            c.joined.push(Rc::downgrade(&queue));
             queue
         };
         Ok(LocalSubscriber {
@@ -148,15 +166,20 @@ impl<T: Message> Publisher<T> for LocalPublisher<T> {
         Ok(())
     }
 
-    /// History is handed over when a subscriber is created, so there is nothing to do.
     fn update_connections(&mut self) -> Result<(), TransportError> {
+        self.channel.borrow_mut().hand_over_history();
         Ok(())
     }
 }
 
 impl<T: Message> Drop for LocalPublisher<T> {
+    /// History lives in the publishers, as in iceoryx2: it goes when the last one does.
     fn drop(&mut self) {
-        self.channel.borrow_mut().publishers -= 1;
+        let mut c = self.channel.borrow_mut();
+        c.publishers -= 1;
+        if c.publishers == 0 {
+            c.history.clear();
+        }
     }
 }
 
