@@ -135,7 +135,8 @@ fn every_message_type_round_trips_between_two_processes() {
 
     let mut child = Command::new(env!("CARGO_BIN_EXE_wire-probe"))
         .args(["echo", "--from", out.as_str(), "--to", back.as_str()])
-        .args(["--count", &expected.to_string(), "--timeout-s", "60"])
+        .args(["--count", &expected.to_string(), "--timeout-s", "60", "--hold"])
+        .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .spawn()
         .expect("spawn wire-probe");
@@ -154,6 +155,8 @@ fn every_message_type_round_trips_between_two_processes() {
             std::thread::sleep(Duration::from_millis(1));
         }
     }
+    // Only now may the child drop its publishers (and with them any sample we had not read).
+    drop(child.stdin.take());
     let status = child.wait().unwrap();
     assert!(status.success(), "echo child failed: {status}");
     assert_eq!(

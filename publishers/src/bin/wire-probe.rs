@@ -30,7 +30,7 @@ fn main() -> ExitCode {
         },
         _ => {
             eprintln!(
-                "usage: wire-probe topics | shm | echo --from RUN --to RUN [--count N] [--timeout-s S]"
+                "usage: wire-probe topics | shm | echo --from RUN --to RUN [--count N] [--timeout-s S] [--hold]"
             );
             return ExitCode::from(2);
         }
@@ -102,6 +102,9 @@ struct EchoOpts {
     to: RunId,
     count: usize,
     timeout: Duration,
+    /// Keep the publishers alive until stdin closes: iceoryx2 drops a publisher's unread samples
+    /// with the publisher, so a child that exited right after forwarding would race its reader.
+    hold: bool,
 }
 
 fn parse_echo(args: &[String]) -> Result<EchoOpts, String> {
@@ -109,8 +112,13 @@ fn parse_echo(args: &[String]) -> Result<EchoOpts, String> {
     let mut to = None;
     let mut count = usize::MAX;
     let mut timeout = Duration::from_secs(30);
+    let mut hold = false;
     let mut it = args.iter();
     while let Some(flag) = it.next() {
+        if flag == "--hold" {
+            hold = true;
+            continue;
+        }
         let value = it.next().ok_or_else(|| format!("{flag} needs a value"))?;
         match flag.as_str() {
             "--from" => from = Some(RunId::new(value).map_err(|e| e.to_string())?),
@@ -133,6 +141,7 @@ fn parse_echo(args: &[String]) -> Result<EchoOpts, String> {
         to: to.ok_or("--to is required")?,
         count,
         timeout,
+        hold,
     })
 }
 
@@ -214,5 +223,9 @@ fn echo(opts: &EchoOpts) -> Result<(), TransportError> {
         }
     }
     println!("forwarded {forwarded}");
+    if opts.hold {
+        // Read until EOF: the parent closes our stdin once it has read everything (or dies).
+        let _ = std::io::copy(&mut std::io::stdin().lock(), &mut std::io::sink());
+    }
     Ok(())
 }
