@@ -1,2 +1,5 @@
 //! swivel's control node and real-time executive: robot and camera EKFs, the merged estimate, the
 //! NMPC on Clarabel and plan following (DESIGN §4).
+
+pub mod estimation;
+pub mod nmpc;
