@@ -1,7 +1,8 @@
 //! What every swivel node shares about the robot and the world (DESIGN §1).
 //!
-//! So far: the typed configuration ([`config`]) and the base-and-camera kinematics
-//! ([`kinematics`]).
+//! So far: the typed configuration ([`config`]), the base-and-camera kinematics ([`kinematics`])
+//! and angle helpers ([`angle`]).
 
+pub mod angle;
 pub mod config;
 pub mod kinematics;

@@ -2,4 +2,6 @@
 //! NMPC on Clarabel and plan following (DESIGN §4).
 
 pub mod estimation;
+pub mod follower;
 pub mod nmpc;
+// pub mod obstacle_select;
