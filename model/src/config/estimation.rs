@@ -32,6 +32,15 @@ pub struct RobotEkf {
     pub imu_accel_variance: f64,
     /// Process noise Q (diagonal), squared state units per second.
     pub process_noise: RobotProcessNoise,
+    /// Scale the pose block (x, y, yaw) of Q by ‖(vx, vy, vyaw)‖², robot_localization's
+    /// `dynamic_process_noise_covariance`: a robot at rest gains no pose uncertainty.
+    pub dynamic_process_noise: bool,
+    /// Predict the body velocity with v̇ = a − ω×v, so that ax, ay are the specific force the
+    /// IMUs measure; false is robot_localization's v̇ = a.
+    pub rotating_frame_coupling: bool,
+    /// Oldest a measurement may be, relative to the filter's newest fused stamp, and still be
+    /// fused (at the filter's time, without prediction), s.
+    pub max_measurement_lag: f64,
     /// Wheel odometry; may fuse vx, vy, vyaw.
     pub wheel_odom: EkfInput,
     /// ICP odometry from the planner (covariance from the message); may fuse vx, vy, vyaw.
@@ -81,6 +90,11 @@ pub struct CameraEkf {
     pub imu_pairing_tolerance: f64,
     /// Process noise Q (diagonal), per second.
     pub process_noise: CameraProcessNoise,
+    /// Scale Q's γ entry by γ̇², as robot_localization's `dynamic_process_noise_covariance`.
+    pub dynamic_process_noise: bool,
+    /// Oldest a measurement may be, relative to the filter's newest fused stamp, and still be
+    /// fused (at the filter's time, without prediction), s.
+    pub max_measurement_lag: f64,
     /// Camera-joint encoder; may fuse yaw, vyaw.
     pub encoder: EkfInput,
     /// Differential IMU; may fuse vyaw.
@@ -163,6 +177,7 @@ impl RobotEkf {
         self.process_noise
             .validate()
             .map_err(|v| v.under("process_noise"))?;
+        non_negative("max_measurement_lag", self.max_measurement_lag)?;
         let inputs: [(&str, &EkfInput, &[StateField]); 5] = [
             ("wheel_odom", &self.wheel_odom, &[Vx, Vy, Vyaw]),
             ("icp_odom", &self.icp_odom, &[Vx, Vy, Vyaw]),
@@ -198,6 +213,7 @@ impl CameraEkf {
         positive("imu_pairing_tolerance", self.imu_pairing_tolerance)?;
         non_negative("process_noise.yaw", self.process_noise.yaw)?;
         non_negative("process_noise.vyaw", self.process_noise.vyaw)?;
+        non_negative("max_measurement_lag", self.max_measurement_lag)?;
         self.encoder
             .validate(&[Yaw, Vyaw])
             .map_err(|v| v.under("encoder"))?;
