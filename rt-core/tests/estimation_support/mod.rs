@@ -59,3 +59,38 @@ fn chi_square_quantiles_match_tables() {
     assert!((chi2_quantile(0.025, 100.0) - 74.222).abs() < 0.1);
     assert!((chi2_quantile(0.975, 100.0) - 129.561).abs() < 0.1);
 }
+
+/// The robot EKF's full state is finite and its covariance symmetric positive semi-definite.
+pub fn assert_robot_state_sane(ekf: &rt_core::estimation::RobotEkf) {
+    let (mean, cov) = ekf.state();
+    assert!(mean.iter().all(|v| v.is_finite()), "{mean:?}");
+    assert_covariance_sane::<8>(&cov);
+}
+
+/// A row-major covariance is finite, symmetric and positive semi-definite (up to rounding).
+pub fn assert_covariance_sane<const N: usize>(cov: &[f64]) {
+    assert!(cov.iter().all(|v| v.is_finite()), "{cov:?}");
+    let p = SMatrix::<f64, N, N>::from_row_slice(cov);
+    assert_eq!(p, p.transpose(), "asymmetric covariance");
+    // Semi-definite up to rounding: P + δI must factor.
+    let scale = p.diagonal().amax().max(1e-12);
+    let jitter = SMatrix::<f64, N, N>::identity() * (1e-12 * scale);
+    assert!(
+        (p + jitter).cholesky().is_some(),
+        "indefinite covariance {p}"
+    );
+}
+
+/// An IMU sample with yaw rate `rate_z` and x/y acceleration `accel`.
+pub fn imu(stamp_ns: u64, rate_z: f64, accel: [f64; 2]) -> publishers::msg::imu::Imu {
+    publishers::msg::imu::Imu {
+        header: publishers::Header { stamp_ns, seq: 0 },
+        gyro: [0.0, 0.0, rate_z],
+        accel: [accel[0], accel[1], 0.0],
+    }
+}
+
+/// The default (`hh`) configuration.
+pub fn config() -> model::config::Config {
+    model::config::Config::default_for(model::config::Scenario::Hh)
+}
