@@ -81,7 +81,8 @@ pub struct CameraEkf {
 impl CameraEkf {
     /// A filter at γ = `initial_angle` (0 if not finite), γ̇ = 0, covariance
     /// `initial_covariance`·I (configuration expected validated; variances below
-    /// [`MIN_VARIANCE`](super::fusion::MIN_VARIANCE) are raised to it).
+    /// [`MIN_VARIANCE`](super::fusion::MIN_VARIANCE) are raised to it). If the encoder's angle
+    /// is fused (not the default), `initial_angle` must be on the encoder's scale (its count 0).
     pub fn new(cfg: &CameraEkfConfig, initial_angle: f64) -> Self {
         let non_negative = |v: f64| if v.is_finite() { v.max(0.0) } else { 0.0 };
         let initial = Gaussian {

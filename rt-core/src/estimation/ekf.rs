@@ -32,12 +32,13 @@ pub struct Input<const M: usize> {
 }
 
 impl<const M: usize> Input<M> {
-    /// `threshold` in σ, as configured; NaN means no gate (robot_localization's default).
+    /// `threshold` in σ, as configured; NaN means no gate (robot_localization's default), and
+    /// a negative one rejects everything, as zero does.
     pub fn new(selection: Selection<M>, threshold: f64) -> Self {
         let threshold_sq = if threshold.is_nan() {
             f64::INFINITY
         } else {
-            threshold * threshold
+            threshold.max(0.0).powi(2)
         };
         Self {
             selection,

@@ -128,11 +128,6 @@ impl<const M: usize> Selection<M> {
     pub fn is_empty(&self) -> bool {
         !self.fused.iter().any(|&f| f)
     }
-
-    /// Whether slot `j` is fused.
-    pub fn fuses(&self, slot: usize) -> bool {
-        self.fused.get(slot).copied().unwrap_or(false)
-    }
 }
 
 /// Why [`correct`] refused a measurement; the prior is then to be kept unchanged.

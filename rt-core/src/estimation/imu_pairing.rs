@@ -131,7 +131,8 @@ impl DifferentialImu {
     }
 
     /// Ends both streams: decides every waiting camera sample with the base samples at hand and
-    /// counts every base sample left unpaired. Later samples start afresh.
+    /// counts every base sample left unpaired. Later samples continue the streams (their stamps
+    /// still may not go backwards).
     pub fn flush(&mut self) {
         while let Some(c) = self.camera.pop() {
             self.decide_one(c);

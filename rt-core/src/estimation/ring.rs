@@ -66,11 +66,6 @@ impl<T: Copy, const C: usize> Ring<T, C> {
     pub fn get_mut(&mut self, i: usize) -> Option<&mut T> {
         (i < self.len).then(|| &mut self.buf[(self.head + i) % C])
     }
-
-    pub fn clear(&mut self) {
-        self.head = 0;
-        self.len = 0;
-    }
 }
 
 #[cfg(test)]
