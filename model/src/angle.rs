@@ -2,14 +2,25 @@
 
 use std::f64::consts::{PI, TAU};
 
-/// `a` wrapped into (−π, π]. Non-finite input comes back unchanged (callers reject it).
-pub fn wrap(a: f64) -> f64 {
-    if !a.is_finite() {
-        return a;
+/// `angle` wrapped into (−π, π]. Finite inputs give finite outputs that differ from the input by
+/// a whole number of turns; non-finite input comes back unchanged (callers reject it).
+pub fn wrap(angle: f64) -> f64 {
+    if angle > -PI && angle <= PI {
+        // Most calls (innovations, small increments) need no arithmetic, which keeps them exact.
+        return angle;
     }
-    // rem_euclid gives [0, 2π); shift so that exactly −π maps to +π.
-    let r = (a + PI).rem_euclid(TAU) - PI;
-    if r <= -PI { r + TAU } else { r }
+    if !angle.is_finite() {
+        return angle;
+    }
+    let wrapped = angle - TAU * ((angle - PI) / TAU).ceil();
+    // Rounding in the subtraction can land a hair outside the interval.
+    if wrapped <= -PI {
+        wrapped + TAU
+    } else if wrapped > PI {
+        wrapped - TAU
+    } else {
+        wrapped
+    }
 }
 
 /// The 2π-equivalent of `a` nearest to `reference`: `reference + wrap(a − reference)`.

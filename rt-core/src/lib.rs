@@ -4,4 +4,3 @@
 pub mod estimation;
 pub mod follower;
 pub mod nmpc;
-// pub mod obstacle_select;

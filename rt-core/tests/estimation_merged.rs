@@ -38,10 +38,10 @@ fn merged_estimate_from_running_filters_sums_yaw_variances_exactly_and_validates
         assert_eq!(&s.merged_pose_cov[..8], &r.pose_cov[..8]);
         assert_eq!(s.robot_pose_cov, r.pose_cov);
         assert_eq!(s.robot_twist, r.twist);
-        let yaw = rt_core::estimation::angle::wrap(r.pose[2] + c.angle);
+        let yaw = model::angle::wrap(r.pose[2] + c.angle);
         assert_eq!(s.merged_pose, [r.pose[0], r.pose[1], yaw]);
         assert_eq!(s.merged_twist[2], r.twist[2] + c.rate);
-        assert_eq!(s.camera_angle, rt_core::estimation::angle::wrap(c.angle));
+        assert_eq!(s.camera_angle, model::angle::wrap(c.angle));
         assert!(c.angle_var > 0.0 && c.rate_var > 0.0);
     }
 }

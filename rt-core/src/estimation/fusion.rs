@@ -10,7 +10,7 @@
 use model::config::estimation::StateField;
 use nalgebra::{SMatrix, SVector};
 
-use super::angle::wrap;
+use model::angle::wrap;
 
 /// What happened to one measurement.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -10,9 +10,9 @@
 
 use publishers::msg::state::{SlamSource, State};
 
-use super::angle::wrap;
 use super::camera_ekf::CameraEstimate;
 use super::robot_ekf::RobotEstimate;
+use model::angle::wrap;
 
 /// Index of the yaw entry in a row-major 3×3 covariance.
 const YAW_YAW: usize = 8;

@@ -10,7 +10,6 @@
 //! - [`robot_ekf`] and [`camera_ekf`] fuse them (on [`ekf`], [`fusion`], [`robot_model`]);
 //! - [`merged`] builds the `state` message.
 
-pub mod angle;
 pub mod camera_ekf;
 pub mod camera_encoder;
 pub mod ekf;

@@ -17,10 +17,10 @@ use model::config::estimation::RobotEkf as RobotEkfConfig;
 use model::config::estimation::{EkfInput as EkfInputConfig, StateField};
 use nalgebra::{Matrix2, Matrix3, SMatrix};
 
-use super::angle::wrap;
 use super::ekf::{Filter, Input};
 use super::fusion::{EkfCounters, FuseOutcome, Gaussian, Selection, floored_variance};
 use super::robot_model::{self as m, RobotMotion};
+use model::angle::wrap;
 
 /// The robot EKF's inputs, for per-input counters.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -11,9 +11,9 @@
 use model::config::estimation::RobotEkf as RobotEkfConfig;
 use nalgebra::{SMatrix, SVector};
 
-use super::angle::wrap;
 use super::ekf::ProcessModel;
 use super::fusion::{Gaussian, symmetric};
+use model::angle::wrap;
 
 /// State dimension.
 pub const N: usize = 8;

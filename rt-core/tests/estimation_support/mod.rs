@@ -45,7 +45,7 @@ pub fn nees<const N: usize>(error: [f64; N], cov: &[f64]) -> f64 {
 
 /// An angle difference wrapped into (−π, π].
 pub fn angle_diff(a: f64, b: f64) -> f64 {
-    rt_core::estimation::angle::wrap(a - b)
+    model::angle::wrap(a - b)
 }
 
 /// The stamp of sample `k` of a stream at `rate_hz` starting at `offset_ns`.
