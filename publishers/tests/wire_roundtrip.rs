@@ -135,7 +135,13 @@ fn every_message_type_round_trips_between_two_processes() {
 
     let mut child = Command::new(env!("CARGO_BIN_EXE_wire-probe"))
         .args(["echo", "--from", out.as_str(), "--to", back.as_str()])
-        .args(["--count", &expected.to_string(), "--timeout-s", "60", "--hold"])
+        .args([
+            "--count",
+            &expected.to_string(),
+            "--timeout-s",
+            "60",
+            "--hold",
+        ])
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .spawn()

@@ -41,7 +41,11 @@ fn without_a_plan_the_follower_waits_and_holds_still() {
     assert_eq!(f.state(), ControlState::Waiting);
     assert!(f.holds_still());
     assert_eq!(f.target(pose(0.0, 0.0, 0.0)), None);
-    f.take_plan(0, &plan(0, &[([1.0, 0.0], 0.0, false)]), pose(0.0, 0.0, 0.0));
+    f.take_plan(
+        0,
+        &plan(0, &[([1.0, 0.0], 0.0, false)]),
+        pose(0.0, 0.0, 0.0),
+    );
     assert_eq!(f.state(), ControlState::Waiting);
     assert_eq!(f.plan_id(), 0);
 }

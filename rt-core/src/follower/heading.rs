@@ -44,7 +44,11 @@ impl HeadingBlend {
         // nearest φ_t, since ψ* − φ_t is a positive multiple of φ_opt − φ_t.
         let phi_t = nearest_branch(phi_t, camera_yaw);
         let phi_opt = nearest_branch(phi_opt, phi_t);
-        let d = if d.is_finite() { d.max(MIN_DISTANCE) } else { f64::MAX };
+        let d = if d.is_finite() {
+            d.max(MIN_DISTANCE)
+        } else {
+            f64::MAX
+        };
         let w_t = (-self.near * d).exp();
         let w_opt = (-self.far / d).exp();
         let sum = w_t + w_opt;
