@@ -1,0 +1,65 @@
+//! Ray casting allocates nothing per ray (DESIGN §10: a test asserts no allocation on the hot path).
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell as StdCell;
+use std::f64::consts::TAU;
+use std::ops::ControlFlow;
+
+use model::raycast::{RangeLimits, Ray, UnknownCells};
+use model::world::World;
+
+/// Counts allocations made by the current thread.
+struct Counting;
+
+thread_local! {
+    static ALLOCATIONS: StdCell<u64> = const { StdCell::new(0) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.with(|n| n.set(n.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations() -> u64 {
+    ALLOCATIONS.with(StdCell::get)
+}
+
+#[test]
+fn casting_and_visiting_allocate_nothing() {
+    let world = World::load("apartment").unwrap();
+    let grid = world.grid();
+    let start = world.start_pose(None).unwrap();
+    let limits = RangeLimits::new(0.1, 50.0).unwrap();
+    let rays: Vec<Ray> = (0..3600)
+        .map(|k| Ray::from_angle([start.x, start.y], f64::from(k) * TAU / 3600.0).unwrap())
+        .collect();
+    let before = allocations();
+    let mut hits = 0usize;
+    let mut cells = 0usize;
+    for ray in &rays {
+        hits += usize::from(
+            grid.cast(ray, limits, UnknownCells::Block)
+                .range()
+                .is_some(),
+        );
+        grid.visit_cells(ray, 4.0, |_| {
+            cells += 1;
+            ControlFlow::Continue(())
+        });
+    }
+    assert_eq!(allocations() - before, 0);
+    // The counter does count: one small allocation shows.
+    let boxed = std::hint::black_box(Box::new(hits));
+    assert_eq!(allocations() - before, 1, "{boxed}");
+    assert_eq!(hits, 3600, "a closed world returns every ray");
+    assert!(cells > 3600 * 10);
+}
