@@ -326,3 +326,342 @@ fn check_without_paths_is_a_usage_error() {
     let output = swivel(&[Path::new("check")]);
     assert_eq!(output.status.code(), Some(2));
 }
+
+// ---- worlds -------------------------------------------------------------------------------------
+
+/// A 20 × 16 map at 0.1 m from (−1, −1): an occupied border, a 2 × 3 block at cells (3..5, 3..6),
+/// an unknown 4 × 3 patch at cells (12..16, 2..5), free elsewhere. Returns the PGM (P5).
+fn good_pgm() -> Vec<u8> {
+    let (w, h) = (20usize, 16usize);
+    let mut out = format!("P5\n# test map\n{w} {h}\n255\n").into_bytes();
+    for row in 0..h {
+        let y = h - 1 - row; // image row 0 is the top of the map
+        for x in 0..w {
+            let border = x == 0 || y == 0 || x == w - 1 || y == h - 1;
+            let block = (3..5).contains(&x) && (3..6).contains(&y);
+            let unknown = (12..16).contains(&x) && (2..5).contains(&y);
+            out.push(if border || block {
+                0
+            } else if unknown {
+                205
+            } else {
+                254
+            });
+        }
+    }
+    out
+}
+
+const GOOD_YAML: &str = "image: good.pgm\nresolution: 0.1\norigin: [-1.0, -1.0, 0.0]\nnegate: 0\n\
+                         occupied_thresh: 0.65\nfree_thresh: 0.196\nstart: [0.05, 0.05, 1.5]\n";
+
+/// Writes a map into `dir` as `map.yaml` with the image `good.pgm`; returns the YAML's path.
+fn write_world(dir: &Path, yaml: &str, pgm: &[u8]) -> PathBuf {
+    fs::create_dir_all(dir).unwrap();
+    fs::write(dir.join("good.pgm"), pgm).unwrap();
+    let path = dir.join("map.yaml");
+    fs::write(&path, yaml).unwrap();
+    path
+}
+
+#[test]
+fn shipped_worlds_report_size_areas_and_a_free_start() {
+    let output = swivel(&[
+        Path::new("check"),
+        Path::new("apartment"),
+        Path::new("configs/worlds/bistro.yaml"),
+    ]);
+    let err = stderr(&output);
+    assert!(output.status.success(), "{err}");
+    assert_eq!(
+        err.lines().collect::<Vec<_>>(),
+        [
+            "ok apartment: 350×280 cells at 0.05 m (17.50×14.00 m); free 161.3 m² (64512 cells), \
+             occupied 53.2 m² (21288 cells), unknown 30.5 m² (12200 cells); start (2.50, 3.60, \
+             0.00) free",
+            "ok configs/worlds/bistro.yaml: 340×290 cells at 0.05 m (17.00×14.50 m); free 179.2 \
+             m² (71680 cells), occupied 36.8 m² (14720 cells), unknown 30.5 m² (12200 cells); \
+             start (2.00, 8.00, 0.00) free",
+        ]
+    );
+}
+
+#[test]
+fn a_good_map_reports_its_areas_and_configs_still_check_beside_it() {
+    let dir = scratch("good_world");
+    let yaml = write_world(&dir, GOOD_YAML, &good_pgm());
+    let output = swivel(&[Path::new("check"), &yaml, Path::new("configs/nmpc.toml")]);
+    let err = stderr(&output);
+    assert!(output.status.success(), "{err}");
+    let want = format!(
+        "ok {}: 20×16 cells at 0.1 m (2.00×1.60 m); free 2.3 m² (234 cells), occupied 0.7 m² \
+         (74 cells), unknown 0.1 m² (12 cells); start (0.05, 0.05, 1.50) free\nok configs/nmpc.toml\n",
+        yaml.display()
+    );
+    assert_eq!(err, want);
+    // Without a start the world is still valid, and the line says how to give one.
+    let no_start = GOOD_YAML.replace("start: [0.05, 0.05, 1.5]\n", "");
+    let yaml = write_world(&dir.join("no_start"), &no_start, &good_pgm());
+    let output = swivel(&[Path::new("check"), &yaml]);
+    let err = stderr(&output);
+    assert!(output.status.success(), "{err}");
+    assert!(
+        err.trim_end()
+            .ends_with("; no start pose (pass --start X,Y,YAW)"),
+        "{err}"
+    );
+}
+
+#[test]
+fn the_papers_maps_check_with_the_references_counts() {
+    let shared = Path::new(REPO).join("../shared/worlds");
+    for (name, counts) in [
+        (
+            "small_house",
+            "(60791 cells), occupied 36.8 m² (14712 cells), unknown 775.3 m² (310138 cells)",
+        ),
+        (
+            "cafe",
+            "(66328 cells), occupied 42.4 m² (16943 cells), unknown 755.9 m² (302370 cells)",
+        ),
+    ] {
+        let path = shared.join(format!("{name}.yaml"));
+        if !path.exists() {
+            println!(
+                "note: {} is absent; skipping the paper's map {name}",
+                path.display()
+            );
+            continue;
+        }
+        let output = swivel(&[Path::new("check"), &path]);
+        let err = stderr(&output);
+        assert!(output.status.success(), "{err}");
+        assert!(
+            err.contains("621×621 cells at 0.05 m (31.05×31.05 m)"),
+            "{err}"
+        );
+        assert!(err.contains(counts), "{name}: {err}");
+    }
+}
+
+/// One malformed world: what to change, the problem the line must name, and the file it starts with.
+struct WorldCase {
+    what: &'static str,
+    yaml: String,
+    pgm: Vec<u8>,
+    contains: &'static str,
+    /// The error line starts with the YAML's path (true) or the image's (false).
+    names_yaml: bool,
+}
+
+fn world_corpus() -> Vec<WorldCase> {
+    let good = good_pgm();
+    let set = |from: &str, to: &str| {
+        assert!(GOOD_YAML.contains(from), "{from}");
+        GOOD_YAML.replace(from, to)
+    };
+    let yaml_case = |what, yaml: String, contains| WorldCase {
+        what,
+        yaml,
+        pgm: good.clone(),
+        contains,
+        names_yaml: true,
+    };
+    let image_case = |what, pgm: Vec<u8>, contains| WorldCase {
+        what,
+        yaml: GOOD_YAML.to_owned(),
+        pgm,
+        contains,
+        names_yaml: false,
+    };
+    let header_len = b"P5\n# test map\n20 16\n255\n".len();
+    let mut too_long = good.clone();
+    too_long.extend([254; 7]);
+    let mut bad_magic = good.clone();
+    bad_magic[1] = b'6';
+    vec![
+        yaml_case(
+            "missing image file",
+            set("image: good.pgm", "image: nothing.pgm"),
+            "nothing.pgm cannot be read",
+        ),
+        yaml_case(
+            "missing image key",
+            set("image: good.pgm\n", ""),
+            "missing field `image`",
+        ),
+        image_case("bad magic", bad_magic, "bad magic \"P6\": not a PGM image"),
+        image_case(
+            "a PNG",
+            b"\x89PNG\r\n\x1a\n\0\0\0\rIHDR".to_vec(),
+            "not a PGM image",
+        ),
+        image_case(
+            "truncated data",
+            good[..good.len() - 30].to_vec(),
+            "truncated PGM data: 290 of the 320 pixels a 20×16 image needs",
+        ),
+        image_case(
+            "more pixels than width × height",
+            too_long,
+            "PGM size mismatch",
+        ),
+        image_case(
+            "header that ends early",
+            good[..header_len - 5].to_vec(),
+            "bad PGM header",
+        ),
+        image_case(
+            "maxval 0",
+            b"P5\n20 16\n0\n".to_vec(),
+            "bad PGM header: maxval must be in 1..=65535, got 0",
+        ),
+        image_case(
+            "ASCII map with too few pixels",
+            b"P2\n2 2\n255\n254 254 0\n".to_vec(),
+            "truncated PGM data: 3 of the 4 pixels",
+        ),
+        image_case(
+            "sample above maxval",
+            b"P2\n2 1\n100\n0 101\n".to_vec(),
+            "bad PGM pixel 1: 101 is above maxval 100",
+        ),
+        yaml_case(
+            "unknown key",
+            format!("{GOOD_YAML}colour: red\n"),
+            ":8:1: unknown field `colour`",
+        ),
+        yaml_case(
+            "threshold out of range",
+            set("occupied_thresh: 0.65", "occupied_thresh: 1.5"),
+            ":5:1: occupied_thresh must be in [0, 1], got 1.5",
+        ),
+        yaml_case(
+            "free threshold above occupied",
+            set("free_thresh: 0.196", "free_thresh: 0.7"),
+            ":6:1: free_thresh must be < occupied_thresh, got 0.7 >= 0.65",
+        ),
+        yaml_case(
+            "zero resolution",
+            set("resolution: 0.1", "resolution: 0"),
+            ":2:1: resolution must be finite and > 0",
+        ),
+        yaml_case(
+            "negative resolution",
+            set("resolution: 0.1", "resolution: -0.05"),
+            "resolution must be finite and > 0 (m per cell), got -0.05",
+        ),
+        yaml_case(
+            "origin yaw",
+            set("[-1.0, -1.0, 0.0]", "[-1.0, -1.0, 0.3]"),
+            ":3:1: origin yaw must be 0 (swivel does not rotate maps), got 0.3",
+        ),
+        yaml_case(
+            "non-finite origin",
+            set("[-1.0, -1.0, 0.0]", "[.nan, -1.0, 0.0]"),
+            ":3:1: origin must be finite",
+        ),
+        yaml_case(
+            "start in an obstacle",
+            set("[0.05, 0.05, 1.5]", "[-0.65, -0.55, 0.0]"),
+            ":7:1: start (-0.65, -0.55) is in an occupied cell",
+        ),
+        yaml_case(
+            "start in unknown space",
+            set("[0.05, 0.05, 1.5]", "[0.35, -0.65, 0.0]"),
+            "start (0.35, -0.65) is in an unknown cell",
+        ),
+        yaml_case(
+            "start outside the map",
+            set("[0.05, 0.05, 1.5]", "[5.0, 0.0, 0.0]"),
+            "start (5.00, 0.00) is outside the map, which spans x [-1, 1) and y [-1, 0.6) m",
+        ),
+        yaml_case(
+            "start with two numbers",
+            set("[0.05, 0.05, 1.5]", "[0.05, 0.05]"),
+            ":7:1: start must be [x, y, yaw], got 2 values",
+        ),
+        yaml_case(
+            "negate not 0 or 1",
+            set("negate: 0", "negate: 3"),
+            ":4:9: negate: invalid value: integer `3`, expected 0, 1, false or true",
+        ),
+        yaml_case(
+            "unknown mode",
+            format!("{GOOD_YAML}mode: fuzzy\n"),
+            "mode: unknown variant `fuzzy`, expected one of `trinary`, `scale`, `raw`",
+        ),
+        yaml_case(
+            "YAML syntax error",
+            set("image: good.pgm", "image: 'good.pgm"),
+            "while scanning a quoted scalar",
+        ),
+    ]
+}
+
+#[test]
+fn malformed_worlds_exit_2_with_one_line_naming_the_problem() {
+    let dir = scratch("world_corpus");
+    let cases = world_corpus();
+    assert!(cases.len() >= 8);
+    for (i, case) in cases.iter().enumerate() {
+        let case_dir = dir.join(i.to_string());
+        let yaml = write_world(&case_dir, &case.yaml, &case.pgm);
+        let output = swivel(&[Path::new("check"), &yaml]);
+        let err = stderr(&output);
+        let what = case.what;
+        assert_eq!(output.status.code(), Some(2), "{what}: {err}");
+        assert!(!err.contains("panicked"), "{what}: {err}");
+        assert_eq!(
+            err.trim_end().lines().count(),
+            1,
+            "{what}: not one line: {err}"
+        );
+        assert!(err.contains(case.contains), "{what}: {err}");
+        let file = if case.names_yaml {
+            yaml
+        } else {
+            case_dir.join("good.pgm")
+        };
+        assert!(
+            err.starts_with(&format!("{}:", file.display())),
+            "{what}: does not start with {}: {err}",
+            file.display()
+        );
+    }
+}
+
+#[test]
+fn missing_worlds_and_unknown_names_exit_2() {
+    let output = swivel(&[Path::new("check"), Path::new("/nonexistent/swivel/w.yaml")]);
+    assert_eq!(output.status.code(), Some(2));
+    let err = stderr(&output);
+    assert!(
+        err.starts_with("/nonexistent/swivel/w.yaml: cannot read: "),
+        "{err}"
+    );
+    assert_eq!(err.lines().count(), 1, "{err}");
+    let output = swivel(&[Path::new("check"), Path::new("castle")]);
+    assert_eq!(output.status.code(), Some(2));
+    assert_eq!(
+        stderr(&output),
+        "unknown world \"castle\": the shipped worlds are apartment, bistro; a map file must end \
+         in .yaml\n"
+    );
+}
+
+#[test]
+fn check_help_says_how_worlds_and_configs_are_told_apart() {
+    let output = swivel(&[Path::new("check"), Path::new("--help")]);
+    assert!(output.status.success());
+    let help = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        help.contains("A path ending in .yaml or .yml is a world"),
+        "{help}"
+    );
+    assert!(help.contains("apartment, bistro"), "{help}");
+    assert!(
+        help.contains("Anything else is a configuration file"),
+        "{help}"
+    );
+}

@@ -124,9 +124,11 @@ impl StartProblem {
                 let [ox, oy] = grid.origin();
                 let [sx, sy] = grid.size_m();
                 format!(
-                    "{at} is outside the map, which spans x [{ox}, {}) and y [{oy}, {}) m",
-                    ox + sx,
-                    oy + sy
+                    "{at} is outside the map, which spans x [{}, {}) and y [{}, {}) m",
+                    metres(ox),
+                    metres(ox + sx),
+                    metres(oy),
+                    metres(oy + sy)
                 )
             }
             Self::Occupied => {
@@ -176,8 +178,7 @@ impl World {
     /// `.yaml` / `.yml`.
     pub fn load(name_or_path: &str) -> Result<Self, WorldError> {
         if is_map_path(name_or_path) {
-            let map = map_io::load(Path::new(name_or_path))?;
-            return Self::from_map(name_or_path, map);
+            return Self::load_path(Path::new(name_or_path));
         }
         let shipped = SHIPPED
             .iter()
@@ -196,6 +197,17 @@ impl World {
             }
         })?;
         Self::from_map(name_or_path, map)
+    }
+
+    /// The map YAML at `path`, whatever its extension.
+    pub fn load_path(path: &Path) -> Result<Self, WorldError> {
+        let map = map_io::load(path)?;
+        Self::from_map(&path.display().to_string(), map)
+    }
+
+    /// Whether `name` is a shipped world's name.
+    pub fn is_shipped(name: &str) -> bool {
+        shipped_names().any(|n| n == name)
     }
 
     /// The default world, `apartment`.
@@ -246,6 +258,17 @@ impl World {
                 world: self.name.clone(),
             }),
         }
+    }
+}
+
+/// A coordinate to the millimetre, without trailing zeros (`-1`, `0.6`, `-15.525`).
+fn metres(v: f64) -> String {
+    let text = format!("{v:.3}");
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    if text == "-0" {
+        "0".to_owned()
+    } else {
+        text.to_owned()
     }
 }
 

@@ -53,19 +53,6 @@ pub enum MapError {
     Image { image: String, problem: PgmError },
 }
 
-impl MapError {
-    /// The file and position the error points at (the image for image errors).
-    pub fn file(&self) -> &str {
-        match self {
-            Self::Read { path, .. } => path,
-            Self::Yaml { at, .. } | Self::Invalid { at, .. } | Self::ImageRead { at, .. } => {
-                &at.file
-            }
-            Self::Image { image, .. } => image,
-        }
-    }
-}
-
 /// `text` on one line: line breaks become spaces.
 pub(crate) fn one_line(text: &str) -> String {
     text.split(['\n', '\r'])

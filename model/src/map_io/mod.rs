@@ -33,15 +33,6 @@ pub struct MapFile {
     pub yaml_name: String,
     /// The image's path: the YAML's `image`, joined to the YAML's directory unless absolute.
     pub image_path: PathBuf,
-    /// The YAML's text (for locating keys in later errors).
-    pub yaml_text: String,
-}
-
-impl MapFile {
-    /// Where `key` is written in the YAML, for errors about its value.
-    pub fn locate(&self, key: &str) -> Location {
-        MapYaml::locate(&self.yaml_name, &self.yaml_text, key)
-    }
 }
 
 /// Loads the map whose YAML is at `path`.
@@ -82,7 +73,6 @@ where
         yaml,
         yaml_name: yaml_name.to_owned(),
         image_path,
-        yaml_text: yaml_text.to_owned(),
     })
 }
 
