@@ -524,3 +524,49 @@ fn the_visitor_yields_the_traversed_cells_in_order() {
     assert_eq!(at_max, [(0, 3.0, 4.0), (1, 4.0, 4.0)]);
     assert!(visits(&grid, &Ray::new([-3.0, 0.5], [0.0, 1.0]).unwrap(), 100.0).is_empty());
 }
+
+#[test]
+fn odd_inputs_give_answers_not_panics() {
+    let (grid, _, _) = room();
+    let origins = [
+        [1e300, -1e300],
+        [-1e15, 0.3],
+        [0.3, 1e15],
+        [ORIGIN[0], ORIGIN[1]],
+        [ORIGIN[0] + 6.0, ORIGIN[1] + 4.0],
+        [f64::MIN_POSITIVE, -f64::MIN_POSITIVE],
+    ];
+    let directions = [
+        [1.0, 0.0],
+        [-1.0, 1e-13],
+        [1e-300, -1.0],
+        [3.0, -4.0],
+        [-1e-11, 1.0],
+    ];
+    for origin in origins {
+        for dir in directions {
+            let ray = Ray::new(origin, dir).unwrap();
+            for max in [0.0, 1e-12, 5.0, f64::INFINITY] {
+                let limits = RangeLimits::new(0.0, max).unwrap();
+                for unknown in [UnknownCells::Block, UnknownCells::PassThrough] {
+                    match grid.cast(&ray, limits, unknown) {
+                        RayHit::Hit(t) => assert!(t >= 0.0 && t <= max, "{origin:?} {dir:?}: {t}"),
+                        RayHit::TooClose(_) => panic!("no minimum range was set"),
+                        RayHit::Miss => {}
+                    }
+                }
+            }
+            for max in [f64::NAN, -1.0, 0.0, f64::INFINITY] {
+                let mut last = f64::NEG_INFINITY;
+                grid.visit_cells(&ray, max, |v| {
+                    assert!(
+                        v.enter >= last && v.exit >= v.enter,
+                        "{origin:?} {dir:?}: {v:?}"
+                    );
+                    last = v.enter;
+                    ControlFlow::Continue(())
+                });
+            }
+        }
+    }
+}
