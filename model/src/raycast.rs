@@ -288,11 +288,10 @@ impl OccupancyGrid {
             let grazed = x.two || y.two;
             for cx in x.lo..=x.lo + i64::from(x.two) {
                 for cy in y.lo..=y.lo + i64::from(y.two) {
-                    let enter = t;
                     if touch(Touch {
                         x: cx,
                         y: cy,
-                        enter,
+                        enter: t,
                         exit,
                         grazed,
                     })
