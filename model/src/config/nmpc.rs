@@ -40,6 +40,9 @@ pub struct NmpcConfig {
     pub q_yaw_robot: f64,
     /// Scale in the obstacle residual exp(scale/d²) − 1, m².
     pub obstacle_residual_scale: f64,
+    /// Weight on the camera joint angle γ = ψ_c − θ (wrapped), per rad²: makes the split of a
+    /// heading between base yaw and joint angle unique.
+    pub q_gamma: f64,
 
     /// |vx| bound, m/s.
     pub v_x_max: f64,
@@ -66,6 +69,9 @@ pub struct NmpcConfig {
     pub qp_max_iterations: u32,
     /// Wall-clock budget of one tick's solve, s.
     pub solve_deadline: f64,
+    /// Time between two solves, s: the warm start shifts the previous plan by solve_period/dt
+    /// stages.
+    pub solve_period: f64,
     /// Consecutive failed solves after which the status becomes INVALID.
     pub max_consecutive_failures: u32,
 
@@ -109,6 +115,7 @@ impl NmpcConfig {
             ("q_yaw", self.q_yaw),
             ("q_obs", self.q_obs),
             ("q_yaw_robot", self.q_yaw_robot),
+            ("q_gamma", self.q_gamma),
         ] {
             non_negative(field, weight)?;
         }
@@ -169,6 +176,14 @@ impl NmpcConfig {
         positive("kkt_tolerance", self.kkt_tolerance)?;
         count_at_least("qp_max_iterations", self.qp_max_iterations, 1)?;
         positive("solve_deadline", self.solve_deadline)?;
+        positive("solve_period", self.solve_period)?;
+        // A solve may not take longer than the time until the next one.
+        not_above(
+            "solve_deadline",
+            self.solve_deadline,
+            "solve_period",
+            self.solve_period,
+        )?;
         count_at_least("max_consecutive_failures", self.max_consecutive_failures, 1)?;
 
         positive("dist_tolerance", self.dist_tolerance)?;
