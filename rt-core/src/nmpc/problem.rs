@@ -1,0 +1,171 @@
+//! The QP's values at one linearisation point: the Gauss-Newton model of the NMPC's least-squares
+//! cost and its constraints around a plan, written in place into preallocated buffers.
+//!
+//! Cost ½ Σ_k Σ w·r² (reference §2.1, with ACADO's ½ of the Gauss-Newton QP), residuals r per stage:
+//! - controls u_k, k = 0..N−1: [v_x, v_y, ω_r, ω_c] with the velocity weights;
+//! - states x_k, k = 1..N (x₀ is the measurement): p_x − g_x, p_y − g_y (q_x, q_y);
+//!   wrap(ψ_c − ψ*) (q_yaw); wrap(ψ_c − θ) (q_gamma); wrap(θ − ramp_k) (q_yaw_robot, if > 0);
+//! - obstacles at k = 1..N−1 (the reference's terminal cost has none): exp(s/d²) − 1 (q_obs).
+//!
+//! P = JᵀWJ and q = JᵀW·r at the plan, so the QP's minimiser is the Gauss-Newton step Δz. All
+//! Jacobians are constant except the obstacles', so only the position blocks of P change.
+
+use super::dynamics::{NU, NX, Vec4, rk4_step};
+use super::layout::{Layout, ROTATION_SIGNS, STATE_HESSIAN_ENTRIES};
+use super::plan::Plan;
+use super::residuals::{distance, obstacle_residual, wrap};
+use super::settings::{MAX_OBSTACLES, NmpcSettings};
+use super::sqp::ObstaclePoint;
+
+/// What the plan is steered towards in one solve.
+#[derive(Clone, Copy, Debug)]
+pub struct Targets<'a> {
+    /// Goal position, every stage and the terminal one.
+    pub goal: [f64; 2],
+    /// Camera world-heading reference ψ*, any branch (the residual is wrapped).
+    pub heading: f64,
+    /// Robot-yaw reference per stage 0..=N (used when the yaw-robot weight is > 0).
+    pub yaw_ramp: &'a [f64],
+    /// Obstacle points (≤ [`MAX_OBSTACLES`]) at the time of x₀; moving ones are predicted.
+    pub obstacles: &'a [ObstaclePoint],
+    /// Smallest allowed distance, m.
+    pub min_dist: f64,
+    /// Obstacle residual weight.
+    pub q_obs: f64,
+}
+
+/// P (upper-triangle values), q, A (values) and b of one QP, in the layout's patterns.
+#[derive(Clone, Debug, PartialEq)]
+pub struct QpData {
+    pub p: Vec<f64>,
+    pub q: Vec<f64>,
+    pub a: Vec<f64>,
+    pub b: Vec<f64>,
+}
+
+impl QpData {
+    /// Buffers for `layout`, with A's constant entries written.
+    pub fn new(layout: &Layout) -> Self {
+        let mut data = QpData {
+            p: vec![0.0; layout.p_nnz()],
+            q: vec![0.0; layout.n()],
+            a: vec![0.0; layout.a_nnz()],
+            b: vec![0.0; layout.m()],
+        };
+        layout.write_constants(&mut data.a);
+        data
+    }
+
+    /// Whether every value is finite (a NaN anywhere would make Clarabel fail obscurely).
+    pub fn is_finite(&self) -> bool {
+        [&self.p, &self.q, &self.a, &self.b]
+            .iter()
+            .all(|v| v.iter().all(|x| x.is_finite()))
+    }
+
+    /// Linearises around `plan` (whose x₀ is the measurement) and overwrites every variable value.
+    pub fn fill(
+        &mut self,
+        layout: &Layout,
+        settings: &NmpcSettings,
+        plan: &Plan,
+        targets: &Targets,
+    ) {
+        let n = layout.horizon();
+        let dt = settings.dt();
+        let w = settings.weights();
+        let lim = layout.limits();
+        let (x, u) = (plan.states(), plan.controls());
+
+        for k in 0..n {
+            let step = rk4_step(&Vec4::from(x[k]), &Vec4::from(u[k]), dt);
+            layout.write_dynamics(&mut self.a, k, &step);
+            for i in 0..NX {
+                // The gap: where the plan's next knot misses this interval's end.
+                self.b[layout.dynamics_row(k, i)] = step.x_next[i] - x[k + 1][i];
+            }
+            layout.write_control_hessian(&mut self.p, k, &w.velocity);
+            let uk = u[k];
+            for j in 0..NU {
+                self.q[layout.u_col(k, j)] = w.velocity[j] * uk[j];
+                if lim.fixed[j] {
+                    self.b[layout.fixed_row(k, j)] = -uk[j];
+                } else {
+                    let r = layout.box_row(k, j);
+                    self.b[r] = lim.bound[j] - uk[j];
+                    self.b[r + 1] = lim.bound[j] + uk[j];
+                }
+            }
+            if lim.rotation_rows {
+                for (r, &(sr, sc)) in ROTATION_SIGNS.iter().enumerate() {
+                    self.b[layout.rotation_row(k, r)] = lim.v_rot - sr * uk[2] - sc * uk[3];
+                }
+            }
+            if lim.speed_cone {
+                let r = layout.cone_row(k);
+                self.b[r] = lim.v_tr;
+                self.b[r + 1] = uk[0];
+                self.b[r + 2] = uk[1];
+            }
+        }
+
+        let scale = settings.obstacle_residual_scale();
+        for k in 1..=n {
+            let xk = x[k];
+            // Upper triangle of the state block, see STATE_HESSIAN_ENTRIES.
+            let mut h = [0.0; STATE_HESSIAN_ENTRIES];
+            let mut g = [0.0; NX];
+            h[0] += w.position[0];
+            g[0] += w.position[0] * (xk[0] - targets.goal[0]);
+            h[2] += w.position[1];
+            g[1] += w.position[1] * (xk[1] - targets.goal[1]);
+            let e = wrap(xk[3] - targets.heading);
+            h[5] += w.heading;
+            g[3] += w.heading * e;
+            // γ = ψ_c − θ: J = [0, 0, −1, 1].
+            let e = wrap(xk[3] - xk[2]);
+            h[3] += w.gamma;
+            h[4] -= w.gamma;
+            h[5] += w.gamma;
+            g[2] -= w.gamma * e;
+            g[3] += w.gamma * e;
+            if w.yaw_robot > 0.0 {
+                let e = wrap(xk[2] - targets.yaw_ramp[k]);
+                h[3] += w.yaw_robot;
+                g[2] += w.yaw_robot * e;
+            }
+
+            let t = k as f64 * dt;
+            for o in 0..MAX_OBSTACLES {
+                let row = layout.obstacle_row(k, o);
+                let Some(ob) = targets.obstacles.get(o) else {
+                    // Absent: 0·z ≤ 1, trivially satisfied, and no cost.
+                    layout.write_obstacle_row(&mut self.a, k, o, [0.0, 0.0]);
+                    self.b[row] = 1.0;
+                    continue;
+                };
+                let at = [
+                    ob.position[0] + ob.velocity[0] * t,
+                    ob.position[1] + ob.velocity[1] * t,
+                ];
+                let dist = distance([xk[0], xk[1]], at);
+                // d(p̄) + ∇d·Δp ≥ min_dist.
+                layout.write_obstacle_row(&mut self.a, k, o, dist.grad);
+                self.b[row] = dist.d - targets.min_dist;
+                if k < n && targets.q_obs > 0.0 {
+                    let (r, jr) = obstacle_residual(&dist, scale, targets.min_dist);
+                    let q = targets.q_obs;
+                    h[0] += q * jr[0] * jr[0];
+                    h[1] += q * jr[0] * jr[1];
+                    h[2] += q * jr[1] * jr[1];
+                    g[0] += q * r * jr[0];
+                    g[1] += q * r * jr[1];
+                }
+            }
+            layout.write_state_hessian(&mut self.p, k, &h);
+            for i in 0..NX {
+                self.q[layout.x_col(k, i)] = g[i];
+            }
+        }
+    }
+}

@@ -1,0 +1,363 @@
+//! The NMPC itself: the Gauss-Newton SQP/RTI loop over the persistent QP solver, the warm start
+//! from the shifted previous plan, and the fallback when a solve fails or runs out of time.
+//!
+//! One `solve` (reference §2.2): shift the plan by one solve period; linearise around it with x₀
+//! the measurement; solve the QP; take the full step (Gauss-Newton, no line search, as ACADO's RTI);
+//! repeat up to `max_sqp_iterations` times, stopping once the KKT value ([`kkt`](super::kkt)) is
+//! below `kkt_tolerance`. One iteration is the real-time iteration (RTI).
+//!
+//! Failures never panic and always give a finite control within the limits: a non-finite input, a
+//! failed QP, a deadline or a spent iteration budget anywhere in the solve discard the whole solve
+//! and return the shifted previous plan's first control, clamped (`Fallback`). Discarding the
+//! whole solve, rather than keeping the last completed SQP iterate, keeps the caller's failure
+//! count honest and makes deadline replay exact (see [`budget`](super::budget)). After a failed QP
+//! the next solve starts cold (u = 0, all states x₀; the reference re-initialised the same way),
+//! since the plan may be what made the QP fail; the fallback still uses it.
+
+use super::budget::{SolveBudget, Stop};
+use super::dynamics::{NX, Vec4, rk4};
+use super::kkt::kkt_value;
+use super::layout::Layout;
+use super::limits::Limits;
+use super::plan::Plan;
+use super::problem::{QpData, Targets};
+use super::qp::{QpSolver, QpStatus};
+use super::residuals::yaw_ramp;
+use super::settings::{MAX_OBSTACLES, NmpcError, NmpcSettings};
+
+/// An obstacle point in the world (odom) frame; moving ones are predicted p + v·k·dt at stage k.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ObstaclePoint {
+    /// m.
+    pub position: [f64; 2],
+    /// m/s.
+    pub velocity: [f64; 2],
+}
+
+/// What one solve steers from and to.
+#[derive(Clone, Copy, Debug)]
+pub struct NmpcInput<'a> {
+    /// x, y, θ (robot yaw), ψ_c = θ + γ (camera world yaw); any 2π branch.
+    pub state: [f64; 4],
+    /// The current waypoint's position.
+    pub goal: [f64; 2],
+    /// ψ*, the camera world-heading reference; any branch (the residual is wrapped).
+    pub heading_ref: f64,
+    /// At most [`MAX_OBSTACLES`] points, selected by the caller; fewer = the rest inactive.
+    pub obstacles: &'a [ObstaclePoint],
+    /// Current minimum obstacle distance, m (> 0).
+    pub min_dist: f64,
+    /// Current obstacle weight (≥ 0).
+    pub q_obs: f64,
+}
+
+/// Why a solve fell back to the previous plan.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FailureKind {
+    /// A QP was infeasible, hit `qp_max_iterations`, or failed numerically.
+    QpFailed,
+    /// The wall deadline passed during a QP.
+    Deadline,
+    /// The interior-point iteration budget ran out.
+    IpmIterationBudget,
+    /// The input is unusable: a NaN or infinity, min_dist ≤ 0, q_obs < 0, or more than
+    /// [`MAX_OBSTACLES`] obstacles.
+    NonFiniteInput,
+    /// The solve failed (any reason but the input) and there is no plan to fall back on: after
+    /// `new`/`reset`, or once N stages of consecutive fallbacks used the plan up. u0 is zero.
+    NoPreviousPlan,
+}
+
+/// How a solve ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SolveStatus {
+    /// The KKT value fell below the tolerance.
+    Converged,
+    /// Every SQP iteration ran and all QPs solved; the last iterate is used.
+    SqpIterationCap,
+    /// u0 comes from the shifted previous plan, clamped (zero without one).
+    Fallback(FailureKind),
+}
+
+/// The result of one solve.
+#[derive(Clone, Copy, Debug)]
+pub struct NmpcSolution {
+    /// v_x, v_y (body, m/s), ω_r, ω_c (joint rate relative to the base, rad/s); always finite and
+    /// within the limits.
+    pub u0: [f64; 4],
+    pub status: SolveStatus,
+    /// QPs started in this solve.
+    pub sqp_iterations: u32,
+    /// Interior-point iterations performed in total, including a stopped QP's.
+    pub ipm_iterations: u32,
+    /// KKT value of the last completed SQP iteration (0 if none completed); finite, ≥ 0.
+    pub kkt: f64,
+}
+
+/// The camera-heading NMPC.
+pub struct Nmpc {
+    settings: NmpcSettings,
+    layout: Layout,
+    data: QpData,
+    qp: QpSolver,
+    /// The plan of the last successful solve, shifted at the start of each solve.
+    plan: Plan,
+    /// The SQP iterate of the solve in progress.
+    work: Plan,
+    /// Start the next solve cold even if a plan exists.
+    cold_next: bool,
+    /// Robot-yaw reference per stage.
+    ramp: Vec<f64>,
+}
+
+fn input_is_usable(input: &NmpcInput) -> bool {
+    input.state.iter().all(|v| v.is_finite())
+        && input.goal.iter().all(|v| v.is_finite())
+        && input.heading_ref.is_finite()
+        && input.min_dist.is_finite()
+        && input.min_dist > 0.0
+        && input.q_obs.is_finite()
+        && input.q_obs >= 0.0
+        && input.obstacles.len() <= MAX_OBSTACLES
+        && input.obstacles.iter().all(|o| {
+            o.position.iter().all(|v| v.is_finite()) && o.velocity.iter().all(|v| v.is_finite())
+        })
+}
+
+/// A QP with typical magnitudes (moving at half the limits, a goal and obstacles at a distance),
+/// so that Clarabel's one-time equilibration fits the QPs it will see.
+fn representative_qp(layout: &Layout, settings: &NmpcSettings, data: &mut QpData) {
+    let n = layout.horizon();
+    let mut plan = Plan::new(n);
+    let u = settings
+        .limits()
+        .clamp(settings.limits().bound.map(|b| 0.5 * b));
+    let mut x = [0.0; NX];
+    plan.cold_start(x);
+    for k in 0..n {
+        plan.controls_mut()[k] = u;
+        x = rk4(&Vec4::from(x), &Vec4::from(u), settings.dt()).into();
+        plan.states_mut()[k + 1] = x;
+    }
+    let obstacles: [ObstaclePoint; MAX_OBSTACLES] = std::array::from_fn(|i| {
+        let a = i as f64 * std::f64::consts::TAU / MAX_OBSTACLES as f64;
+        ObstaclePoint {
+            position: [3.0 * a.cos(), 3.0 * a.sin()],
+            velocity: [0.0, 0.0],
+        }
+    });
+    let mut ramp = vec![0.0; n + 1];
+    let goal = [1.0, 0.5];
+    yaw_ramp([0.0, 0.0], 0.0, goal, &mut ramp);
+    let targets = Targets {
+        goal,
+        heading: 1.0,
+        yaw_ramp: &ramp,
+        obstacles: &obstacles,
+        min_dist: settings.min_dist(),
+        q_obs: settings.q_obs(),
+    };
+    data.fill(layout, settings, &plan, &targets);
+}
+
+/// z̄ += Δz, then the controls clamped into the limits (the IPM's solution is feasible only to its
+/// tolerance; the next linearisation point and the fallback must be exactly feasible).
+fn apply_step(plan: &mut Plan, dz: &[f64], layout: &Layout, limits: &Limits) {
+    let n = layout.horizon();
+    for (k, uk) in plan.controls_mut().iter_mut().enumerate() {
+        for (j, v) in uk.iter_mut().enumerate() {
+            *v += dz[layout.u_col(k, j)];
+        }
+    }
+    for (k, xk) in plan.states_mut().iter_mut().enumerate().take(n + 1).skip(1) {
+        for (i, v) in xk.iter_mut().enumerate() {
+            *v += dz[layout.x_col(k, i)];
+        }
+    }
+    plan.clamp_controls(limits);
+}
+
+impl Nmpc {
+    /// Sets up the layout, the buffers and the Clarabel solver (built once, here).
+    pub fn new(settings: NmpcSettings) -> Result<Self, NmpcError> {
+        let n = settings.horizon();
+        let layout = Layout::new(n, settings.limits());
+        let mut data = QpData::new(&layout);
+        representative_qp(&layout, &settings, &mut data);
+        let qp = QpSolver::new(&layout, &data, settings.qp())?;
+        Ok(Nmpc {
+            settings,
+            layout,
+            data,
+            qp,
+            plan: Plan::new(n),
+            work: Plan::new(n),
+            cold_next: false,
+            ramp: vec![0.0; n + 1],
+        })
+    }
+
+    /// The settings this NMPC runs with.
+    pub fn settings(&self) -> &NmpcSettings {
+        &self.settings
+    }
+
+    /// The QP's layout.
+    pub fn layout(&self) -> &Layout {
+        &self.layout
+    }
+
+    /// Forgets the warm start: the next solve starts from x₀ with u = 0, and a failure before a
+    /// successful solve reports `NoPreviousPlan`.
+    pub fn reset(&mut self) {
+        self.plan.invalidate();
+        self.cold_next = false;
+    }
+
+    /// The current plan's states x₁..x_N (empty without a plan).
+    pub fn predicted_states(&self) -> &[[f64; 4]] {
+        if self.plan.is_valid() {
+            &self.plan.states()[1..]
+        } else {
+            &[]
+        }
+    }
+
+    /// The current plan's controls u₀..u_{N−1} (empty without a plan).
+    pub fn predicted_controls(&self) -> &[[f64; 4]] {
+        if self.plan.is_valid() {
+            self.plan.controls()
+        } else {
+            &[]
+        }
+    }
+
+    /// One control tick: shift, then SQP from the warm start (see the module doc). Pure: the same
+    /// sequence of inputs and budgets (with the same clock readings) gives bit-identical results.
+    pub fn solve(&mut self, input: &NmpcInput, budget: &SolveBudget) -> NmpcSolution {
+        let dt = self.settings.dt();
+        self.plan.shift(self.settings.solve_period() / dt, dt);
+        if !input_is_usable(input) {
+            return self.fallback(FailureKind::NonFiniteInput, 0, 0, 0.0);
+        }
+        self.start_from(input);
+        let targets = Targets {
+            goal: input.goal,
+            heading: input.heading_ref,
+            yaw_ramp: &self.ramp,
+            obstacles: input.obstacles,
+            min_dist: input.min_dist,
+            q_obs: input.q_obs,
+        };
+
+        let (mut sqp, mut ipm, mut kkt) = (0u32, 0u32, 0.0);
+        let mut status = SolveStatus::SqpIterationCap;
+        for _ in 0..self.settings.max_sqp_iterations() {
+            self.data
+                .fill(&self.layout, &self.settings, &self.work, &targets);
+            if !self.data.is_finite() || self.qp.update(&self.data).is_err() {
+                return self.failed_qp(sqp, ipm, kkt);
+            }
+            let remaining = match budget.max_ipm_iterations {
+                Some(total) => match total.saturating_sub(ipm) {
+                    0 => return self.fallback(FailureKind::IpmIterationBudget, sqp, ipm, kkt),
+                    r => Some(r),
+                },
+                None => None,
+            };
+            let outcome = self.qp.solve(remaining, budget.wall);
+            sqp += 1;
+            ipm = ipm.saturating_add(outcome.iterations);
+            match outcome.status {
+                QpStatus::Solved => {}
+                QpStatus::Stopped(Stop::Deadline) => {
+                    return self.fallback(FailureKind::Deadline, sqp, ipm, kkt);
+                }
+                QpStatus::Stopped(Stop::IpmBudget) => {
+                    return self.fallback(FailureKind::IpmIterationBudget, sqp, ipm, kkt);
+                }
+                QpStatus::Failed(_) => return self.failed_qp(sqp, ipm, kkt),
+            }
+            let (dz, y) = (self.qp.primal(), self.qp.dual());
+            let step_kkt = kkt_value(&self.layout, &self.data, dz, y);
+            if !step_kkt.is_finite() || dz.iter().any(|v| !v.is_finite()) {
+                return self.failed_qp(sqp, ipm, kkt);
+            }
+            apply_step(&mut self.work, dz, &self.layout, self.settings.limits());
+            kkt = step_kkt;
+            if kkt < self.settings.kkt_tolerance() {
+                status = SolveStatus::Converged;
+                break;
+            }
+        }
+
+        std::mem::swap(&mut self.plan, &mut self.work);
+        self.plan.mark_solved();
+        self.cold_next = false;
+        NmpcSolution {
+            u0: self.settings.limits().clamp(self.plan.controls()[0]),
+            status,
+            sqp_iterations: sqp,
+            ipm_iterations: ipm,
+            kkt,
+        }
+    }
+
+    /// Linearises around the current plan for `input` and fills the QP values, as each SQP
+    /// iteration does before its QP, without solving, shifting or changing the plan. Returns
+    /// whether the input was usable. For benchmarks.
+    pub fn linearize(&mut self, input: &NmpcInput) -> bool {
+        if !input_is_usable(input) {
+            return false;
+        }
+        self.start_from(input);
+        let targets = Targets {
+            goal: input.goal,
+            heading: input.heading_ref,
+            yaw_ramp: &self.ramp,
+            obstacles: input.obstacles,
+            min_dist: input.min_dist,
+            q_obs: input.q_obs,
+        };
+        self.data
+            .fill(&self.layout, &self.settings, &self.work, &targets);
+        self.data.is_finite()
+    }
+
+    /// The SQP's first iterate: the (already shifted) plan, or a cold start, with x₀ the
+    /// measurement on the plan's 2π branch; and the robot-yaw ramp from there.
+    fn start_from(&mut self, input: &NmpcInput) {
+        let x0 = self.plan.unwrap_measurement(input.state);
+        if self.plan.is_valid() && !self.cold_next {
+            self.work.copy_from(&self.plan);
+        } else {
+            self.work.cold_start(x0);
+        }
+        self.work.states_mut()[0] = x0;
+        if self.settings.weights().yaw_robot > 0.0 {
+            yaw_ramp([x0[0], x0[1]], x0[2], input.goal, &mut self.ramp);
+        }
+    }
+
+    fn failed_qp(&mut self, sqp: u32, ipm: u32, kkt: f64) -> NmpcSolution {
+        self.cold_next = true;
+        self.fallback(FailureKind::QpFailed, sqp, ipm, kkt)
+    }
+
+    fn fallback(&mut self, kind: FailureKind, sqp: u32, ipm: u32, kkt: f64) -> NmpcSolution {
+        let (u0, kind) = if self.plan.is_valid() {
+            (self.settings.limits().clamp(self.plan.controls()[0]), kind)
+        } else if kind == FailureKind::NonFiniteInput {
+            ([0.0; 4], kind)
+        } else {
+            ([0.0; 4], FailureKind::NoPreviousPlan)
+        };
+        NmpcSolution {
+            u0,
+            status: SolveStatus::Fallback(kind),
+            sqp_iterations: sqp,
+            ipm_iterations: ipm,
+            kkt,
+        }
+    }
+}
