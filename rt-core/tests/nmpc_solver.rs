@@ -61,6 +61,13 @@ fn qp(
     data
 }
 
+fn max_difference(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
 #[test]
 fn updated_solver_matches_a_freshly_built_one() {
     let mut rng = ChaCha8Rng::seed_from_u64(3);
@@ -90,18 +97,23 @@ fn updated_solver_matches_a_freshly_built_one() {
                 let mut fresh = QpSolver::new(&layout, &next, s.qp()).unwrap();
                 let b = fresh.solve(None, None);
                 assert_eq!((a.status, b.status), (QpStatus::Solved, QpStatus::Solved));
-                let diff = persistent
-                    .primal()
-                    .iter()
-                    .zip(fresh.primal())
-                    .map(|(x, y)| (x - y).abs())
-                    .fold(0.0, f64::max);
+                let diff = max_difference(persistent.primal(), fresh.primal());
                 // Without equilibration both run the same arithmetic on the same data. With it, the
                 // persistent solver keeps the scaling of the QP it was built with (nmpc-notes
-                // §2.1), so the two stop at different points within the tolerance.
+                // §2.1), so the two stop at different points within the solver's tolerance ...
                 let tolerance = if equilibrate { 1e-4 } else { 1e-7 };
                 assert!(
                     diff <= tolerance,
+                    "{scenario} equilibrate={equilibrate}: differ by {diff}"
+                );
+                // ... and a fresh solver with that same scaling, updated once, agrees with the one
+                // updated many times: nothing but the scaling carries over between solves.
+                let mut same_scaling = QpSolver::new(&layout, &first, s.qp()).unwrap();
+                same_scaling.update(&next).unwrap();
+                same_scaling.solve(None, None);
+                let diff = max_difference(persistent.primal(), same_scaling.primal());
+                assert!(
+                    diff <= 1e-7,
                     "{scenario} equilibrate={equilibrate}: differ by {diff}"
                 );
             }

@@ -127,6 +127,11 @@ impl QpSolver {
         }
     }
 
+    /// Clarabel's status of the last solve (for diagnostics).
+    pub fn clarabel_status(&self) -> SolverStatus {
+        self.solver.solution.status
+    }
+
     /// The primal solution Δz of the last solve.
     pub fn primal(&self) -> &[f64] {
         &self.solver.solution.x

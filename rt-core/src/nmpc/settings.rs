@@ -44,11 +44,12 @@ pub struct Weights {
 pub struct QpOptions {
     /// Interior-point iterations per QP at most (config `qp_max_iterations`).
     pub max_iterations: u32,
-    /// Clarabel's Ruiz equilibration; off by default. Clarabel computes it once, in `new`, from the
-    /// QP it is built with (nmpc-notes §2.1), so it would scale every later QP by the first one's
-    /// norms: the NMPC builds from a representative QP to keep that sensible, but off is faster in
-    /// the notes' measurements (6 instead of 8 iterations) and makes an updated solver do exactly
-    /// what a fresh one does.
+    /// Clarabel's Ruiz equilibration; on by default. Clarabel computes it once, in `new`, from the QP
+    /// it is built with and applies it to every later QP (nmpc-notes §2.1), so the NMPC builds from
+    /// a representative QP. On our QP (obstacle rows and speed cones included) it saves iterations:
+    /// measured in a 10-obstacle closed loop, 9.9–12.4 instead of 12.9–15.0 per QP on average and
+    /// at most 17 instead of 33, which is over the default cap of 30. (The notes found the opposite
+    /// on their box-only QP.) Off, an updated solver computes exactly what a fresh one does.
     pub equilibrate: bool,
 }
 
@@ -171,7 +172,7 @@ impl NmpcSettings {
             solve_deadline: positive("solve_deadline", c.solve_deadline)?,
             qp: QpOptions {
                 max_iterations: c.qp_max_iterations,
-                equilibrate: false,
+                equilibrate: true,
             },
         })
     }

@@ -214,6 +214,11 @@ impl Nmpc {
         self.cold_next = false;
     }
 
+    /// Clarabel's status of the last QP solved (for diagnostics: which failure a `QpFailed` was).
+    pub fn last_qp_status(&self) -> clarabel::solver::SolverStatus {
+        self.qp.clarabel_status()
+    }
+
     /// The current plan's states x₁..x_N (empty without a plan).
     pub fn predicted_states(&self) -> &[[f64; 4]] {
         if self.plan.is_valid() {
@@ -260,7 +265,9 @@ impl Nmpc {
             }
             let remaining = match budget.max_ipm_iterations {
                 Some(total) => match total.saturating_sub(ipm) {
-                    0 => return self.fallback(FailureKind::IpmIterationBudget, sqp, ipm, kkt),
+                    0 => {
+                        return self.stopped(FailureKind::IpmIterationBudget, sqp, sqp, ipm, kkt);
+                    }
                     r => Some(r),
                 },
                 None => None,
@@ -271,10 +278,10 @@ impl Nmpc {
             match outcome.status {
                 QpStatus::Solved => {}
                 QpStatus::Stopped(Stop::Deadline) => {
-                    return self.fallback(FailureKind::Deadline, sqp, ipm, kkt);
+                    return self.stopped(FailureKind::Deadline, sqp, sqp - 1, ipm, kkt);
                 }
                 QpStatus::Stopped(Stop::IpmBudget) => {
-                    return self.fallback(FailureKind::IpmIterationBudget, sqp, ipm, kkt);
+                    return self.stopped(FailureKind::IpmIterationBudget, sqp, sqp - 1, ipm, kkt);
                 }
                 QpStatus::Failed(_) => return self.failed_qp(sqp, ipm, kkt),
             }
@@ -337,6 +344,29 @@ impl Nmpc {
         if self.settings.weights().yaw_robot > 0.0 {
             yaw_ramp([x0[0], x0[1]], x0[2], input.goal, &mut self.ramp);
         }
+    }
+
+    /// A deadline or budget stop with `started` QPs begun and `completed` of them applied: the
+    /// fallback as for any
+    /// failure, but the last completed iterate (if any) becomes the plan, so the next solve goes on
+    /// from there. Without that, a cold start that needs more time than the deadline allows would
+    /// start cold again at every tick and never finish. The stored iterate is the same in a replay
+    /// under the iteration budget, since that stops at the same place (see `budget`).
+    fn stopped(
+        &mut self,
+        kind: FailureKind,
+        started: u32,
+        completed: u32,
+        ipm: u32,
+        kkt: f64,
+    ) -> NmpcSolution {
+        let solution = self.fallback(kind, started, ipm, kkt);
+        if completed > 0 {
+            std::mem::swap(&mut self.plan, &mut self.work);
+            self.plan.mark_solved();
+            self.cold_next = false;
+        }
+        solution
     }
 
     fn failed_qp(&mut self, sqp: u32, ipm: u32, kkt: f64) -> NmpcSolution {
