@@ -13,7 +13,7 @@ use rand_chacha::ChaCha8Rng;
 use rt_core::nmpc::dynamics::{Vec4, rk4_step};
 use rt_core::nmpc::layout::Layout;
 use rt_core::nmpc::plan::Plan;
-use rt_core::nmpc::problem::{QpData, Targets};
+use rt_core::nmpc::problem::{COST_SCALE, QpData, Targets};
 use rt_core::nmpc::residuals::yaw_ramp;
 use rt_core::nmpc::{NmpcSettings, ObstaclePoint};
 
@@ -122,7 +122,7 @@ fn filled_qp_is_the_gauss_newton_model_of_the_cost_and_constraints() {
         data.fill(&layout, &s, &plan, &targets);
         assert!(data.is_finite());
 
-        // q = ∇cost, by central differences in every decision variable.
+        // q = COST_SCALE·∇cost, by central differences in every decision variable.
         let h = 1e-6;
         for k in 0..n {
             for j in 0..4 {
@@ -131,7 +131,7 @@ fn filled_qp_is_the_gauss_newton_model_of_the_cost_and_constraints() {
                 let up = cost(&s, &p, &targets);
                 p.controls_mut()[k][j] -= 2.0 * h;
                 let fd = (up - cost(&s, &p, &targets)) / (2.0 * h);
-                let q = data.q[layout.u_col(k, j)];
+                let q = data.q[layout.u_col(k, j)] / COST_SCALE;
                 assert!(
                     (fd - q).abs() <= 1e-5 * (1.0 + q.abs()),
                     "u{k}[{j}]: {fd} vs {q}"
@@ -145,7 +145,7 @@ fn filled_qp_is_the_gauss_newton_model_of_the_cost_and_constraints() {
                 let up = cost(&s, &p, &targets);
                 p.states_mut()[k][i] -= 2.0 * h;
                 let fd = (up - cost(&s, &p, &targets)) / (2.0 * h);
-                let q = data.q[layout.x_col(k, i)];
+                let q = data.q[layout.x_col(k, i)] / COST_SCALE;
                 assert!(
                     (fd - q).abs() <= 1e-5 * (1.0 + q.abs()),
                     "x{k}[{i}]: {fd} vs {q}"

@@ -9,7 +9,7 @@ use rand_chacha::ChaCha8Rng;
 use rt_core::nmpc::dynamics::{Vec4, rk4};
 use rt_core::nmpc::layout::Layout;
 use rt_core::nmpc::plan::Plan;
-use rt_core::nmpc::problem::{QpData, Targets};
+use rt_core::nmpc::problem::{COST_SCALE, QpData, Targets};
 use rt_core::nmpc::qp::{QpSolver, QpStatus};
 use rt_core::nmpc::residuals::yaw_ramp;
 use rt_core::nmpc::{NmpcSettings, ObstaclePoint};
@@ -124,14 +124,16 @@ fn updated_solver_matches_a_freshly_built_one() {
 #[test]
 fn an_infeasible_qp_is_a_failure() {
     let mut rng = ChaCha8Rng::seed_from_u64(5);
-    let s = NmpcSettings::from_config(&nmpc_common::config(Scenario::Hh)).unwrap();
+    // A: ω_r has its own box rows (no joint budget rows imply them).
+    let s = NmpcSettings::from_config(&nmpc_common::config(Scenario::A)).unwrap();
+    assert!(s.limits().box_rows[2]);
     let layout = Layout::new(s.horizon(), s.limits());
     let mut data = qp(&mut rng, &s, &layout, &[]);
     let mut solver = QpSolver::new(&layout, &data, s.qp()).unwrap();
-    // v_x ≤ −2 and v_x ≥ −1 at once: the box rows of stage 0 contradict each other. The rows are
-    // relative to ū₀, which q holds as w·ū₀.
-    let r = layout.box_row(0, 0);
-    let u0 = data.q[layout.u_col(0, 0)] / s.weights().velocity[0];
+    // ω_r ≤ −2 and ω_r ≥ −1 at once: the box rows of stage 0 contradict each other. The rows are
+    // relative to ū₀, which q holds as COST_SCALE·w·ū₀.
+    let r = layout.box_row(0, 2);
+    let u0 = data.q[layout.u_col(0, 2)] / (COST_SCALE * s.weights().velocity[2]);
     data.b[r] = -2.0 - u0;
     data.b[r + 1] = 1.0 + u0;
     solver.update(&data).unwrap();

@@ -21,6 +21,24 @@ pub type Vec4 = Vector4<f64>;
 /// A 4 × 4 block (∂x⁺/∂x or ∂x⁺/∂u).
 pub type Mat4 = Matrix4<f64>;
 
+/// The entries (row, column) of A = ∂Φ/∂x that can be nonzero: f depends on the state only
+/// through θ, so A is the identity plus the θ column of the position rows — exactly, in RK4 too.
+pub const A_ENTRIES: [(usize, usize); 6] = [(0, 0), (0, 2), (1, 1), (1, 2), (2, 2), (3, 3)];
+
+/// The entries of B = ∂Φ/∂u that can be nonzero: the position moves with v_x, v_y and (through θ
+/// within the step) ω_r; θ with ω_r; ψ_c with ω_r and ω_c.
+pub const B_ENTRIES: [(usize, usize); 9] = [
+    (0, 0),
+    (0, 1),
+    (0, 2),
+    (1, 0),
+    (1, 1),
+    (1, 2),
+    (2, 2),
+    (3, 2),
+    (3, 3),
+];
+
 /// One shooting interval: the end state and its sensitivities to the start state and control.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Step {
@@ -110,6 +128,32 @@ mod tests {
         let x = Vec4::new(0.3, -1.2, 2.9, -7.0);
         let u = Vec4::new(0.7, -0.4, 0.9, -0.3);
         assert_eq!(rk4(&x, &u, 0.1), rk4_step(&x, &u, 0.1).x_next);
+    }
+
+    #[test]
+    fn sensitivities_vanish_outside_the_declared_entries() {
+        // Deterministic spread of states and controls, including θ = 0 where sin θ = 0.
+        for s in 0..50 {
+            let t = s as f64;
+            let x = Vec4::new(t.sin() * 3.0, t.cos(), 0.37 * t - 9.0, -0.2 * t);
+            let u = Vec4::new(
+                (1.3 * t).cos(),
+                (0.7 * t).sin(),
+                (2.1 * t).sin(),
+                (0.3 * t).cos(),
+            );
+            let step = rk4_step(&x, &u, 0.1);
+            for r in 0..NX {
+                for c in 0..NX {
+                    if !A_ENTRIES.contains(&(r, c)) {
+                        assert_eq!(step.a[(r, c)], 0.0, "A[{r}][{c}]");
+                    }
+                    if !B_ENTRIES.contains(&(r, c)) {
+                        assert_eq!(step.b[(r, c)], 0.0, "B[{r}][{c}]");
+                    }
+                }
+            }
+        }
     }
 
     #[test]

@@ -11,9 +11,10 @@
 //! them away); a cone contributes its inner product, which is its complementarity.
 
 use super::layout::Layout;
-use super::problem::QpData;
+use super::problem::{COST_SCALE, QpData};
 
-/// The KKT value of the step `dz` with multipliers `y` on the QP `data`.
+/// The KKT value of the step `dz` with multipliers `y` on the QP `data`, in the NMPC's cost units
+/// (the QP's gradient and multipliers are both [`COST_SCALE`] times those).
 pub fn kkt_value(layout: &Layout, data: &QpData, dz: &[f64], y: &[f64]) -> f64 {
     let gradient: f64 = data.q.iter().zip(dz).map(|(q, d)| q * d).sum();
     let linear_rows = layout.cone_rows_at();
@@ -26,5 +27,5 @@ pub fn kkt_value(layout: &Layout, data: &QpData, dz: &[f64], y: &[f64]) -> f64 {
         let inner: f64 = (k..k + 3).map(|r| y[r] * data.b[r]).sum();
         complementarity += inner.abs();
     }
-    gradient.abs() + complementarity
+    (gradient.abs() + complementarity) / COST_SCALE
 }

@@ -9,17 +9,19 @@
 //! |---|---|---|---|
 //! | dynamics | 4N | zero | Δx_{k+1} − A_k Δx_k − B_k Δu_k = Φ(x̄_k, ū_k) − x̄_{k+1} |
 //! | fixed controls | N per zero limit | zero | Δu_j = −ū_j (that control is 0) |
-//! | boxes | 2N per free control | nonnegative | ±Δu_j ≤ bound_j ∓ ū_j |
+//! | boxes | 2N per boxed control | nonnegative | ±Δu_j ≤ bound_j ∓ ū_j |
 //! | rotation budget | 4N if needed | nonnegative | ±Δω_r ± Δω_c ≤ v_rot ∓ ω̄_r ∓ ω̄_c |
 //! | obstacles | 10N, stages 1..=N | nonnegative | −∇d·Δp ≤ d(p̄) − min_dist; absent: 0·z ≤ 1 |
 //! | speed budget | 3N if needed | N × SOC(3) | (v_tr, v̄_x + Δv_x, v̄_y + Δv_y) ∈ SOC |
 //!
 //! Clarabel keeps the symbolic factorisation from `new`, so the patterns never change: a value that
-//! happens to be 0 (sin θ at θ = 0, an absent obstacle) is still stored (nmpc-notes §2.1).
+//! happens to be 0 (sin θ at θ = 0, an absent obstacle) is still stored (nmpc-notes §2.1). Only the
+//! entries of A_k and B_k that the model can make nonzero are in the pattern ([`A_ENTRIES`],
+//! [`B_ENTRIES`]: 15 of 32 per stage), which keeps the KKT factorisation small.
 
 use clarabel::solver::SupportedConeT;
 
-use super::dynamics::{NU, NX, Step};
+use super::dynamics::{A_ENTRIES, B_ENTRIES, NU, NX, Step};
 use super::limits::Limits;
 use super::settings::MAX_OBSTACLES;
 
@@ -34,11 +36,29 @@ pub const STATE_HESSIAN_ENTRIES: usize = 6;
 #[derive(Clone, Copy, Debug)]
 enum Slot {
     Const(f64),
-    NegB { k: usize, i: usize, j: usize },
-    NegA { k: usize, r: usize, i: usize },
-    Obstacle { k: usize, o: usize, c: usize },
-    ControlWeight { k: usize, j: usize },
-    StateWeight { k: usize, e: usize },
+    /// Entry e of [`B_ENTRIES`] at stage k.
+    NegB {
+        k: usize,
+        e: usize,
+    },
+    /// Entry e of [`A_ENTRIES`] at stage k.
+    NegA {
+        k: usize,
+        e: usize,
+    },
+    Obstacle {
+        k: usize,
+        o: usize,
+        c: usize,
+    },
+    ControlWeight {
+        k: usize,
+        j: usize,
+    },
+    StateWeight {
+        k: usize,
+        e: usize,
+    },
 }
 
 /// One CSC pattern with the slot each nonzero belongs to.
@@ -86,9 +106,10 @@ pub struct Layout {
     rotation_rows_at: usize,
     obstacle_rows_at: usize,
     cone_rows_at: usize,
-    /// For each control, its ordinal among the fixed (or the free) ones.
+    /// For each control, its ordinal among the fixed (or the boxed) ones.
     ordinal: [usize; NU],
     n_fixed: usize,
+    n_boxed: usize,
     cones: Vec<SupportedConeT<f64>>,
     p_colptr: Vec<usize>,
     p_rowval: Vec<usize>,
@@ -98,10 +119,10 @@ pub struct Layout {
     p_control: Vec<[usize; NU]>,
     /// nz indices of each state block of P, for x₁..x_N (index k − 1).
     p_state: Vec<[usize; STATE_HESSIAN_ENTRIES]>,
-    /// nz index of −B_k[i][j] (row-major i·4 + j), per stage k.
-    a_neg_b: Vec<[usize; NX * NU]>,
-    /// nz index of −A_k[r][i] (row-major), per stage k ≥ 1; index 0 unused.
-    a_neg_a: Vec<[usize; NX * NX]>,
+    /// nz index of −B_k at each of [`B_ENTRIES`], per stage k.
+    a_neg_b: Vec<[usize; B_ENTRIES.len()]>,
+    /// nz index of −A_k at each of [`A_ENTRIES`], per stage k ≥ 1; index 0 unused.
+    a_neg_a: Vec<[usize; A_ENTRIES.len()]>,
     /// nz index of −∂d_o/∂p_c, for x₁..x_N (index k − 1).
     a_obstacle: Vec<[[usize; 2]; MAX_OBSTACLES]>,
     /// The ±1 entries, written once.
@@ -112,21 +133,21 @@ impl Layout {
     /// The layout of an N-stage QP under `limits`.
     pub fn new(horizon: usize, limits: &Limits) -> Self {
         let n_fixed = limits.n_fixed();
-        let n_free = NU - n_fixed;
+        let n_boxed = limits.n_boxed();
         let mut ordinal = [0; NU];
-        let (mut nf, mut nfree) = (0, 0);
+        let (mut nf, mut nb) = (0, 0);
         for j in 0..NU {
             if limits.fixed[j] {
                 ordinal[j] = nf;
                 nf += 1;
-            } else {
-                ordinal[j] = nfree;
-                nfree += 1;
+            } else if limits.box_rows[j] {
+                ordinal[j] = nb;
+                nb += 1;
             }
         }
         let fixed_rows_at = NX * horizon;
         let box_rows_at = fixed_rows_at + n_fixed * horizon;
-        let rotation_rows_at = box_rows_at + 2 * n_free * horizon;
+        let rotation_rows_at = box_rows_at + 2 * n_boxed * horizon;
         let obstacle_rows_at =
             rotation_rows_at + if limits.rotation_rows { 4 * horizon } else { 0 };
         let cone_rows_at = obstacle_rows_at + MAX_OBSTACLES * horizon;
@@ -153,6 +174,7 @@ impl Layout {
             cone_rows_at,
             ordinal,
             n_fixed,
+            n_boxed,
             cones,
             p_colptr: Vec::new(),
             p_rowval: Vec::new(),
@@ -160,8 +182,8 @@ impl Layout {
             a_rowval: Vec::new(),
             p_control: vec![[0; NU]; horizon],
             p_state: vec![[0; STATE_HESSIAN_ENTRIES]; horizon],
-            a_neg_b: vec![[0; NX * NU]; horizon],
-            a_neg_a: vec![[0; NX * NX]; horizon],
+            a_neg_b: vec![[0; B_ENTRIES.len()]; horizon],
+            a_neg_a: vec![[0; A_ENTRIES.len()]; horizon],
             a_obstacle: vec![[[0; 2]; MAX_OBSTACLES]; horizon],
             a_constants: Vec::new(),
         };
@@ -176,12 +198,14 @@ impl Layout {
         for k in 0..n_stages {
             for j in 0..NU {
                 let col = &mut columns[self.u_col(k, j)];
-                for i in 0..NX {
-                    col.push((self.dynamics_row(k, i), Slot::NegB { k, i, j }));
+                for (e, &(i, jj)) in B_ENTRIES.iter().enumerate() {
+                    if jj == j {
+                        col.push((self.dynamics_row(k, i), Slot::NegB { k, e }));
+                    }
                 }
                 if self.limits.fixed[j] {
                     col.push((self.fixed_row(k, j), Slot::Const(1.0)));
-                } else {
+                } else if self.limits.box_rows[j] {
                     let upper = self.box_row(k, j);
                     col.push((upper, Slot::Const(1.0)));
                     col.push((upper + 1, Slot::Const(-1.0)));
@@ -202,8 +226,10 @@ impl Layout {
                 let col = &mut columns[self.x_col(stage, i)];
                 col.push((self.dynamics_row(k, i), Slot::Const(1.0)));
                 if stage < n_stages {
-                    for r in 0..NX {
-                        col.push((self.dynamics_row(stage, r), Slot::NegA { k: stage, r, i }));
+                    for (e, &(r, ii)) in A_ENTRIES.iter().enumerate() {
+                        if ii == i {
+                            col.push((self.dynamics_row(stage, r), Slot::NegA { k: stage, e }));
+                        }
                     }
                 }
                 if i < 2 {
@@ -220,8 +246,8 @@ impl Layout {
         for (nz, slot) in pattern.slots.iter().enumerate() {
             match *slot {
                 Slot::Const(v) => self.a_constants.push((nz, v)),
-                Slot::NegB { k, i, j } => self.a_neg_b[k][i * NU + j] = nz,
-                Slot::NegA { k, r, i } => self.a_neg_a[k][r * NX + i] = nz,
+                Slot::NegB { k, e } => self.a_neg_b[k][e] = nz,
+                Slot::NegA { k, e } => self.a_neg_a[k][e] = nz,
                 Slot::Obstacle { k, o, c } => self.a_obstacle[k - 1][o][c] = nz,
                 Slot::ControlWeight { .. } | Slot::StateWeight { .. } => unreachable!(),
             }
@@ -320,9 +346,9 @@ impl Layout {
     pub fn fixed_row(&self, k: usize, j: usize) -> usize {
         self.fixed_rows_at + k * self.n_fixed + self.ordinal[j]
     }
-    /// Upper box row of control j (a free one) at stage k; the lower row follows it.
+    /// Upper box row of control j (one with box rows) at stage k; the lower row follows it.
     pub fn box_row(&self, k: usize, j: usize) -> usize {
-        self.box_rows_at + 2 * (k * (NU - self.n_fixed) + self.ordinal[j])
+        self.box_rows_at + 2 * (k * self.n_boxed + self.ordinal[j])
     }
     /// Rotation-budget row r (signs [`ROTATION_SIGNS`]\[r\]) at stage k.
     pub fn rotation_row(&self, k: usize, r: usize) -> usize {
@@ -344,18 +370,14 @@ impl Layout {
         }
     }
 
-    /// Writes −B_k and, for k ≥ 1, −A_k into A's values.
+    /// Writes −B_k and, for k ≥ 1, −A_k into A's values (their structurally nonzero entries).
     pub fn write_dynamics(&self, a: &mut [f64], k: usize, step: &Step) {
-        for i in 0..NX {
-            for j in 0..NU {
-                a[self.a_neg_b[k][i * NU + j]] = -step.b[(i, j)];
-            }
+        for (e, &(i, j)) in B_ENTRIES.iter().enumerate() {
+            a[self.a_neg_b[k][e]] = -step.b[(i, j)];
         }
         if k >= 1 {
-            for r in 0..NX {
-                for i in 0..NX {
-                    a[self.a_neg_a[k][r * NX + i]] = -step.a[(r, i)];
-                }
+            for (e, &(r, i)) in A_ENTRIES.iter().enumerate() {
+                a[self.a_neg_a[k][e]] = -step.a[(r, i)];
             }
         }
     }
@@ -418,7 +440,7 @@ mod tests {
             let nf = limits.n_fixed();
             let expected_m = 80
                 + 20 * nf
-                + 40 * (4 - nf)
+                + 40 * limits.n_boxed()
                 + if limits.rotation_rows { 80 } else { 0 }
                 + 200
                 + if limits.speed_cone { 60 } else { 0 };

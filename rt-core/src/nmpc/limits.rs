@@ -4,7 +4,9 @@
 //! A variant is a set of limits (DESIGN §4): a zero limit fixes that control at 0 with an equality
 //! row (never a zero-width box: its two slacks would have to reach 0 together, an avoidable IPM
 //! degeneracy, nmpc-notes §3.5); a budget that only one free control can use is folded into that
-//! control's box; a budget that no box combination can exceed is left out.
+//! control's box; a budget that no box combination can exceed is left out; a box that its budget
+//! already implies (|v_x| ≤ v_tr follows from ‖(v_x, v_y)‖ ≤ v_tr) is left out. Each row left out
+//! is one less in every interior-point iteration's factorisation.
 
 /// Limits on u = [v_x, v_y, ω_r, ω_c] and how the QP encodes them; decided once per configuration.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -17,9 +19,11 @@ pub struct Limits {
     pub v_rot: f64,
     /// Control j is fixed at 0 (its limit is 0): one equality row per stage.
     pub fixed: [bool; 4],
-    /// Half-width of each free control's box row pair, with a budget folded in where only that
-    /// control can use it; 0 for fixed controls.
+    /// Half-width of each control's box |u_j| ≤ bound_j: its limit, tightened by its budget; 0 for
+    /// fixed controls.
     pub bound: [f64; 4],
+    /// Control j has its own pair of box rows (free, and its box not implied by a budget's rows).
+    pub box_rows: [bool; 4],
     /// The speed budget needs its own second-order cone per stage (both v_x and v_y are free and
     /// the budget is below the box corner).
     pub speed_cone: bool,
@@ -46,12 +50,24 @@ impl Limits {
                 bound[j] = 0.0;
             }
         }
+        let mut box_rows = fixed.map(|f| !f);
+        for j in 0..4 {
+            let (budget_rows, budget) = if j < 2 {
+                (speed_cone, v_tr)
+            } else {
+                (rotation_rows, v_rot)
+            };
+            if budget_rows && bound[j] >= budget {
+                box_rows[j] = false;
+            }
+        }
         Limits {
             max,
             v_tr,
             v_rot,
             fixed,
             bound,
+            box_rows,
             speed_cone,
             rotation_rows,
         }
@@ -60,6 +76,11 @@ impl Limits {
     /// Number of fixed controls (equality rows per stage).
     pub fn n_fixed(&self) -> usize {
         self.fixed.iter().filter(|&&f| f).count()
+    }
+
+    /// Number of controls with box rows (two rows per stage each).
+    pub fn n_boxed(&self) -> usize {
+        self.box_rows.iter().filter(|&&b| b).count()
     }
 
     /// The nearest-by-scaling control that satisfies every limit: NaN → 0, fixed → 0, each box,
@@ -113,9 +134,16 @@ mod tests {
         let a = Limits::new([1.0, 1.0, 1.0, 0.0], 1.0, 1.0);
         assert_eq!(a.fixed, [false, false, false, true]);
         assert!(a.speed_cone && !a.rotation_rows);
+        assert_eq!(a.box_rows, [false, false, true, false]);
         // HH: the joint budget binds.
         let hh = Limits::new([1.0, 1.0, 1.0, 1.0], 1.0, 1.0);
-        assert!(hh.rotation_rows);
+        assert!(hh.rotation_rows && hh.speed_cone);
+        // Every box is implied by a budget at these limits.
+        assert_eq!(hh.box_rows, [false; 4]);
+        let loose = Limits::new([0.5, 1.0, 1.0, 0.3], 0.8, 1.0);
+        // v_x's box is tighter than its budget; v_y's and ω_r's are implied by theirs.
+        assert_eq!(loose.box_rows, [true, false, false, true]);
+        assert!(loose.rotation_rows && loose.speed_cone);
         // Y0: v_y fixed, the speed budget is just v_x's box.
         let y0 = Limits::new([1.0, 0.0, 1.0, 1.0], 0.8, 1.0);
         assert!(!y0.speed_cone && y0.bound[0] == 0.8 && y0.n_fixed() == 1);

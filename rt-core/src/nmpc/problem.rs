@@ -8,7 +8,8 @@
 //! - obstacles at k = 1..N−1 (the reference's terminal cost has none): exp(s/d²) − 1 (q_obs).
 //!
 //! P = JᵀWJ and q = JᵀW·r at the plan, so the QP's minimiser is the Gauss-Newton step Δz. All
-//! Jacobians are constant except the obstacles', so only the position blocks of P change.
+//! Jacobians are constant except the obstacles', so only the position blocks of P change. Both are
+//! stored times [`COST_SCALE`].
 
 use super::dynamics::{NU, NX, Vec4, rk4_step};
 use super::layout::{Layout, ROTATION_SIGNS, STATE_HESSIAN_ENTRIES};
@@ -16,6 +17,14 @@ use super::plan::Plan;
 use super::residuals::{distance, obstacle_residual, wrap};
 use super::settings::{MAX_OBSTACLES, NmpcSettings};
 use super::sqp::ObstaclePoint;
+
+/// The QP's cost is the NMPC's times this: a fixed preconditioning in place of Clarabel's
+/// equilibration (which is off, see `QpOptions::equilibrate`). The weights are O(100) and the
+/// constraint rows O(1); measured in a 10-obstacle closed loop at 100 Hz (2400 solves), 0.1 gives
+/// 8.3 interior-point iterations per QP on average and at most 64 per solve, against 9.7 and 105
+/// unscaled and 10.8 and 71 with Clarabel's equilibration. It scales the minimiser by nothing, and
+/// the multipliers by exactly this.
+pub const COST_SCALE: f64 = 0.1;
 
 /// What the plan is steered towards in one solve.
 #[derive(Clone, Copy, Debug)]
@@ -90,7 +99,7 @@ impl QpData {
                 self.q[layout.u_col(k, j)] = w.velocity[j] * uk[j];
                 if lim.fixed[j] {
                     self.b[layout.fixed_row(k, j)] = -uk[j];
-                } else {
+                } else if lim.box_rows[j] {
                     let r = layout.box_row(k, j);
                     self.b[r] = lim.bound[j] - uk[j];
                     self.b[r + 1] = lim.bound[j] + uk[j];
@@ -166,6 +175,9 @@ impl QpData {
             for i in 0..NX {
                 self.q[layout.x_col(k, i)] = g[i];
             }
+        }
+        for v in self.p.iter_mut().chain(self.q.iter_mut()) {
+            *v *= COST_SCALE;
         }
     }
 }

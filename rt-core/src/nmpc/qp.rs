@@ -77,6 +77,11 @@ impl QpSolver {
             .input_sparse_dropzeros(false)
             .max_iter(options.max_iterations)
             .equilibrate_enable(options.equilibrate)
+            .iterative_refinement_enable(options.refinement_steps > 0)
+            .iterative_refinement_max_iter(options.refinement_steps)
+            .tol_gap_abs(options.tolerance)
+            .tol_gap_rel(options.tolerance)
+            .tol_feas(options.tolerance)
             .build()
             .map_err(|e| NmpcError::SolverSetup(e.to_string()))?;
         let mut solver = DefaultSolver::new(&p, &data.q, &a, &data.b, layout.cones(), settings)
@@ -125,6 +130,12 @@ impl QpSolver {
             status,
             iterations: solution.iterations,
         }
+    }
+
+    /// Nonzeros of the KKT matrix and of its LDLᵀ factor (for diagnostics and sizing).
+    pub fn kkt_nonzeros(&self) -> (usize, usize) {
+        let info = &self.solver.info.linsolver;
+        (info.nnzA, info.nnzL)
     }
 
     /// Clarabel's status of the last solve (for diagnostics).

@@ -44,13 +44,21 @@ pub struct Weights {
 pub struct QpOptions {
     /// Interior-point iterations per QP at most (config `qp_max_iterations`).
     pub max_iterations: u32,
-    /// Clarabel's Ruiz equilibration; on by default. Clarabel computes it once, in `new`, from the QP
-    /// it is built with and applies it to every later QP (nmpc-notes §2.1), so the NMPC builds from
-    /// a representative QP. On our QP (obstacle rows and speed cones included) it saves iterations:
-    /// measured in a 10-obstacle closed loop, 9.9–12.4 instead of 12.9–15.0 per QP on average and
-    /// at most 17 instead of 33, which is over the default cap of 30. (The notes found the opposite
-    /// on their box-only QP.) Off, an updated solver computes exactly what a fresh one does.
+    /// Clarabel's Ruiz equilibration; off by default. Clarabel computes it once, in `new`, from the
+    /// QP it is built with and applies it to every later QP (nmpc-notes §2.1); the NMPC builds from
+    /// a representative QP so that it stays sensible when on. Off, with the fixed
+    /// [`COST_SCALE`](super::problem::COST_SCALE) instead, takes fewer iterations (measured: 7
+    /// instead of 10 per QP at rest among 10 obstacles, 8.3 instead of 10.8 on average in a closed
+    /// loop), and an updated solver computes exactly what a freshly built one does.
     pub equilibrate: bool,
+    /// Iterative-refinement steps per KKT solve at most; 0 (the default) = off. Measured on this
+    /// QP: the same iteration counts and closed-loop results, 40 % less time per iteration
+    /// (nmpc-notes §2.4 found the same); Clarabel's termination tests bound the result's accuracy
+    /// either way.
+    pub refinement_steps: u32,
+    /// Clarabel's gap and feasibility tolerances (tol_gap_abs, tol_gap_rel, tol_feas); Clarabel's
+    /// default 1e-8.
+    pub tolerance: f64,
 }
 
 /// Everything an [`Nmpc`](super::Nmpc) needs, validated.
@@ -172,7 +180,9 @@ impl NmpcSettings {
             solve_deadline: positive("solve_deadline", c.solve_deadline)?,
             qp: QpOptions {
                 max_iterations: c.qp_max_iterations,
-                equilibrate: true,
+                equilibrate: false,
+                refinement_steps: 0,
+                tolerance: 1e-8,
             },
         })
     }
@@ -180,6 +190,12 @@ impl NmpcSettings {
     /// The same settings with Clarabel's equilibration switched on or off.
     pub fn with_equilibration(mut self, on: bool) -> Self {
         self.qp.equilibrate = on;
+        self
+    }
+
+    /// The same settings with other QP solver options.
+    pub fn with_qp_options(mut self, qp: QpOptions) -> Self {
+        self.qp = qp;
         self
     }
 

@@ -214,6 +214,11 @@ impl Nmpc {
         self.cold_next = false;
     }
 
+    /// Nonzeros of the QP's KKT matrix and of its LDLᵀ factor.
+    pub fn kkt_nonzeros(&self) -> (usize, usize) {
+        self.qp.kkt_nonzeros()
+    }
+
     /// Clarabel's status of the last QP solved (for diagnostics: which failure a `QpFailed` was).
     pub fn last_qp_status(&self) -> clarabel::solver::SolverStatus {
         self.qp.clarabel_status()
