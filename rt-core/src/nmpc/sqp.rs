@@ -6,13 +6,19 @@
 //! repeat up to `max_sqp_iterations` times, stopping once the KKT value ([`kkt`](super::kkt)) is
 //! below `kkt_tolerance`. One iteration is the real-time iteration (RTI).
 //!
-//! Failures never panic and always give a finite control within the limits: a non-finite input, a
-//! failed QP, a deadline or a spent iteration budget anywhere in the solve discard the whole solve
-//! and return the shifted previous plan's first control, clamped (`Fallback`). Discarding the
-//! whole solve, rather than keeping the last completed SQP iterate, keeps the caller's failure
-//! count honest and makes deadline replay exact (see [`budget`](super::budget)). After a failed QP
-//! the next solve starts cold (u = 0, all states x₀; the reference re-initialised the same way),
-//! since the plan may be what made the QP fail; the fallback still uses it.
+//! Failures never panic and always give a finite control within the limits (`Fallback`): the first
+//! control of the shifted previous plan, clamped, or zero without a plan.
+//! - A non-finite input leaves the plan as shifted.
+//! - A failed QP (infeasible, `qp_max_iterations` reached, numerical trouble) too, and the next
+//!   solve starts cold (u = 0, all states x₀; the reference re-initialised the same way), since
+//!   the plan may be what made the QP fail; the fallback still uses it.
+//! - A deadline or a spent iteration budget interrupts a QP: its iterate is discarded (an early
+//!   interior-point iterate is not feasible), but the SQP iterations completed before it become
+//!   the plan. The command still comes from the previous plan, as for every failure, so that it
+//!   agrees with the caller's failure count; keeping the completed iterations lets a cold start
+//!   that needs more than one tick's deadline finish over several ticks instead of starting over
+//!   at each. A replay under the iteration budget stops at the same place and so reproduces the
+//!   command and everything carried into later solves bit for bit ([`budget`](super::budget)).
 
 use super::budget::{SolveBudget, Stop};
 use super::dynamics::{NX, Vec4, rk4};
@@ -80,7 +86,7 @@ pub enum SolveStatus {
 }
 
 /// The result of one solve.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NmpcSolution {
     /// v_x, v_y (body, m/s), ω_r, ω_c (joint rate relative to the base, rad/s); always finite and
     /// within the limits.
