@@ -3,4 +3,7 @@
 
 pub mod estimation;
 pub mod follower;
+pub mod harness;
 pub mod nmpc;
+pub mod node;
+pub mod obstacle_select;

@@ -20,7 +20,11 @@ pub fn covariance_radius(cov: &[f64; 4]) -> f64 {
     let l2 = (mean - half_gap).max(0.0);
     // First eigenvector (b, l1 − a), or an axis when the matrix is diagonal.
     let phi = if b == 0.0 {
-        if a >= d { 0.0 } else { std::f64::consts::FRAC_PI_2 }
+        if a >= d {
+            0.0
+        } else {
+            std::f64::consts::FRAC_PI_2
+        }
     } else {
         (l1 - a).atan2(b)
     };
@@ -101,7 +105,10 @@ mod tests {
         assert_eq!(covariance_radius(&[f64::NAN, 0.0, 0.0, 1.0]), 0.0);
         // Rotated by 45°: λ₁ = 0.09 along (1, 1); the components are √0.09·cos 45°.
         let r = covariance_radius(&[0.05, 0.04, 0.04, 0.05]);
-        assert!((r - 0.3 * std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-12, "{r}");
+        assert!(
+            (r - 0.3 * std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-12,
+            "{r}"
+        );
     }
 
     #[test]

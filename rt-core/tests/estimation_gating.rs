@@ -12,7 +12,9 @@ use rt_core::estimation::{CameraEkf, EncoderSample, FuseOutcome, RobotEkf};
 /// A robot EKF that has been fusing wheel odometry and the base IMU for a second while moving
 /// slowly (the filter starts at rest with a 1e-9 covariance, so a faster start would be gated).
 fn warmed_up_robot() -> RobotEkf {
-    let cfg = config().estimation.robot_ekf;
+    // The default leaves wheel odometry ungated (as the reference); gate it at 5σ here.
+    let mut cfg = config().estimation.robot_ekf;
+    cfg.wheel_odom.mahalanobis_threshold = 5.0;
     let mut ekf = RobotEkf::new(&cfg, [0.5, 0.2, 0.1]);
     for k in 1..=100 {
         let t = k * 10 * MS;
@@ -124,7 +126,9 @@ fn icp_odometry_is_gated_with_its_full_covariance() {
 
 #[test]
 fn camera_ekf_rejects_a_10_sigma_encoder_outlier_and_accepts_a_1_sigma_one() {
-    let cfg = config().estimation.camera_ekf;
+    // The default leaves the encoder ungated (as the reference); gate it at 5σ here.
+    let mut cfg = config().estimation.camera_ekf;
+    cfg.encoder.mahalanobis_threshold = 5.0;
     let mut ekf = CameraEkf::new(&cfg, 0.0);
     for k in 1..=100 {
         assert_eq!(

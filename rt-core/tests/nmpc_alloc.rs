@@ -95,9 +95,10 @@ fn solve_allocates_only_what_clarabel_does() {
     let settings = NmpcSettings::from_config(&nmpc_common::config(Scenario::Hh)).unwrap();
     let per_qp = clarabel_per_qp(&settings);
     println!("Clarabel allocations per QP solve (update_* + solve): {per_qp}");
-    assert!(
-        per_qp <= 1,
-        "Clarabel now allocates {per_qp} times per solve"
+    assert_eq!(
+        per_qp,
+        rt_core::nmpc::CLARABEL_ALLOCATIONS_PER_SOLVE,
+        "Clarabel now allocates {per_qp} times per solve: update the constant and the closing notes"
     );
 
     let mut nmpc = nmpc_with(Scenario::Hh, |c| c.solve_period = 0.05);

@@ -117,7 +117,8 @@ pub struct CameraProcessNoise {
 pub struct EkfInput {
     /// The state fields this input updates (robot_localization's fusion mask); empty = unused.
     pub fuse: Vec<StateField>,
-    /// A measurement farther than this from the prediction (Mahalanobis distance) is rejected, σ.
+    /// A measurement farther than this from the prediction (Mahalanobis distance) is rejected, σ;
+    /// `inf` disables the gate.
     pub mahalanobis_threshold: f64,
 }
 
@@ -227,7 +228,16 @@ impl EkfInput {
     /// `measurable` is what the input's messages carry; fusing anything else would be reading a
     /// field the sensor does not measure.
     fn validate(&self, measurable: &[StateField]) -> Checked {
-        positive("mahalanobis_threshold", self.mahalanobis_threshold)?;
+        // +inf is allowed and means "no gate" (robot_localization's default).
+        if self.mahalanobis_threshold.is_nan() || self.mahalanobis_threshold <= 0.0 {
+            return Err(Violation::new(
+                "mahalanobis_threshold",
+                format!(
+                    "must be > 0 (inf = no gate), got {}",
+                    self.mahalanobis_threshold
+                ),
+            ));
+        }
         for (i, field) in self.fuse.iter().enumerate() {
             if !measurable.contains(field) {
                 let names: Vec<&str> = measurable.iter().map(|f| f.name()).collect();

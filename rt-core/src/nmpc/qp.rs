@@ -153,3 +153,8 @@ impl QpSolver {
         &self.solver.solution.z
     }
 }
+
+/// Heap allocations Clarabel 0.11 makes per `solve()` on a persistent solver (it rebuilds its timer
+/// tree); its `update_*` calls make none. The only allocation a control tick is allowed, per QP
+/// started; `tests/nmpc_alloc.rs` measures it against a bare solver and fails if Clarabel changes.
+pub const CLARABEL_ALLOCATIONS_PER_SOLVE: u64 = 1;

@@ -1,0 +1,11 @@
+//! Closed-loop harness for the control node without the simulator: an exact kinematic plant, a
+//! test course, and the timed lockstep loop that the NMPC timing benches share.
+
+pub mod closed_loop;
+pub mod course;
+pub mod plant;
+pub mod stats;
+
+pub use closed_loop::{ClosedLoop, TickRecord};
+pub use course::Course;
+pub use plant::{ExactPlant, PlantState, SensorBatch};
