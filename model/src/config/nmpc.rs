@@ -67,6 +67,8 @@ pub struct NmpcConfig {
     pub kkt_tolerance: f64,
     /// Interior-point iterations per QP at most.
     pub qp_max_iterations: u32,
+    /// Clarabel's gap and feasibility tolerances (tol_gap_abs, tol_gap_rel, tol_feas).
+    pub qp_tolerance: f64,
     /// Wall-clock budget of one tick's solve, s.
     pub solve_deadline: f64,
     /// Time between two solves, s: the warm start shifts the previous plan by solve_period/dt
@@ -175,6 +177,8 @@ impl NmpcConfig {
         count_at_least("max_sqp_iterations", self.max_sqp_iterations, 1)?;
         positive("kkt_tolerance", self.kkt_tolerance)?;
         count_at_least("qp_max_iterations", self.qp_max_iterations, 1)?;
+        positive("qp_tolerance", self.qp_tolerance)?;
+        not_above("qp_tolerance", self.qp_tolerance, "kkt_tolerance", self.kkt_tolerance)?;
         positive("solve_deadline", self.solve_deadline)?;
         positive("solve_period", self.solve_period)?;
         // A solve may not take longer than the time until the next one.

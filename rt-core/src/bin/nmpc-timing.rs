@@ -6,7 +6,9 @@
 //! selection, the SQP/RTI solve and the motor mapping; the solve is almost all of it), `control_step`
 //! is estimation + control. Prints a table, or JSON with `--json`.
 //!
-//! Usage: nmpc-timing [--json] [--duration S] [--scenarios all|LIST]
+//! Usage: nmpc-timing [--json] [--duration S] [--scenarios all|LIST] [--max-sqp K]
+//!
+//! `--max-sqp 1` runs pure RTI (one QP per tick) instead of the reference's up to 5 SQP iterations.
 
 use std::process::ExitCode;
 
@@ -19,9 +21,11 @@ struct Options {
     json: bool,
     duration_s: f64,
     scenarios: Vec<Scenario>,
+    max_sqp: Option<u32>,
 }
 
-const USAGE: &str = "usage: nmpc-timing [--json] [--duration S] [--scenarios all|a,hh,oc,y0,...]";
+const USAGE: &str =
+    "usage: nmpc-timing [--json] [--duration S] [--scenarios all|a,hh,oc,y0,...] [--max-sqp K]";
 
 fn parse(args: &[String]) -> Result<Options, String> {
     let mut o = Options {
@@ -29,6 +33,7 @@ fn parse(args: &[String]) -> Result<Options, String> {
         duration_s: 60.0,
         // The NC variants share their NMPC with the merged ones: the four distinct NMPCs.
         scenarios: vec![Scenario::A, Scenario::Hh, Scenario::Oc, Scenario::Y0],
+        max_sqp: None,
     };
     let mut it = args.iter();
     while let Some(a) = it.next() {
@@ -54,6 +59,15 @@ fn parse(args: &[String]) -> Result<Options, String> {
                         .collect::<Result<_, _>>()?
                 };
             }
+            "--max-sqp" => {
+                let v = it.next().ok_or("--max-sqp needs a value")?;
+                o.max_sqp = Some(
+                    v.parse::<u32>()
+                        .ok()
+                        .filter(|k| (1..=50).contains(k))
+                        .ok_or_else(|| format!("bad --max-sqp {v} (1..=50)"))?,
+                );
+            }
             "-h" | "--help" => return Err(USAGE.to_string()),
             other => return Err(format!("unknown option {other}")),
         }
@@ -77,8 +91,12 @@ struct VariantResult {
     waypoints_reached: u32,
 }
 
-fn run(scenario: Scenario, duration_s: f64) -> Result<VariantResult, String> {
-    let config = Config::default_for(scenario);
+fn run(scenario: Scenario, o: &Options) -> Result<VariantResult, String> {
+    let duration_s = o.duration_s;
+    let mut config = Config::default_for(scenario);
+    if let Some(k) = o.max_sqp {
+        config.nmpc.max_sqp_iterations = k;
+    }
     let mut lp = ClosedLoop::new(&config, Course::standard(), 10)
         .map_err(|e| e.to_string())?
         .timed(true);
@@ -137,9 +155,11 @@ fn summary_json(s: &Summary) -> String {
     )
 }
 
-fn print_json(results: &[VariantResult], duration_s: f64) {
+fn print_json(results: &[VariantResult], o: &Options) {
+    let max_sqp = o.max_sqp.map_or("null".to_string(), |k| k.to_string());
     println!("{{");
-    println!("  \"duration_s\": {duration_s},");
+    println!("  \"duration_s\": {},", o.duration_s);
+    println!("  \"max_sqp_override\": {max_sqp},");
     println!("  \"variants\": [");
     for (i, r) in results.iter().enumerate() {
         println!("    {{");
@@ -213,7 +233,7 @@ fn main() -> ExitCode {
     };
     let mut results = Vec::new();
     for &s in &opts.scenarios {
-        match run(s, opts.duration_s) {
+        match run(s, &opts) {
             Ok(r) => results.push(r),
             Err(e) => {
                 eprintln!("nmpc-timing: {}: {e}", s.name());
@@ -222,7 +242,7 @@ fn main() -> ExitCode {
         }
     }
     if opts.json {
-        print_json(&results, opts.duration_s);
+        print_json(&results, &opts);
     } else {
         print_table(&results);
     }

@@ -182,7 +182,7 @@ impl NmpcSettings {
                 max_iterations: c.qp_max_iterations,
                 equilibrate: false,
                 refinement_steps: 0,
-                tolerance: 1e-8,
+                tolerance: positive("qp_tolerance", c.qp_tolerance)?,
             },
         })
     }
