@@ -115,6 +115,29 @@ impl Config {
             ));
         }
 
+        // The NMPC solves once per control tick and shifts its warm start by solve_period/dt
+        // stages: a period that is not the tick's would run the warm start too fast or too slow.
+        let tick = 1.0 / self.rt.loop_rate_hz;
+        if (self.nmpc.solve_period - tick).abs() > 1e-9 * tick {
+            return Err(ConfigViolation::new(
+                Nmpc,
+                "solve_period",
+                format!(
+                    "must equal the period of rt.loop_rate_hz ({tick} s), got {}",
+                    self.nmpc.solve_period
+                ),
+            )
+            .or(
+                Rt,
+                "loop_rate_hz",
+                format!(
+                    "must be 1 / nmpc.solve_period ({} Hz), got {}",
+                    1.0 / self.nmpc.solve_period,
+                    self.rt.loop_rate_hz
+                ),
+            ));
+        }
+
         // A watchdog shorter than its stream's period would zero the command between two
         // perfectly punctual messages.
         let stale = &self.rt.stale;

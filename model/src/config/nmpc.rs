@@ -178,7 +178,12 @@ impl NmpcConfig {
         positive("kkt_tolerance", self.kkt_tolerance)?;
         count_at_least("qp_max_iterations", self.qp_max_iterations, 1)?;
         positive("qp_tolerance", self.qp_tolerance)?;
-        not_above("qp_tolerance", self.qp_tolerance, "kkt_tolerance", self.kkt_tolerance)?;
+        not_above(
+            "qp_tolerance",
+            self.qp_tolerance,
+            "kkt_tolerance",
+            self.kkt_tolerance,
+        )?;
         positive("solve_deadline", self.solve_deadline)?;
         positive("solve_period", self.solve_period)?;
         // A solve may not take longer than the time until the next one.

@@ -175,6 +175,16 @@ fn a_rule_across_sections_points_at_the_user_file() {
         )),
         "{error}"
     );
+    // 50 Hz passes the deadline rule but no longer matches the NMPC's warm-start shift.
+    let (text, line) = with_value(Section::Rt, "loop_rate_hz", "50.0");
+    let error = message(resolve_with(
+        vec![(Section::Rt, user("r.toml", &text))],
+        None,
+    ));
+    assert_eq!(
+        error,
+        format!("r.toml:{line}:1: loop_rate_hz must be 1 / nmpc.solve_period (100 Hz), got 50")
+    );
 }
 
 #[test]
