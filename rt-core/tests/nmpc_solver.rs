@@ -86,6 +86,13 @@ fn updated_solver_matches_a_freshly_built_one() {
             let s = NmpcSettings::from_config(&nmpc_common::config(scenario))
                 .unwrap()
                 .with_equilibration(equilibrate);
+            // Clarabel's own tight tolerance: this compares how updates carry over, not where a
+            // loose tolerance happens to stop.
+            let tight = rt_core::nmpc::settings::QpOptions {
+                tolerance: 1e-8,
+                ..*s.qp()
+            };
+            let s = s.with_qp_options(tight);
             let layout = Layout::new(s.horizon(), s.limits());
             let first = qp(&mut rng, &s, &layout, &obstacles);
             let mut persistent = QpSolver::new(&layout, &first, s.qp()).unwrap();
