@@ -2,6 +2,7 @@
 //! NMPC on Clarabel and plan following (DESIGN §4).
 
 pub mod estimation;
+pub mod executive;
 pub mod follower;
 pub mod harness;
 pub mod nmpc;

@@ -1,0 +1,351 @@
+//! The fixed-rate loop that drives the control node in real time (DESIGN §2): sleep to the next
+//! release on an absolute deadline, drain every subscriber without blocking, estimate, run the
+//! NMPC under a wall deadline, publish the command the miss policy chooses with the state, status
+//! and diagnostics, push the tick's inputs, outputs and record into the recorder ring, then
+//! account the deadline and skip every release already past.
+//!
+//! After warm-up a tick allocates nothing on this thread except Clarabel's own
+//! `CLARABEL_ALLOCATIONS_PER_SOLVE` per QP started (tests/executive_alloc.rs); failures (a
+//! transport error carries a message) are the only other source.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use model::config::{Config, RtConfig};
+use publishers::msg::control::MotorCommand;
+use publishers::transport::{Publisher, Transport, TransportError};
+
+use super::clock;
+use super::hook::{TickHook, TickStart};
+use super::inbox::Inbox;
+use super::latency::LatencyBook;
+use super::miss_policy::{MissPolicy, Mode};
+use super::ports::{ControlPorts, TransportCounters};
+use super::privileges::{Grants, RtSetup};
+use super::recording::TickRecorder;
+use super::schedule::Schedule;
+use super::tick_record::TickRecord;
+use crate::nmpc::{SolveBudget, WallDeadline};
+use crate::node::ControlNode;
+
+/// Stack the loop touches before its first tick, so that its pages are mapped (and locked, after
+/// `mlockall`) before they are needed.
+const STACK_PREFAULT_BYTES: usize = 256 * 1024;
+
+/// The loop's settings, from the `rt` and `nmpc` sections.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoopSettings {
+    /// Release period, ns (`rt.loop_rate_hz`).
+    pub period_ns: u64,
+    /// The NMPC's wall budget from the start of its half of the tick, ns (`nmpc.solve_deadline`).
+    pub solve_deadline_ns: u64,
+    /// Consecutive misses before holding (`rt.miss_hold_count`).
+    pub miss_hold_count: u32,
+    /// Consecutive misses before stopping (`rt.miss_safe_stop_count`).
+    pub miss_safe_stop_count: u32,
+    /// Priority, memory locking and pinning.
+    pub rt: RtConfig,
+}
+
+impl LoopSettings {
+    pub fn from_config(config: &Config) -> Self {
+        Self {
+            period_ns: (1e9 / config.rt.loop_rate_hz).round() as u64,
+            solve_deadline_ns: (config.nmpc.solve_deadline * 1e9).round() as u64,
+            miss_hold_count: config.rt.miss_hold_count,
+            miss_safe_stop_count: config.rt.miss_safe_stop_count,
+            rt: config.rt.clone(),
+        }
+    }
+
+    pub fn loop_rate_hz(&self) -> f64 {
+        1e9 / self.period_ns as f64
+    }
+}
+
+/// When [`ControlLoop::run`] returns (besides its stop flag).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct RunLimit {
+    /// Run the releases within this long after the start, ns.
+    pub duration_ns: Option<u64>,
+    /// Stop after this many executed ticks.
+    pub max_ticks: Option<u64>,
+}
+
+/// What the loop counted over a run.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct LoopCounters {
+    /// Ticks executed.
+    pub ticks: u64,
+    /// Ticks that ended after the next release.
+    pub deadline_misses: u64,
+    /// Releases skipped after overruns.
+    pub skipped_releases: u64,
+    /// Ticks that republished the last command.
+    pub hold_ticks: u64,
+    /// Ticks that published a zero command.
+    pub safe_stop_ticks: u64,
+    /// Longest run of consecutive misses.
+    pub max_consecutive_misses: u64,
+    /// Subscriber drains that failed.
+    pub receive_errors: u64,
+    /// Sends that failed.
+    pub send_errors: u64,
+    /// Publisher connection updates that failed.
+    pub connection_errors: u64,
+    /// Sleeps that failed (none for a valid deadline).
+    pub sleep_errors: u64,
+}
+
+/// The outcome of one run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunReport {
+    /// Privileges obtained (and whether the run is best-effort).
+    pub grants: Grants,
+    pub counters: LoopCounters,
+    /// The subscribers' counters at the end.
+    pub transport: TransportCounters,
+    /// Recorded messages lost to a full ring.
+    pub recorder_dropped: u64,
+    /// Release 0, `CLOCK_MONOTONIC` ns.
+    pub t0_ns: u64,
+    /// End of the last tick.
+    pub end_ns: u64,
+}
+
+/// The control node, its ports and the loop's book-keeping.
+pub struct ControlLoop<Tr: Transport> {
+    settings: LoopSettings,
+    node: ControlNode,
+    ports: ControlPorts<Tr>,
+    inbox: Box<Inbox>,
+    book: Box<LatencyBook>,
+    policy: MissPolicy,
+    recorder: Option<TickRecorder>,
+    counters: LoopCounters,
+    /// Wheel and joint rates of the last command published in normal mode.
+    held: [f64; 4],
+}
+
+impl<Tr: Transport> ControlLoop<Tr> {
+    /// Opens the node's ports on `transport` and allocates every buffer the loop uses. Start the
+    /// `recorder` (if any) before this loop runs: its thread must not inherit SCHED_FIFO.
+    pub fn new(
+        config: &Config,
+        node: ControlNode,
+        transport: &Tr,
+        recorder: Option<TickRecorder>,
+    ) -> Result<Self, TransportError> {
+        let settings = LoopSettings::from_config(config);
+        Ok(Self {
+            policy: MissPolicy::new(settings.miss_hold_count, settings.miss_safe_stop_count),
+            settings,
+            node,
+            ports: ControlPorts::open(transport)?,
+            inbox: Box::new(Inbox::new()),
+            book: Box::new(LatencyBook::new()),
+            recorder,
+            counters: LoopCounters::default(),
+            held: [0.0; 4],
+        })
+    }
+
+    pub fn settings(&self) -> &LoopSettings {
+        &self.settings
+    }
+
+    pub fn node(&self) -> &ControlNode {
+        &self.node
+    }
+
+    /// The histograms so far.
+    pub fn latency(&self) -> &LatencyBook {
+        &self.book
+    }
+
+    /// Runs releases until `limit` or `stop` (checked once per tick) says to end. The calling
+    /// thread becomes the real-time thread for the run ([`RtSetup`]) and is restored after it.
+    pub fn run<H: TickHook>(
+        &mut self,
+        limit: RunLimit,
+        stop: &AtomicBool,
+        hook: &mut H,
+    ) -> RunReport {
+        let setup = RtSetup::acquire(&self.settings.rt);
+        prefault_stack();
+        let start_ns = clock::now_ns();
+        let mut schedule =
+            Schedule::new(start_ns + self.settings.period_ns, self.settings.period_ns);
+        let last_release_ns = limit.duration_ns.map(|d| start_ns + d);
+        let mut skipped_before = 0;
+        let mut end_ns = start_ns;
+        loop {
+            let k = schedule.next_index();
+            let release_ns = schedule.release_ns(k);
+            let done = stop.load(Ordering::Relaxed)
+                || limit.max_ticks.is_some_and(|n| self.counters.ticks >= n)
+                || last_release_ns.is_some_and(|last| release_ns > last);
+            if done {
+                break;
+            }
+            if clock::sleep_until_ns(release_ns).is_err() {
+                self.counters.sleep_errors += 1;
+            }
+            let wake_ns = clock::now_ns();
+            self.book
+                .wake
+                .saturating_record(wake_ns.saturating_sub(release_ns));
+            // The releases skipped before this one were served by this wake-up (reference §3.2).
+            for j in k - skipped_before..k {
+                self.book
+                    .wake
+                    .saturating_record(wake_ns - schedule.release_ns(j));
+            }
+            let start = TickStart {
+                tick: self.counters.ticks,
+                release_index: k,
+                release_ns,
+                wake_ns,
+            };
+            hook.before_drain(&start);
+            let mut record = self.tick(&start);
+            end_ns = clock::now_ns();
+            let advance = schedule.after_tick(end_ns);
+            record.skipped_before = skipped_before;
+            record.end_ns = end_ns;
+            record.total_ns = end_ns - wake_ns;
+            record.missed = u32::from(advance.missed);
+            self.account(&record, advance.missed, advance.skipped);
+            if let Some(r) = &mut self.recorder {
+                r.push_tick(&record);
+            }
+            hook.after_tick(&record);
+            skipped_before = advance.skipped;
+        }
+        let report = RunReport {
+            grants: setup.grants().clone(),
+            counters: self.counters,
+            transport: self.ports.counters(),
+            recorder_dropped: self.recorder.as_ref().map_or(0, TickRecorder::dropped),
+            t0_ns: schedule.release_ns(0),
+            end_ns,
+        };
+        drop(setup);
+        report
+    }
+
+    /// One tick's work, from the drain to the recorder push of its inputs and outputs.
+    fn tick(&mut self, start: &TickStart) -> TickRecord {
+        let mode = self.policy.mode();
+        let mut record = TickRecord::zeroed_for(start, mode, self.policy.consecutive_misses());
+        self.counters.receive_errors +=
+            u64::from(self.ports.drain(&mut self.inbox, &mut self.book));
+        record.taken = self.inbox.taken;
+        let now_ns = clock::now_ns();
+        self.node.estimate(now_ns, &self.inbox.inputs());
+        let estimated_ns = clock::now_ns();
+        let deadline_ns = estimated_ns + self.settings.solve_deadline_ns;
+        let budget = SolveBudget {
+            max_ipm_iterations: None,
+            wall: Some(WallDeadline {
+                now_ns: clock::now_ns,
+                deadline_ns,
+            }),
+        };
+        let out = *self.node.control(now_ns, &budget);
+        let controlled_ns = clock::now_ns();
+        record.node_now_ns = now_ns;
+        record.estimation_ns = estimated_ns - now_ns;
+        record.nmpc_ns = controlled_ns - estimated_ns;
+        record.set_solve(out.solve.as_ref());
+        if out.solve.is_some() {
+            record.nmpc_deadline_ns = deadline_ns;
+        }
+
+        let mut command = out.command;
+        match mode {
+            Mode::Normal => self.held = rates(&command),
+            Mode::Hold => set_rates(&mut command, self.held),
+            Mode::SafeStop => set_rates(&mut command, [0.0; 4]),
+        }
+        record.command = rates(&command);
+        let mut diagnostics = out.diagnostics;
+        if let Some(d) = &mut diagnostics {
+            let t = self.ports.counters();
+            d.dropped = t.dropped;
+            d.rejected += t.rejected;
+            d.deadline_misses = self.counters.deadline_misses;
+        }
+        let p = &mut self.ports;
+        let sent = [
+            p.cmd_motors.send(&command),
+            p.state.send(&out.state),
+            p.control_status.send(&out.status),
+            match &diagnostics {
+                Some(d) => p.diagnostics.send(d),
+                None => Ok(()),
+            },
+        ];
+        self.counters.send_errors += sent.iter().filter(|r| r.is_err()).count() as u64;
+        self.counters.connection_errors += u64::from(p.update_connections());
+        if let Some(r) = &mut self.recorder {
+            r.push_inputs(&self.inbox);
+            r.push_outputs(&command, &out.state, &out.status, diagnostics.as_ref());
+        }
+        record
+    }
+
+    fn account(&mut self, record: &TickRecord, missed: bool, skipped: u64) {
+        let c = &mut self.counters;
+        c.ticks += 1;
+        c.skipped_releases += skipped;
+        match record.mode() {
+            Mode::Normal => {}
+            Mode::Hold => c.hold_ticks += 1,
+            Mode::SafeStop => c.safe_stop_ticks += 1,
+        }
+        self.policy.tick_ended(missed);
+        if missed {
+            c.deadline_misses += 1;
+        }
+        c.max_consecutive_misses = c
+            .max_consecutive_misses
+            .max(u64::from(self.policy.consecutive_misses()));
+        self.book.estimation.saturating_record(record.estimation_ns);
+        self.book.nmpc.saturating_record(record.nmpc_ns);
+        self.book.tick.saturating_record(record.total_ns);
+    }
+}
+
+impl TickRecord {
+    fn zeroed_for(start: &TickStart, mode: Mode, misses_before: u32) -> Self {
+        let mut r: TickRecord = bytemuck::Zeroable::zeroed();
+        r.tick = start.tick;
+        r.release_index = start.release_index;
+        r.release_ns = start.release_ns;
+        r.wake_ns = start.wake_ns;
+        r.mode = mode as u32;
+        r.misses_before = u64::from(misses_before);
+        r
+    }
+}
+
+fn rates(c: &MotorCommand) -> [f64; 4] {
+    [
+        c.wheel_rates[0],
+        c.wheel_rates[1],
+        c.wheel_rates[2],
+        c.joint_rate,
+    ]
+}
+
+fn set_rates(c: &mut MotorCommand, r: [f64; 4]) {
+    c.wheel_rates = [r[0], r[1], r[2]];
+    c.joint_rate = r[3];
+}
+
+/// Touches [`STACK_PREFAULT_BYTES`] of stack below the caller.
+#[inline(never)]
+fn prefault_stack() {
+    let mut page = [0u8; STACK_PREFAULT_BYTES];
+    std::hint::black_box(&mut page);
+}

@@ -1,0 +1,34 @@
+//! The real-time executive of the control process (DESIGN §2): a fixed-rate loop on absolute
+//! `CLOCK_MONOTONIC` deadlines that drives the pure [`ControlNode`](crate::node::ControlNode) over
+//! any [`Transport`](publishers::transport::Transport) (iceoryx2 between processes, in process for
+//! tests), measures itself in hdrhistograms and reports `latency.json` and `.hgrm` files.
+//!
+//! One file per idea: [`clock`] (now, absolute sleep), [`privileges`] (SCHED_FIFO, mlockall,
+//! pinning, timer slack), [`schedule`] (releases, skipping), [`miss_policy`] (hold, safe stop),
+//! [`latency`] (the histograms), [`inbox`] and [`ports`] (bounded, non-blocking drain),
+//! [`tick_record`] and [`recording`] (the recorder ring), [`hook`] (tests and fault injection),
+//! [`control_loop`] (the tick), [`report`] and [`hgrm`] (the outputs).
+
+pub mod clock;
+pub mod control_loop;
+pub mod hgrm;
+pub mod hook;
+pub mod inbox;
+pub mod latency;
+pub mod miss_policy;
+pub mod ports;
+pub mod privileges;
+pub mod recording;
+pub mod report;
+pub mod schedule;
+pub mod tick_record;
+
+pub use control_loop::{ControlLoop, LoopCounters, LoopSettings, RunLimit, RunReport};
+pub use hook::{NoHook, TickHook, TickStart};
+pub use latency::{INPUTS, Input, LatencyBook};
+pub use miss_policy::{MissPolicy, Mode};
+pub use privileges::{Grants, Privilege, RtSetup};
+pub use recording::{DEFAULT_RING_BYTES, RecorderTopics, TickRecorder};
+pub use report::{LATENCY_JSON, LatencyReport, hgrm_file_name, write_reports};
+pub use schedule::Schedule;
+pub use tick_record::TickRecord;

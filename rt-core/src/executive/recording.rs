@@ -1,0 +1,160 @@
+//! The tick's record into the recorder ring: the inputs the node consumed, the outputs it
+//! published and the [`TickRecord`], in that order, so that a replay can collect a tick's inputs
+//! until its record arrives. Pushing copies bytes into a lock-free ring and never blocks; a full
+//! ring drops (and counts) the message.
+
+use std::io::{Seek, Write};
+use std::path::Path;
+
+use publishers::Message;
+use publishers::msg::control::{ControlStatus, MotorCommand};
+use publishers::msg::diagnostics::Diagnostics;
+use publishers::msg::state::State;
+use publishers::recorder::{
+    Recorder, RecorderHandle, RecorderProducer, RecordingError, RecordingWriter, TopicId,
+};
+use publishers::topic;
+
+use super::inbox::Inbox;
+use super::latency::{INPUT_COUNT, INPUTS, Input};
+use super::tick_record::{TICK_TOPIC, TICK_TYPE_NAME, TickRecord};
+
+/// Default recorder ring, bytes: at 100 Hz a tick takes a few KiB, so this holds seconds of
+/// ticks while the writer thread (polling every millisecond) is slow.
+pub const DEFAULT_RING_BYTES: usize = 4 << 20;
+
+/// The recording's topics.
+#[derive(Debug, Clone, Copy)]
+pub struct RecorderTopics {
+    inputs: [TopicId; INPUT_COUNT],
+    cmd_motors: TopicId,
+    state: TopicId,
+    control_status: TopicId,
+    diagnostics: TopicId,
+    tick: TopicId,
+}
+
+impl RecorderTopics {
+    /// Registers the input and output topics and `rt/tick` on `writer`.
+    pub fn register<W: Write + Seek>(w: &mut RecordingWriter<W>) -> Result<Self, RecordingError> {
+        let mut inputs = Vec::with_capacity(INPUT_COUNT);
+        for input in INPUTS {
+            inputs.push(match input {
+                Input::ImuBase => w.add_message_topic(&topic::IMU_BASE)?,
+                Input::ImuCamera => w.add_message_topic(&topic::IMU_CAMERA)?,
+                Input::WheelEncoders => w.add_message_topic(&topic::ENCODERS_WHEELS)?,
+                Input::CameraEncoder => w.add_message_topic(&topic::ENCODERS_CAMERA)?,
+                Input::IcpOdometry => w.add_message_topic(&topic::ODOM_ICP)?,
+                Input::LocFix => w.add_message_topic(&topic::LOC_FIX)?,
+                Input::Plan => w.add_message_topic(&topic::PLAN)?,
+                Input::Headings => w.add_message_topic(&topic::HEADINGS)?,
+                Input::Obstacles => w.add_message_topic(&topic::OBSTACLES)?,
+            });
+        }
+        Ok(Self {
+            inputs: inputs.try_into().expect("one topic per input"),
+            cmd_motors: w.add_message_topic(&topic::CMD_MOTORS)?,
+            state: w.add_message_topic(&topic::STATE)?,
+            control_status: w.add_message_topic(&topic::CONTROL_STATUS)?,
+            diagnostics: w.add_message_topic(&topic::DIAGNOSTICS)?,
+            tick: w.add_topic(
+                TICK_TOPIC,
+                TICK_TYPE_NAME,
+                std::mem::size_of::<TickRecord>(),
+            )?,
+        })
+    }
+}
+
+/// The real-time side of a recording.
+pub struct TickRecorder {
+    producer: RecorderProducer,
+    topics: RecorderTopics,
+}
+
+impl TickRecorder {
+    /// Pushes into `producer`, whose writer registered `topics`.
+    pub fn new(producer: RecorderProducer, topics: RecorderTopics) -> Self {
+        Self { producer, topics }
+    }
+
+    /// Creates the MCAP file at `path`, registers the topics and starts the writer thread with a
+    /// ring of `ring_bytes`. Call it before the real-time setup, so the writer thread does not
+    /// inherit SCHED_FIFO.
+    pub fn start(
+        path: &Path,
+        ring_bytes: usize,
+    ) -> Result<(TickRecorder, RecorderHandle), RecordingError> {
+        let mut writer = RecordingWriter::create(path)?;
+        let topics = RecorderTopics::register(&mut writer)?;
+        let (producer, handle) = Recorder::spawn(writer, ring_bytes)?;
+        Ok((Self::new(producer, topics), handle))
+    }
+
+    /// Pushes what the node consumed this tick.
+    pub fn push_inputs(&mut self, inbox: &Inbox) {
+        let t = &self.topics.inputs;
+        let p = &mut self.producer;
+        let inputs = inbox.inputs();
+        push_all(p, t[Input::ImuBase as usize], inputs.imu_base);
+        push_all(p, t[Input::ImuCamera as usize], inputs.imu_camera);
+        push_all(p, t[Input::WheelEncoders as usize], inputs.wheel_encoders);
+        push_all(p, t[Input::CameraEncoder as usize], inputs.camera_encoder);
+        push_all(p, t[Input::IcpOdometry as usize], inputs.icp_odometry);
+        push_all(p, t[Input::LocFix as usize], inputs.loc_fix);
+        push_all(
+            p,
+            t[Input::Plan as usize],
+            inputs.plan.map_or(&[], std::slice::from_ref),
+        );
+        push_all(
+            p,
+            t[Input::Headings as usize],
+            inputs.headings.map_or(&[], std::slice::from_ref),
+        );
+        push_all(
+            p,
+            t[Input::Obstacles as usize],
+            inputs.obstacles.map_or(&[], std::slice::from_ref),
+        );
+    }
+
+    /// Pushes what the tick published.
+    pub fn push_outputs(
+        &mut self,
+        command: &MotorCommand,
+        state: &State,
+        status: &ControlStatus,
+        diagnostics: Option<&Diagnostics>,
+    ) {
+        let t = self.topics;
+        let p = &mut self.producer;
+        p.push_message(t.cmd_motors, command);
+        p.push_message(t.state, state);
+        p.push_message(t.control_status, status);
+        if let Some(d) = diagnostics {
+            p.push_message(t.diagnostics, d);
+        }
+    }
+
+    /// Pushes the tick's record, stamped with its release time, numbered by its tick.
+    pub fn push_tick(&mut self, record: &TickRecord) {
+        self.producer.push(
+            self.topics.tick,
+            record.release_ns,
+            record.tick,
+            bytemuck::bytes_of(record),
+        );
+    }
+
+    /// Messages lost so far because the ring was full.
+    pub fn dropped(&self) -> u64 {
+        self.producer.dropped()
+    }
+}
+
+fn push_all<T: Message>(p: &mut RecorderProducer, id: TopicId, msgs: &[T]) {
+    for m in msgs {
+        p.push_message(id, m);
+    }
+}
