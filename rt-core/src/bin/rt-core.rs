@@ -1,0 +1,289 @@
+//! `rt-core`: the deployed control process. Runs the control node in the real-time loop over
+//! iceoryx2 for one run until the duration elapses or SIGINT/SIGTERM, then writes `latency.json`,
+//! the `.hgrm` percentile files and the MCAP recording of every tick (`control.mcap`) into the run
+//! directory and prints one summary line on stderr.
+//!
+//! Exit status (DESIGN §9): 0 done, 2 bad arguments or configuration, 1 runtime failure; every
+//! error is one line on stderr.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use model::config::{Config, ConfigFileKind, ConfigSources, Scenario, ScenarioSource};
+use publishers::transport::RunId;
+use publishers::transport::ipc::IpcTransport;
+use rt_core::executive::{
+    ControlLoop, DEFAULT_RING_BYTES, LatencyReport, NoHook, RunLimit, TickRecorder, write_reports,
+};
+use rt_core::node::ControlNode;
+
+const EXIT_BAD_INPUT: u8 = 2;
+const EXIT_RUNTIME: u8 = 1;
+
+/// The recording's file name in the run directory.
+const RECORDING: &str = "control.mcap";
+/// The iceoryx2 node name of this process.
+const NODE_NAME: &str = "swivel-rt";
+
+const USAGE: &str = "usage: rt-core --run-id ID [--scenario NAME] [--config FILE ...] \
+                     [--start X,Y,YAW] [--duration S] [--out DIR] [--no-record]";
+
+const HELP: &str = "\
+Runs swivel's control node in its real-time loop over iceoryx2 for one run.
+
+  --run-id ID        the run's id: its services are swivel/ID/<topic> (required)
+  --scenario NAME    a scenario overlay of the paper's Table I (a, a_nc, hh, hh_nc, oc, oc_nc,
+                     y0, y0_nc); default: the base configuration (hh)
+  --config FILE ...  section files (robot.toml, ..., rt.toml) replacing that section, or one
+                     scenario file; repeatable
+  --start X,Y,YAW    start pose, m and rad: the odometry frame starts there (default 0,0,0)
+  --duration S       run this long, s (default: until SIGINT or SIGTERM)
+  --out DIR          where latency.json, control-*.hgrm and control.mcap go (default run-ID)
+  --no-record        write no control.mcap
+
+Exit status: 0 done, 2 bad arguments or configuration, 1 runtime failure.";
+
+static STOP: AtomicBool = AtomicBool::new(false);
+
+extern "C" fn request_stop(_signal: libc::c_int) {
+    STOP.store(true, Ordering::Relaxed);
+}
+
+/// The parsed command line.
+struct Args {
+    run_id: String,
+    scenario: Option<String>,
+    configs: Vec<PathBuf>,
+    start: [f64; 3],
+    duration_s: Option<f64>,
+    out: Option<PathBuf>,
+    record: bool,
+}
+
+enum Parsed {
+    Run(Args),
+    Help,
+}
+
+fn parse(mut argv: impl Iterator<Item = String>) -> Result<Parsed, String> {
+    let mut run_id = None;
+    let mut scenario = None;
+    let mut configs = Vec::new();
+    let mut start = [0.0; 3];
+    let mut duration_s = None;
+    let mut out = None;
+    let mut record = true;
+    let mut pending: Option<String> = None;
+    loop {
+        let Some(arg) = pending.take().or_else(|| argv.next()) else {
+            break;
+        };
+        let mut value = |name: &str| {
+            argv.next()
+                .filter(|v| !v.starts_with("--"))
+                .ok_or_else(|| format!("{name} needs a value; {USAGE}"))
+        };
+        match arg.as_str() {
+            "-h" | "--help" => return Ok(Parsed::Help),
+            "--run-id" => run_id = Some(value("--run-id")?),
+            "--scenario" => {
+                if scenario.is_some() {
+                    return Err("--scenario given twice".to_owned());
+                }
+                scenario = Some(value("--scenario")?);
+            }
+            "--config" => {
+                configs.push(PathBuf::from(value("--config")?));
+                // Further files up to the next option belong to it too.
+                for v in argv.by_ref() {
+                    if v.starts_with("--") {
+                        pending = Some(v);
+                        break;
+                    }
+                    configs.push(PathBuf::from(v));
+                }
+            }
+            "--start" => start = parse_start(&value("--start")?)?,
+            "--duration" => {
+                let v = value("--duration")?;
+                let d: f64 = v
+                    .parse()
+                    .map_err(|_| format!("--duration {v:?} is not a number of seconds"))?;
+                if !(d.is_finite() && d > 0.0) {
+                    return Err(format!(
+                        "--duration must be a positive number of seconds, got {v}"
+                    ));
+                }
+                duration_s = Some(d);
+            }
+            "--out" => out = Some(PathBuf::from(value("--out")?)),
+            "--no-record" => record = false,
+            other => return Err(format!("unexpected argument {other:?}; {USAGE}")),
+        }
+    }
+    let run_id = run_id.ok_or_else(|| format!("--run-id is required; {USAGE}"))?;
+    Ok(Parsed::Run(Args {
+        run_id,
+        scenario,
+        configs,
+        start,
+        duration_s,
+        out,
+        record,
+    }))
+}
+
+fn parse_start(v: &str) -> Result<[f64; 3], String> {
+    let bad = || format!("--start {v:?}: expected X,Y,YAW (three finite numbers, m, m, rad)");
+    let parts: Vec<f64> = v
+        .split(',')
+        .map(|p| p.trim().parse::<f64>().ok().filter(|x| x.is_finite()))
+        .collect::<Option<_>>()
+        .ok_or_else(bad)?;
+    parts.try_into().map_err(|_| bad())
+}
+
+fn config_sources(args: &Args) -> Result<ConfigSources, String> {
+    let mut sources = ConfigSources::default();
+    if let Some(name) = &args.scenario {
+        let s = Scenario::from_name(name).ok_or_else(|| {
+            let names: Vec<&str> = Scenario::ALL.iter().map(|s| s.name()).collect();
+            format!("--scenario {name:?} is not one of {}", names.join(", "))
+        })?;
+        sources = sources.with_scenario(ScenarioSource::Named(s));
+    }
+    for path in &args.configs {
+        match ConfigFileKind::of(path).map_err(|e| e.to_string())? {
+            ConfigFileKind::Section(section) => {
+                if sources.section_file(section).is_some() {
+                    return Err(format!(
+                        "{}: a second {section} section file; give each section once",
+                        path.display()
+                    ));
+                }
+                sources = sources.with_section_file(section, path);
+            }
+            ConfigFileKind::Scenario => {
+                if sources.scenario.is_some() {
+                    return Err(format!(
+                        "{}: a scenario is already given; give one scenario (file or --scenario)",
+                        path.display()
+                    ));
+                }
+                sources = sources.with_scenario(ScenarioSource::File(path.clone()));
+            }
+        }
+    }
+    Ok(sources)
+}
+
+fn install_signal_handlers() -> Result<(), String> {
+    for signal in [libc::SIGINT, libc::SIGTERM] {
+        // SAFETY: the handler only stores to an atomic, which is async-signal-safe; the sigaction
+        // is zero-initialised and then filled.
+        let rc = unsafe {
+            let mut action: libc::sigaction = std::mem::zeroed();
+            action.sa_sigaction = request_stop as *const () as libc::sighandler_t;
+            libc::sigemptyset(&mut action.sa_mask);
+            libc::sigaction(signal, &action, std::ptr::null_mut())
+        };
+        if rc != 0 {
+            return Err(format!(
+                "cannot install the handler of signal {signal}: {}",
+                std::io::Error::last_os_error()
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// A failure and its exit status.
+struct Failure {
+    code: u8,
+    message: String,
+}
+
+fn bad_input(message: impl ToString) -> Failure {
+    Failure {
+        code: EXIT_BAD_INPUT,
+        message: message.to_string(),
+    }
+}
+
+fn runtime(message: impl ToString) -> Failure {
+    Failure {
+        code: EXIT_RUNTIME,
+        message: message.to_string(),
+    }
+}
+
+fn run(args: Args) -> Result<String, Failure> {
+    let run = RunId::new(&args.run_id).map_err(bad_input)?;
+    let sources = config_sources(&args).map_err(bad_input)?;
+    let config = Config::load(&sources).map_err(bad_input)?;
+    let node = ControlNode::new(&config, args.start, 0.0).map_err(bad_input)?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("run-{}", run.as_str())));
+    std::fs::create_dir_all(&out)
+        .map_err(|e| runtime(format!("cannot create {}: {e}", out.display())))?;
+
+    // The recorder's thread starts before the loop thread turns SCHED_FIFO, so it stays normal.
+    let (recorder, recorder_handle) = if args.record {
+        let (r, h) =
+            TickRecorder::start(&out.join(RECORDING), DEFAULT_RING_BYTES).map_err(runtime)?;
+        (Some(r), Some(h))
+    } else {
+        (None, None)
+    };
+    let transport = IpcTransport::new(&run, NODE_NAME).map_err(runtime)?;
+    let mut control = ControlLoop::new(&config, node, &transport, recorder).map_err(runtime)?;
+    install_signal_handlers().map_err(runtime)?;
+
+    let limit = RunLimit {
+        duration_ns: args.duration_s.map(|s| (s * 1e9).round() as u64),
+        max_ticks: None,
+    };
+    let report = control.run(limit, &STOP, &mut NoHook);
+
+    if let Some(h) = recorder_handle {
+        h.finish()
+            .map_err(|e| runtime(format!("{}: {e}", out.join(RECORDING).display())))?;
+    }
+    let latency = LatencyReport::new(control.settings(), &report, control.latency());
+    write_reports(&out, &latency, control.latency()).map_err(|e| {
+        runtime(format!(
+            "cannot write the reports into {}: {e}",
+            out.display()
+        ))
+    })?;
+    Ok(format!(
+        "rt-core {}: {} -> {}",
+        run.as_str(),
+        latency.summary_line(),
+        out.display()
+    ))
+}
+
+fn main() -> ExitCode {
+    let result = match parse(std::env::args().skip(1)) {
+        Ok(Parsed::Help) => {
+            println!("{USAGE}\n\n{HELP}");
+            return ExitCode::SUCCESS;
+        }
+        Ok(Parsed::Run(args)) => run(args),
+        Err(message) => Err(bad_input(message)),
+    };
+    match result {
+        Ok(summary) => {
+            eprintln!("{summary}");
+            ExitCode::SUCCESS
+        }
+        Err(f) => {
+            eprintln!("rt-core: {}", f.message);
+            ExitCode::from(f.code)
+        }
+    }
+}

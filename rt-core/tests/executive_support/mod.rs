@@ -1,0 +1,215 @@
+//! Shared by the executive tests: a closed loop through the transport. A [`PlantFeed`] plays sim
+//! and planner on the loop thread (from the tick hook, before the drain): it applies the last
+//! `cmd/motors` the loop published to an exact plant, publishes the plant's sensor samples up to
+//! the wake-up with `CLOCK_MONOTONIC` stamps, the course's plan once, obstacles and headings at
+//! 10 Hz and a true position fix at 1 Hz. After its first ticks it does not allocate.
+
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+
+use model::config::Config;
+use publishers::Header;
+use publishers::msg::control::MotorCommand;
+use publishers::msg::encoders::{CameraEncoder, WheelEncoders};
+use publishers::msg::imu::Imu;
+use publishers::msg::localization::LocFix;
+use publishers::msg::plan::{Headings, Obstacles, Plan};
+use publishers::topic;
+use publishers::transport::local::{LocalPublisher, LocalSubscriber, LocalTransport};
+use publishers::transport::{Publisher, Subscriber, Transport};
+use rt_core::executive::{TickHook, TickRecord, TickStart};
+use rt_core::harness::{Course, ExactPlant, SensorBatch};
+
+const PLANNER_PERIOD_NS: u64 = 100_000_000;
+const FIX_PERIOD_NS: u64 = 1_000_000_000;
+const FIX_SIGMA: f64 = 0.02;
+
+/// Sim and planner stand-ins publishing into the loop's transport.
+pub struct PlantFeed {
+    plant: ExactPlant,
+    course: Course,
+    batch: SensorBatch,
+    /// `CLOCK_MONOTONIC` of the plant's time 0.
+    origin_ns: Option<u64>,
+    plan: Plan,
+    plan_sent: bool,
+    planner_seq: u64,
+    next_planner_ns: u64,
+    fix: LocFix,
+    next_fix_ns: u64,
+    imu_base: LocalPublisher<Imu>,
+    imu_camera: LocalPublisher<Imu>,
+    wheels: LocalPublisher<WheelEncoders>,
+    camera: LocalPublisher<CameraEncoder>,
+    plan_pub: LocalPublisher<Plan>,
+    headings: LocalPublisher<Headings>,
+    obstacles: LocalPublisher<Obstacles>,
+    loc_fix: LocalPublisher<LocFix>,
+    commands: LocalSubscriber<MotorCommand>,
+}
+
+impl PlantFeed {
+    /// Create after the loop, so that its subscribers exist when the feed first publishes.
+    pub fn new(config: &Config, transport: &LocalTransport) -> Self {
+        let course = Course::standard();
+        let start = course.start_pose();
+        Self {
+            plant: ExactPlant::new(config, start, 0.0),
+            plan: course.plan(1, 3, 2.0),
+            course,
+            batch: SensorBatch::with_capacity(64),
+            origin_ns: None,
+            plan_sent: false,
+            planner_seq: 0,
+            next_planner_ns: 0,
+            fix: bytemuck::Zeroable::zeroed(),
+            next_fix_ns: FIX_PERIOD_NS,
+            imu_base: transport.publisher(topic::IMU_BASE).unwrap(),
+            imu_camera: transport.publisher(topic::IMU_CAMERA).unwrap(),
+            wheels: transport.publisher(topic::ENCODERS_WHEELS).unwrap(),
+            camera: transport.publisher(topic::ENCODERS_CAMERA).unwrap(),
+            plan_pub: transport.publisher(topic::PLAN).unwrap(),
+            headings: transport.publisher(topic::HEADINGS).unwrap(),
+            obstacles: transport.publisher(topic::OBSTACLES).unwrap(),
+            loc_fix: transport.publisher(topic::LOC_FIX).unwrap(),
+            commands: transport.subscriber(topic::CMD_MOTORS).unwrap(),
+        }
+    }
+
+    /// The start pose the node must be built with.
+    pub fn start_pose() -> [f64; 3] {
+        Course::standard().start_pose()
+    }
+
+    /// Everything the sim and the planner would have published up to `now_ns`.
+    pub fn feed(&mut self, now_ns: u64) {
+        let origin = *self.origin_ns.get_or_insert(now_ns - 1_000_000);
+        if let Some(cmd) = self.commands.latest().unwrap() {
+            self.plant.apply(&cmd);
+        }
+        let t = now_ns - origin;
+        self.batch.clear();
+        self.plant.advance_to(t, &mut self.batch);
+        let shift = |h: &mut Header| h.stamp_ns += origin;
+        for m in &self.batch.imu_base {
+            let mut m = *m;
+            shift(&mut m.header);
+            self.imu_base.send(&m).unwrap();
+        }
+        for m in &self.batch.imu_camera {
+            let mut m = *m;
+            shift(&mut m.header);
+            self.imu_camera.send(&m).unwrap();
+        }
+        for m in &self.batch.wheel_encoders {
+            let mut m = *m;
+            shift(&mut m.header);
+            self.wheels.send(&m).unwrap();
+        }
+        for m in &self.batch.camera_encoder {
+            let mut m = *m;
+            shift(&mut m.header);
+            self.camera.send(&m).unwrap();
+        }
+        let truth = self.plant.state();
+        let xy = [truth.pose[0], truth.pose[1]];
+        if !self.plan_sent {
+            self.plan.header = Header {
+                stamp_ns: now_ns,
+                seq: 0,
+            };
+            self.plan_pub.send(&self.plan).unwrap();
+            self.plan_sent = true;
+        }
+        if t >= self.next_planner_ns {
+            self.next_planner_ns = t + PLANNER_PERIOD_NS;
+            let header = Header {
+                stamp_ns: now_ns,
+                seq: self.planner_seq,
+            };
+            self.planner_seq += 1;
+            self.obstacles
+                .send(&self.course.obstacles(header, xy))
+                .unwrap();
+            self.headings
+                .send(&self.course.headings(header, xy))
+                .unwrap();
+        }
+        if t >= self.next_fix_ns {
+            self.next_fix_ns = t + FIX_PERIOD_NS;
+            self.fix.header.stamp_ns = now_ns;
+            self.fix.position = xy;
+            self.fix.position_cov = [FIX_SIGMA * FIX_SIGMA, 0.0, 0.0, FIX_SIGMA * FIX_SIGMA];
+            self.loc_fix.send(&self.fix).unwrap();
+            self.fix.header.seq += 1;
+        }
+        // Latched topics reach late subscribers only through a live publisher (iceoryx2's rule).
+        for r in [
+            self.plan_pub.update_connections(),
+            self.headings.update_connections(),
+            self.obstacles.update_connections(),
+        ] {
+            r.unwrap();
+        }
+    }
+}
+
+/// A hook that feeds the plant, optionally stalls chosen ticks, and keeps every tick record.
+pub struct Driver {
+    pub feed: Option<PlantFeed>,
+    /// Ticks to stall, and for how long.
+    pub stalls: Vec<(u64, std::time::Duration)>,
+    pub records: Vec<TickRecord>,
+    /// What went out on `cmd/motors` after each tick, if a subscriber listens.
+    pub wire: Vec<MotorCommand>,
+    commands: Option<LocalSubscriber<MotorCommand>>,
+}
+
+impl Driver {
+    pub fn new(feed: Option<PlantFeed>, capacity: usize) -> Self {
+        Self {
+            feed,
+            stalls: Vec::new(),
+            records: Vec::with_capacity(capacity),
+            wire: Vec::with_capacity(capacity),
+            commands: None,
+        }
+    }
+
+    /// Also collects every command the loop publishes on `transport`.
+    pub fn listening(mut self, transport: &LocalTransport) -> Self {
+        self.commands = Some(transport.subscriber(topic::CMD_MOTORS).unwrap());
+        self
+    }
+}
+
+impl TickHook for Driver {
+    fn before_drain(&mut self, tick: &TickStart) {
+        if let Some(f) = &mut self.feed {
+            f.feed(tick.wake_ns);
+        }
+        if let Some(&(_, d)) = self.stalls.iter().find(|(t, _)| *t == tick.tick) {
+            std::thread::sleep(d);
+        }
+    }
+
+    fn after_tick(&mut self, record: &TickRecord) {
+        self.records.push(*record);
+        if let Some(sub) = &mut self.commands {
+            let wire = &mut self.wire;
+            sub.drain(usize::MAX, |m| wire.push(*m)).unwrap();
+        }
+    }
+}
+
+/// A fresh directory under the system's temporary directory.
+pub fn temp_dir(label: &str) -> PathBuf {
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap()
+        .as_nanos();
+    let dir = std::env::temp_dir().join(format!("swivel-{label}-{}-{nanos:x}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
