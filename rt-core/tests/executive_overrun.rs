@@ -135,13 +135,8 @@ fn a_50_ms_stall_is_a_miss_that_skips_releases_without_a_burst() {
     assert!(stalled.total_ns >= 50 * MS);
     assert!(next.skipped_before >= 4, "{next:?}");
     assert_no_burst(&records, period_ns);
-    // The loop's count is the records' (plus what the last tick skipped, if it missed).
     let recorded: u64 = records.iter().map(|r| r.skipped_before).sum();
-    if records.last().unwrap().missed == 0 {
-        assert_eq!(recorded, c.skipped_releases);
-    } else {
-        assert!(recorded < c.skipped_releases);
-    }
+    assert_eq!(recorded, c.skipped_releases);
     assert_eq!(
         records.iter().filter(|r| r.missed == 1).count() as u64,
         c.deadline_misses
@@ -232,6 +227,6 @@ fn consecutive_misses_hold_then_stop_and_a_met_deadline_recovers() {
     assert_eq!(r(met + 1).mode(), Mode::Normal);
     let c = report.counters;
     assert!(c.hold_ticks >= u64::from(stop - hold));
-    assert!(c.safe_stop_ticks >= stalled - u64::from(stop) + 1);
+    assert!(c.safe_stop_ticks > stalled - u64::from(stop));
     assert!(c.max_consecutive_misses >= stalled);
 }

@@ -75,10 +75,7 @@ fn parse(mut argv: impl Iterator<Item = String>) -> Result<Parsed, String> {
     let mut out = None;
     let mut record = true;
     let mut pending: Option<String> = None;
-    loop {
-        let Some(arg) = pending.take().or_else(|| argv.next()) else {
-            break;
-        };
+    while let Some(arg) = pending.take().or_else(|| argv.next()) {
         let mut value = |name: &str| {
             argv.next()
                 .filter(|v| !v.starts_with("--"))

@@ -78,7 +78,7 @@ pub struct LoopCounters {
     pub ticks: u64,
     /// Ticks that ended after the next release.
     pub deadline_misses: u64,
-    /// Releases skipped after overruns.
+    /// Releases skipped after overruns (before an executed tick).
     pub skipped_releases: u64,
     /// Ticks that republished the last command.
     pub hold_ticks: u64,
@@ -214,7 +214,7 @@ impl<Tr: Transport> ControlLoop<Tr> {
             record.end_ns = end_ns;
             record.total_ns = end_ns - wake_ns;
             record.missed = u32::from(advance.missed);
-            self.account(&record, advance.missed, advance.skipped);
+            self.account(&record, advance.missed);
             if let Some(r) = &mut self.recorder {
                 r.push_tick(&record);
             }
@@ -294,10 +294,12 @@ impl<Tr: Transport> ControlLoop<Tr> {
         record
     }
 
-    fn account(&mut self, record: &TickRecord, missed: bool, skipped: u64) {
+    fn account(&mut self, record: &TickRecord, missed: bool) {
         let c = &mut self.counters;
         c.ticks += 1;
-        c.skipped_releases += skipped;
+        // Counted when the tick that replaces them runs, as the wake-up histogram records them:
+        // releases skipped after the last tick belong to no run.
+        c.skipped_releases += record.skipped_before;
         match record.mode() {
             Mode::Normal => {}
             Mode::Hold => c.hold_ticks += 1,

@@ -1,0 +1,116 @@
+//! The deployed `rt-core` process: a short run over iceoryx2 with no other process exits 0 and
+//! writes its reports and recording (the node sees no sensors, so every command is zero); bad
+//! arguments and configurations exit 2 with one line on stderr.
+
+use std::process::{Command, Output};
+
+mod executive_support;
+
+use executive_support::temp_dir;
+use publishers::Message;
+use publishers::msg::control::MotorCommand;
+use publishers::recorder::{RecordingEnd, read_recording};
+use serde_json::Value;
+
+fn rt_core(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rt-core"))
+        .args(args)
+        .output()
+        .expect("rt-core runs")
+}
+
+fn stderr_lines(out: &Output) -> Vec<String> {
+    String::from_utf8_lossy(&out.stderr)
+        .lines()
+        .map(str::to_owned)
+        .collect()
+}
+
+#[test]
+fn a_short_run_over_ipc_exits_0_with_reports_and_a_recording() {
+    let dir = temp_dir("rt-core-bin");
+    let run_id = format!("bin-{}", std::process::id());
+    let out = rt_core(&[
+        "--run-id",
+        &run_id,
+        "--duration",
+        "0.5",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let lines = stderr_lines(&out);
+    assert!(out.status.success(), "{:?}: {lines:?}", out.status);
+    // The summary, after any one-line privilege warnings.
+    let (summary, warnings) = lines.split_last().expect("a summary line");
+    assert!(
+        summary.starts_with(&format!("rt-core {run_id}: ")),
+        "{summary}"
+    );
+    assert!(
+        warnings.iter().all(|w| w.starts_with("rt-core: warning: ")),
+        "{warnings:?}"
+    );
+
+    let json: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("latency.json")).unwrap()).unwrap();
+    let ticks = json["ticks"].as_u64().unwrap();
+    // 0.5 s at 100 Hz is 50 releases, each executed or skipped.
+    assert_eq!(
+        ticks + json["skipped_releases"].as_u64().unwrap(),
+        50,
+        "{json}"
+    );
+    assert_eq!(json["best_effort"], !warnings.is_empty());
+    assert_eq!(json["histograms"]["tick"]["count"].as_u64().unwrap(), ticks);
+    assert!(dir.join("control-wake.hgrm").exists());
+
+    let rec = read_recording(&std::fs::read(dir.join("control.mcap")).unwrap());
+    assert_eq!(rec.end, RecordingEnd::Complete);
+    let commands: Vec<MotorCommand> = rec
+        .messages
+        .iter()
+        .filter(|m| m.topic == "cmd/motors")
+        .map(|m| {
+            assert_eq!(m.type_name, MotorCommand::TYPE_NAME);
+            *bytemuck::from_bytes::<MotorCommand>(&m.payload)
+        })
+        .collect();
+    assert_eq!(commands.len() as u64, ticks);
+    assert!(
+        commands
+            .iter()
+            .all(|c| c.wheel_rates == [0.0; 3] && c.joint_rate == 0.0),
+        "stale sensors must give a zero command"
+    );
+    let tick_records = rec.messages.iter().filter(|m| m.topic == "rt/tick").count();
+    assert_eq!(tick_records as u64, ticks);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_arguments_exit_2_with_one_line() {
+    let dir = temp_dir("rt-core-bad");
+    let missing = dir.join("nmpc.toml");
+    let bad_rt = dir.join("rt.toml");
+    std::fs::write(&bad_rt, "loop_rate_hz = -5.0\n").unwrap();
+    let cases: [&[&str]; 8] = [
+        &[],
+        &["--run-id"],
+        &["--run-id", "bad/id"],
+        &["--run-id", "x", "--duration", "-1"],
+        &["--run-id", "x", "--start", "1,2"],
+        &["--run-id", "x", "--scenario", "nope"],
+        &["--run-id", "x", "--config", missing.to_str().unwrap()],
+        &["--run-id", "x", "--config", bad_rt.to_str().unwrap()],
+    ];
+    for args in cases {
+        let out = rt_core(args);
+        let lines = stderr_lines(&out);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {lines:?}");
+        assert_eq!(lines.len(), 1, "{args:?}: {lines:?}");
+        assert!(lines[0].starts_with("rt-core: "), "{args:?}: {lines:?}");
+    }
+    let out = rt_core(&["--run-id", "x", "--bogus"]);
+    assert_eq!(out.status.code(), Some(2));
+    std::fs::remove_dir_all(&dir).ok();
+}
