@@ -88,6 +88,51 @@ fn a_short_run_over_ipc_exits_0_with_reports_and_a_recording() {
 }
 
 #[test]
+fn sigterm_ends_a_run_without_a_duration_cleanly() {
+    let dir = temp_dir("rt-core-term");
+    let run_id = format!("term-{}", std::process::id());
+    let mut child = Command::new(env!("CARGO_BIN_EXE_rt-core"))
+        .args([
+            "--run-id",
+            &run_id,
+            "--no-record",
+            "--out",
+            dir.to_str().unwrap(),
+        ])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    // SAFETY: signals a child this test started and still owns.
+    assert_eq!(
+        unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGTERM) },
+        0
+    );
+    let mut status = None;
+    for _ in 0..200 {
+        if let Some(s) = child.try_wait().unwrap() {
+            status = Some(s);
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let Some(status) = status else {
+        child.kill().ok();
+        panic!("rt-core did not stop within 10 s of SIGTERM");
+    };
+    let out = child.wait_with_output().unwrap();
+    assert!(status.success(), "{status:?}: {:?}", stderr_lines(&out));
+    let json: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("latency.json")).unwrap()).unwrap();
+    assert!(json["ticks"].as_u64().unwrap() > 0);
+    assert!(
+        !dir.join("control.mcap").exists(),
+        "--no-record wrote a recording"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn bad_arguments_exit_2_with_one_line() {
     let dir = temp_dir("rt-core-bad");
     let missing = dir.join("nmpc.toml");

@@ -8,7 +8,7 @@ use std::time::Duration;
 
 mod executive_support;
 
-use executive_support::{Driver, PlantFeed};
+use executive_support::{Driver, PlantFeed, start_pose};
 use model::config::Config;
 use publishers::msg::control::MotorCommand;
 use publishers::transport::RunId;
@@ -34,7 +34,7 @@ struct Run {
 fn run(label: &str, ticks: u64, stalls: &[(u64, Duration)], closed_loop: bool) -> Run {
     let config = Config::default();
     let transport = LocalTransport::new(&RunId::new(label).unwrap());
-    let node = ControlNode::new(&config, PlantFeed::start_pose(), 0.0).unwrap();
+    let node = ControlNode::new(&config, start_pose(), 0.0).unwrap();
     let mut control = ControlLoop::new(&config, node, &transport, None).unwrap();
     let feed = closed_loop.then(|| PlantFeed::new(&config, &transport));
     let mut driver = Driver::new(feed, ticks as usize).listening(&transport);

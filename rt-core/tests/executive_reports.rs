@@ -8,7 +8,7 @@ use std::time::Duration;
 
 mod executive_support;
 
-use executive_support::{Driver, PlantFeed, temp_dir};
+use executive_support::{Driver, PlantFeed, start_pose, temp_dir};
 use model::config::Config;
 use publishers::transport::RunId;
 use publishers::transport::local::LocalTransport;
@@ -110,7 +110,7 @@ fn parse_hgrm(text: &str) -> Hgrm {
 fn latency_json_has_every_field_and_the_hgrm_files_parse() {
     let config = Config::default();
     let transport = LocalTransport::new(&RunId::new("reports").unwrap());
-    let node = ControlNode::new(&config, PlantFeed::start_pose(), 0.0).unwrap();
+    let node = ControlNode::new(&config, start_pose(), 0.0).unwrap();
     let mut control = ControlLoop::new(&config, node, &transport, None).unwrap();
     let feed = PlantFeed::new(&config, &transport);
     let mut driver = Driver::new(Some(feed), 64);

@@ -4,9 +4,11 @@
 //! and diagnostics, push the tick's inputs, outputs and record into the recorder ring, then
 //! account the deadline and skip every release already past.
 //!
-//! After warm-up a tick allocates nothing on this thread except Clarabel's own
-//! `CLARABEL_ALLOCATIONS_PER_SOLVE` per QP started (tests/executive_alloc.rs); failures (a
-//! transport error carries a message) are the only other source.
+//! After warm-up a tick allocates nothing on this thread except inside its dependencies, as
+//! tests/executive_alloc.rs counts exactly: Clarabel, `CLARABEL_ALLOCATIONS_PER_SOLVE` per QP
+//! started; and over iceoryx2 0.10 one small block per message sent (its `loan_uninit` boxes each
+//! sample's shared state), none in process. Failure paths (a transport error carries a message)
+//! are the only other source.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -280,12 +282,17 @@ impl<Tr: Transport> ControlLoop<Tr> {
             p.cmd_motors.send(&command),
             p.state.send(&out.state),
             p.control_status.send(&out.status),
-            match &diagnostics {
-                Some(d) => p.diagnostics.send(d),
-                None => Ok(()),
-            },
-        ];
-        self.counters.send_errors += sent.iter().filter(|r| r.is_err()).count() as u64;
+        ]
+        .map(|r| r.is_ok());
+        let mut failed = sent.iter().filter(|ok| !**ok).count() as u64;
+        record.sent = sent.iter().filter(|ok| **ok).count() as u32;
+        if let Some(d) = &diagnostics {
+            match p.diagnostics.send(d) {
+                Ok(()) => record.sent += 1,
+                Err(_) => failed += 1,
+            }
+        }
+        self.counters.send_errors += failed;
         self.counters.connection_errors += u64::from(p.update_connections());
         if let Some(r) = &mut self.recorder {
             r.push_inputs(&self.inbox);

@@ -36,21 +36,39 @@ impl<T: Message, const N: usize> Batch<T, N> {
     }
 
     /// Replaces the batch by what `sub` holds (at most `N`), recording each message's age at
-    /// receipt.
+    /// receipt; returns how many it took, and the receive error that ended the drain early, if
+    /// any.
     fn drain_from<S: Subscriber<T>>(
         &mut self,
         sub: &mut S,
         input: Input,
         book: &mut LatencyBook,
-    ) -> Result<usize, TransportError> {
+    ) -> (usize, Option<TransportError>) {
         self.len = 0;
         let (items, len) = (&mut self.items, &mut self.len);
-        sub.drain(N, |m| {
+        let error = drain(sub, N, |m| {
             book.record_age(input, clock::now_ns(), m.header().stamp_ns);
             items[*len] = *m;
             *len += 1;
-        })
+        });
+        (self.len, error)
     }
+}
+
+/// Hands up to `max` waiting messages to `read`; stops at the first receive error and returns it.
+fn drain<T: Message, S: Subscriber<T>>(
+    sub: &mut S,
+    max: usize,
+    mut read: impl FnMut(&T),
+) -> Option<TransportError> {
+    for _ in 0..max {
+        match sub.recv_with(&mut read) {
+            Ok(Some(())) => {}
+            Ok(None) => return None,
+            Err(e) => return Some(e),
+        }
+    }
+    None
 }
 
 /// The newest message of a latched topic taken this tick, if any.
@@ -72,26 +90,28 @@ impl<T: Message> Latest<T> {
     }
 
     /// Takes up to `max` waiting messages and keeps the newest; only that one is used, so only
-    /// its age is recorded.
+    /// its age is recorded. Returns how many it took and the error that ended the drain, if any.
     fn drain_from<S: Subscriber<T>>(
         &mut self,
         sub: &mut S,
         input: Input,
         max: usize,
         book: &mut LatencyBook,
-    ) -> Result<usize, TransportError> {
+    ) -> (usize, Option<TransportError>) {
         self.fresh = false;
         let mut received_ns = 0;
-        let (msg, fresh) = (&mut self.msg, &mut self.fresh);
-        let n = sub.drain(max, |m| {
+        let mut n = 0;
+        let msg = &mut self.msg;
+        let error = drain(sub, max, |m| {
             received_ns = clock::now_ns();
             *msg = *m;
-            *fresh = true;
-        })?;
+            n += 1;
+        });
+        self.fresh = n > 0;
         if self.fresh {
             book.record_age(input, received_ns, self.msg.header().stamp_ns);
         }
-        Ok(n)
+        (n, error)
     }
 }
 
@@ -157,9 +177,9 @@ impl Inbox {
         input: Input,
         book: &mut LatencyBook,
     ) -> Result<(), TransportError> {
-        let r = batch.drain_from(sub, input, book);
-        *taken = batch.len as u32;
-        r.map(|_| ())
+        let (n, error) = batch.drain_from(sub, input, book);
+        *taken = n as u32;
+        error.map_or(Ok(()), Err)
     }
 
     /// Drains one latched subscriber, keeping its newest message.
@@ -170,8 +190,8 @@ impl Inbox {
         input: Input,
         book: &mut LatencyBook,
     ) -> Result<(), TransportError> {
-        let r = latest.drain_from(sub, input, DRAIN_CAPACITY, book);
-        *taken = *r.as_ref().unwrap_or(&usize::from(latest.fresh)) as u32;
-        r.map(|_| ())
+        let (n, error) = latest.drain_from(sub, input, DRAIN_CAPACITY, book);
+        *taken = n as u32;
+        error.map_or(Ok(()), Err)
     }
 }

@@ -68,7 +68,9 @@ pub struct TickRecord {
     pub deadline_cut: u32,
     /// Messages taken per input, in `latency::INPUTS` order.
     pub taken: [u32; INPUT_COUNT],
-    pub reserved: u32,
+    /// Messages the tick published (`cmd/motors`, `state`, `control/status`, and `diagnostics`
+    /// once a second).
+    pub sent: u32,
     /// The published command: three wheel rates and the joint rate, rad/s.
     pub command: [f64; 4],
 }

@@ -16,7 +16,6 @@ use publishers::msg::imu::Imu;
 use publishers::msg::localization::LocFix;
 use publishers::msg::plan::{Headings, Obstacles, Plan};
 use publishers::topic;
-use publishers::transport::local::{LocalPublisher, LocalSubscriber, LocalTransport};
 use publishers::transport::{Publisher, Subscriber, Transport};
 use rt_core::executive::{TickHook, TickRecord, TickStart};
 use rt_core::harness::{Course, ExactPlant, SensorBatch};
@@ -25,8 +24,13 @@ const PLANNER_PERIOD_NS: u64 = 100_000_000;
 const FIX_PERIOD_NS: u64 = 1_000_000_000;
 const FIX_SIGMA: f64 = 0.02;
 
+/// The start pose the node must be built with for a [`PlantFeed`].
+pub fn start_pose() -> [f64; 3] {
+    Course::standard().start_pose()
+}
+
 /// Sim and planner stand-ins publishing into the loop's transport.
-pub struct PlantFeed {
+pub struct PlantFeed<Tr: Transport> {
     plant: ExactPlant,
     course: Course,
     batch: SensorBatch,
@@ -38,20 +42,20 @@ pub struct PlantFeed {
     next_planner_ns: u64,
     fix: LocFix,
     next_fix_ns: u64,
-    imu_base: LocalPublisher<Imu>,
-    imu_camera: LocalPublisher<Imu>,
-    wheels: LocalPublisher<WheelEncoders>,
-    camera: LocalPublisher<CameraEncoder>,
-    plan_pub: LocalPublisher<Plan>,
-    headings: LocalPublisher<Headings>,
-    obstacles: LocalPublisher<Obstacles>,
-    loc_fix: LocalPublisher<LocFix>,
-    commands: LocalSubscriber<MotorCommand>,
+    imu_base: Tr::Publisher<Imu>,
+    imu_camera: Tr::Publisher<Imu>,
+    wheels: Tr::Publisher<WheelEncoders>,
+    camera: Tr::Publisher<CameraEncoder>,
+    plan_pub: Tr::Publisher<Plan>,
+    headings: Tr::Publisher<Headings>,
+    obstacles: Tr::Publisher<Obstacles>,
+    loc_fix: Tr::Publisher<LocFix>,
+    commands: Tr::Subscriber<MotorCommand>,
 }
 
-impl PlantFeed {
+impl<Tr: Transport> PlantFeed<Tr> {
     /// Create after the loop, so that its subscribers exist when the feed first publishes.
-    pub fn new(config: &Config, transport: &LocalTransport) -> Self {
+    pub fn new(config: &Config, transport: &Tr) -> Self {
         let course = Course::standard();
         let start = course.start_pose();
         Self {
@@ -75,11 +79,6 @@ impl PlantFeed {
             loc_fix: transport.publisher(topic::LOC_FIX).unwrap(),
             commands: transport.subscriber(topic::CMD_MOTORS).unwrap(),
         }
-    }
-
-    /// The start pose the node must be built with.
-    pub fn start_pose() -> [f64; 3] {
-        Course::standard().start_pose()
     }
 
     /// Everything the sim and the planner would have published up to `now_ns`.
@@ -156,18 +155,18 @@ impl PlantFeed {
 }
 
 /// A hook that feeds the plant, optionally stalls chosen ticks, and keeps every tick record.
-pub struct Driver {
-    pub feed: Option<PlantFeed>,
+pub struct Driver<Tr: Transport> {
+    pub feed: Option<PlantFeed<Tr>>,
     /// Ticks to stall, and for how long.
     pub stalls: Vec<(u64, std::time::Duration)>,
     pub records: Vec<TickRecord>,
     /// What went out on `cmd/motors` after each tick, if a subscriber listens.
     pub wire: Vec<MotorCommand>,
-    commands: Option<LocalSubscriber<MotorCommand>>,
+    commands: Option<Tr::Subscriber<MotorCommand>>,
 }
 
-impl Driver {
-    pub fn new(feed: Option<PlantFeed>, capacity: usize) -> Self {
+impl<Tr: Transport> Driver<Tr> {
+    pub fn new(feed: Option<PlantFeed<Tr>>, capacity: usize) -> Self {
         Self {
             feed,
             stalls: Vec::new(),
@@ -178,13 +177,13 @@ impl Driver {
     }
 
     /// Also collects every command the loop publishes on `transport`.
-    pub fn listening(mut self, transport: &LocalTransport) -> Self {
+    pub fn listening(mut self, transport: &Tr) -> Self {
         self.commands = Some(transport.subscriber(topic::CMD_MOTORS).unwrap());
         self
     }
 }
 
-impl TickHook for Driver {
+impl<Tr: Transport> TickHook for Driver<Tr> {
     fn before_drain(&mut self, tick: &TickStart) {
         if let Some(f) = &mut self.feed {
             f.feed(tick.wake_ns);
