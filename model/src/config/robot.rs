@@ -2,7 +2,11 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::validate::{Checked, non_negative, not_above, positive};
+use super::validate::{Checked, Violation, non_negative, not_above, positive, within};
+
+/// Largest wheel rate a motor command may carry, rad/s (`publishers::msg::control::MAX_WHEEL_RATE`;
+/// `model` may not depend on `publishers`, so a test of the simulator keeps the two equal).
+pub const MAX_COMMAND_WHEEL_RATE: f64 = 625.0;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -13,10 +17,31 @@ pub struct RobotConfig {
     pub base_radius: f64,
     /// Radius of the disc that bounds the robot for collision checks, m.
     pub footprint_radius: f64,
+    /// Effective inertia that each wheel's velocity PID drives, kg·m² (the simulated motor model:
+    /// the PID's effort over this inertia is the wheel's angular acceleration).
+    pub wheel_inertia: f64,
+    /// Largest |wheel rate| a motor command may ask for, rad/s; the plant rejects larger ones.
+    pub wheel_rate_limit: f64,
+    /// Time without a valid motor command after which the plant stops the wheels and the camera
+    /// joint, s.
+    pub motor_watchdog: f64,
     /// Velocity PID of each wheel joint on the wheel-rate error (rad/s); its output is joint
     /// effort.
     pub wheel_pid: Pid,
+    /// Slip between each wheel and the floor.
+    pub wheel_slip: WheelSlip,
     pub camera_joint: CameraJoint,
+}
+
+/// Wheel slip: each wheel's ground speed is its rim speed × (1 + s), with s a first-order
+/// Gauss–Markov process per wheel.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WheelSlip {
+    /// Stationary σ of the relative slip s, dimensionless (0 = no slip).
+    pub sigma: f64,
+    /// Correlation time of s, s.
+    pub correlation_time: f64,
 }
 
 /// A PID controller's gains; the units of its input and output are those of the loop that owns it.
@@ -57,9 +82,25 @@ impl RobotConfig {
             "footprint_radius",
             self.footprint_radius,
         )?;
+        positive("wheel_inertia", self.wheel_inertia)?;
+        positive("wheel_rate_limit", self.wheel_rate_limit)?;
+        if self.wheel_rate_limit > MAX_COMMAND_WHEEL_RATE {
+            return Err(Violation::new(
+                "wheel_rate_limit",
+                format!(
+                    "must be <= {MAX_COMMAND_WHEEL_RATE} (the largest wheel rate a motor command \
+                     carries), got {}",
+                    self.wheel_rate_limit
+                ),
+            ));
+        }
+        positive("motor_watchdog", self.motor_watchdog)?;
         self.wheel_pid
             .validate()
             .map_err(|v| v.under("wheel_pid"))?;
+        self.wheel_slip
+            .validate()
+            .map_err(|v| v.under("wheel_slip"))?;
         self.camera_joint
             .validate()
             .map_err(|v| v.under("camera_joint"))
@@ -75,10 +116,58 @@ impl Pid {
     }
 }
 
+impl WheelSlip {
+    fn validate(&self) -> Checked {
+        // A slip of ±100 % would reverse the wheel's ground speed; keep σ far below that.
+        within("sigma", self.sigma, 0.0, 0.5)?;
+        positive("correlation_time", self.correlation_time)
+    }
+}
+
 impl CameraJoint {
     fn validate(&self) -> Checked {
         positive("pid_period", self.pid_period)?;
         non_negative("start_delay", self.start_delay)?;
         self.pid.validate().map_err(|v| v.under("pid"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::Section;
+    use super::super::tests::{message, resolve_with, user, with_value};
+
+    fn bad(key: &str, value: &str) -> (String, usize) {
+        let (text, line) = with_value(Section::Robot, key, value);
+        let error = message(resolve_with(
+            vec![(Section::Robot, user("r.toml", &text))],
+            None,
+        ));
+        (error, line)
+    }
+
+    #[test]
+    fn new_keys_are_checked() {
+        for (key, value, expected) in [
+            ("wheel_inertia", "0", "wheel_inertia must be > 0"),
+            (
+                "wheel_rate_limit",
+                "700",
+                "wheel_rate_limit must be <= 625 (the largest wheel rate a motor command carries)",
+            ),
+            ("motor_watchdog", "-0.1", "motor_watchdog must be > 0"),
+            ("sigma", "0.9", "wheel_slip.sigma must be in [0, 0.5]"),
+            (
+                "correlation_time",
+                "0",
+                "wheel_slip.correlation_time must be > 0",
+            ),
+        ] {
+            let (error, line) = bad(key, value);
+            assert!(
+                error.starts_with(&format!("r.toml:{line}:1: {expected}")),
+                "{key}: {error}"
+            );
+        }
     }
 }

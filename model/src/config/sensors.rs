@@ -3,8 +3,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::validate::{
-    Checked, Violation, below, count_at_least, count_within, less_than, non_negative, positive,
-    within,
+    Checked, Violation, below, count_at_least, count_within, less_than, non_negative, not_above,
+    positive, within,
 };
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -18,6 +18,8 @@ pub struct SensorsConfig {
     pub camera_encoder: Encoder,
     pub lidar: Lidar,
     pub camera: Camera,
+    /// The visual texture of the simulated world that the camera's features come from.
+    pub texture: Texture,
     pub ground_truth: GroundTruth,
 }
 
@@ -36,6 +38,9 @@ pub struct Imu {
     pub gyro_drift: f64,
     /// Largest offset of a sample's stamp from its true time (uniform in ±this), s.
     pub timestamp_jitter: f64,
+    /// Yaw of the camera IMU's frame relative to the camera's optical frame, rad (a mounting error
+    /// the estimator must not rely on knowing; the z axes coincide).
+    pub camera_yaw_offset: f64,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -56,6 +61,11 @@ pub const MAX_SCAN_BEAMS: usize = 360;
 pub const MAX_SCAN_RANGE: f64 = 100.0;
 /// Farthest depth the camera message admits, m (`publishers::msg::camera::MAX_CAMERA_DEPTH`).
 pub const MAX_CAMERA_DEPTH: f64 = 20.0;
+/// Depth-ray capacity of the camera message (`publishers::msg::camera::CAMERA_MAX_RAYS`).
+pub const MAX_CAMERA_RAYS: usize = 256;
+/// Widest spacing of the camera's depth rays, degrees: occupancy mapping needs at least one ray
+/// per half degree.
+pub const MAX_RAY_SPACING_DEG: f64 = 0.5;
 
 /// The 2-D laser range finder (scan).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -89,8 +99,58 @@ pub struct Camera {
     pub depth_min: f64,
     /// Farthest usable depth, m.
     pub depth_max: f64,
+    /// Depth rays per frame, evenly spread over the field of view from edge to edge.
+    pub rays: usize,
+    /// σ of the Gaussian noise on a feature's bearing, rad.
+    pub bearing_noise: f64,
+    /// Depth noise coefficient, 1/m: σ of the Gaussian noise on a depth d is this × d².
+    pub depth_noise: f64,
+    /// How likely a feature in view is detected.
+    pub detection: Detection,
 }
 
+/// Detection probability of a feature in view with line of sight: `near_prob` up to `near_range`,
+/// falling linearly to `far_prob` at the camera's `depth_max`, times cos(incidence)^
+/// `incidence_exponent`, and 0 beyond `max_incidence_deg` from the surface normal.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Detection {
+    /// Probability at depths up to `near_range`, head-on.
+    pub near_prob: f64,
+    /// Depth up to which `near_prob` holds, m.
+    pub near_range: f64,
+    /// Probability at the camera's `depth_max`, head-on.
+    pub far_prob: f64,
+    /// Exponent of cos(incidence) in the probability.
+    pub incidence_exponent: f64,
+    /// Largest angle between the surface normal and the line of sight at which a feature is
+    /// detected, degrees.
+    pub max_incidence_deg: f64,
+}
+
+/// The simulated world's visual texture: features on every surface between an occupied and a free
+/// cell, in square regions that each have a density factor and a palette of visual words.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Texture {
+    /// Number of distinct visual words (descriptor vocabulary size).
+    pub vocabulary: u32,
+    /// Mean features per metre of surface in a region whose density factor is 1, 1/m.
+    pub density: f64,
+    /// Side of the square regions that share a density factor and a word palette, m.
+    pub region_size: f64,
+    /// Fraction of regions that are nearly bare (density factor `bare_factor`).
+    pub bare_fraction: f64,
+    /// Density factor of a bare region.
+    pub bare_factor: f64,
+    /// Smallest density factor of a textured region (factors are log-uniform in [this, 1]).
+    pub min_factor: f64,
+    /// Distinct words in one region's palette.
+    pub palette_words: u32,
+    /// Exponent of the Zipf law by which words are drawn into palettes (0 = uniform): common words
+    /// recur in many regions, which is what makes places look alike.
+    pub zipf_exponent: f64,
+}
 /// The ground-truth stream, for the recorder and evaluation only.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -110,6 +170,7 @@ impl SensorsConfig {
             .map_err(|v| v.under("camera_encoder"))?;
         self.lidar.validate().map_err(|v| v.under("lidar"))?;
         self.camera.validate().map_err(|v| v.under("camera"))?;
+        self.texture.validate().map_err(|v| v.under("texture"))?;
         positive("ground_truth.rate_hz", self.ground_truth.rate_hz)
     }
 }
@@ -122,6 +183,12 @@ impl Imu {
         non_negative("gyro_noise_camera", self.gyro_noise_camera)?;
         non_negative("gyro_drift", self.gyro_drift)?;
         non_negative("timestamp_jitter", self.timestamp_jitter)?;
+        within(
+            "camera_yaw_offset",
+            self.camera_yaw_offset,
+            -std::f64::consts::PI,
+            std::f64::consts::PI,
+        )?;
         // Past half a period two consecutive samples could swap order, and subscribers drop a
         // sample whose stamp goes backwards.
         if 2.0 * self.timestamp_jitter * self.rate_hz < 1.0 {
@@ -177,6 +244,143 @@ impl Camera {
         positive("depth_min", self.depth_min)?;
         positive("depth_max", self.depth_max)?;
         within("depth_max", self.depth_max, 0.0, MAX_CAMERA_DEPTH)?;
-        less_than("depth_min", self.depth_min, "depth_max", self.depth_max)
+        less_than("depth_min", self.depth_min, "depth_max", self.depth_max)?;
+        count_within("rays", self.rays, 2, MAX_CAMERA_RAYS)?;
+        let spacing = self.hfov_deg / (self.rays - 1) as f64;
+        if spacing > MAX_RAY_SPACING_DEG {
+            let needed = (self.hfov_deg / MAX_RAY_SPACING_DEG).ceil() as usize + 1;
+            return Err(Violation::new(
+                "rays",
+                format!(
+                    "must be >= {needed} (one per {MAX_RAY_SPACING_DEG}° over hfov_deg {}°), got {}",
+                    self.hfov_deg, self.rays
+                ),
+            )
+            .or(
+                "hfov_deg",
+                format!(
+                    "must be <= {} ({MAX_RAY_SPACING_DEG}° per ray spacing of {} rays), got {}",
+                    MAX_RAY_SPACING_DEG * (self.rays - 1) as f64,
+                    self.rays,
+                    self.hfov_deg
+                ),
+            ));
+        }
+        non_negative("bearing_noise", self.bearing_noise)?;
+        non_negative("depth_noise", self.depth_noise)?;
+        self.detection
+            .validate(self.depth_min, self.depth_max)
+            .map_err(|v| v.under("detection"))
+    }
+}
+
+impl Detection {
+    fn validate(&self, depth_min: f64, depth_max: f64) -> Checked {
+        within("near_prob", self.near_prob, 0.0, 1.0)?;
+        within("near_range", self.near_range, depth_min, depth_max)?;
+        within("far_prob", self.far_prob, 0.0, 1.0)?;
+        non_negative("incidence_exponent", self.incidence_exponent)?;
+        positive("max_incidence_deg", self.max_incidence_deg)?;
+        below("max_incidence_deg", self.max_incidence_deg, 90.0)
+    }
+}
+
+impl Texture {
+    fn validate(&self) -> Checked {
+        count_at_least("vocabulary", self.vocabulary, 1)?;
+        non_negative("density", self.density)?;
+        positive("region_size", self.region_size)?;
+        within("bare_fraction", self.bare_fraction, 0.0, 1.0)?;
+        within("bare_factor", self.bare_factor, 0.0, 1.0)?;
+        positive("min_factor", self.min_factor)?;
+        within("min_factor", self.min_factor, 0.0, 1.0)?;
+        count_at_least("palette_words", self.palette_words, 1)?;
+        not_above(
+            "palette_words",
+            self.palette_words,
+            "vocabulary",
+            self.vocabulary,
+        )?;
+        non_negative("zipf_exponent", self.zipf_exponent)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::Section;
+    use super::super::tests::{message, resolve_with, user, with_value};
+
+    fn bad(key: &str, value: &str) -> (String, usize) {
+        let (text, line) = with_value(Section::Sensors, key, value);
+        let error = message(resolve_with(
+            vec![(Section::Sensors, user("s.toml", &text))],
+            None,
+        ));
+        (error, line)
+    }
+
+    #[test]
+    fn depth_rays_must_cover_the_field_of_view_every_half_degree() {
+        let (error, line) = bad("rays", "100");
+        assert_eq!(
+            error,
+            format!(
+                "s.toml:{line}:1: camera.rays must be >= 140 (one per 0.5° over hfov_deg 69.4°), \
+                 got 100"
+            )
+        );
+        let (error, _) = bad("rays", "300");
+        assert!(
+            error.contains("camera.rays must be in [2, 256], got 300"),
+            "{error}"
+        );
+    }
+
+    #[test]
+    fn new_keys_are_checked() {
+        for (key, value, expected) in [
+            (
+                "camera_yaw_offset",
+                "4.0",
+                "imu.camera_yaw_offset must be in",
+            ),
+            ("bearing_noise", "-1", "camera.bearing_noise must be >= 0"),
+            ("depth_noise", "nan", "camera.depth_noise must be finite"),
+            (
+                "near_prob",
+                "1.5",
+                "camera.detection.near_prob must be in [0, 1]",
+            ),
+            (
+                "near_range",
+                "9",
+                "camera.detection.near_range must be in [0.4, 4]",
+            ),
+            (
+                "max_incidence_deg",
+                "90",
+                "camera.detection.max_incidence_deg must be < 90",
+            ),
+            ("vocabulary", "0", "texture.vocabulary must be >= 1"),
+            (
+                "palette_words",
+                "501",
+                "texture.palette_words must be <= vocabulary (500)",
+            ),
+            ("region_size", "0", "texture.region_size must be > 0"),
+            (
+                "bare_fraction",
+                "2",
+                "texture.bare_fraction must be in [0, 1]",
+            ),
+            ("min_factor", "0", "texture.min_factor must be > 0"),
+            ("zipf_exponent", "-1", "texture.zipf_exponent must be >= 0"),
+        ] {
+            let (error, line) = bad(key, value);
+            assert!(
+                error.starts_with(&format!("s.toml:{line}:1: {expected}")),
+                "{key}: {error}"
+            );
+        }
     }
 }
