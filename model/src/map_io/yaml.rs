@@ -2,8 +2,11 @@
 //!
 //! Required, as map_server requires them: `image`, `resolution`, `origin`, `negate`,
 //! `occupied_thresh`, `free_thresh`. Optional: `mode` (`trinary`, the default, `scale` or `raw`)
-//! and swivel's own `start: [x, y, yaw]`. Any other key is an error, so a typo cannot pass as a
-//! default.
+//! and swivel's own `start: [x, y, yaw]` and `movers`: moving obstacles (people, carts), each a
+//! disc walking a looped path at constant speed,
+//! `movers: [{radius: 0.25, speed: 1.0, path: [[x, y], ...]}]` (m, m/s; the path closes from its
+//! last point back to its first; a single point is an obstacle standing still). Any other key is an
+//! error, so a typo cannot pass as a default.
 
 use serde::{Deserialize, Deserializer, de};
 
@@ -37,6 +40,33 @@ pub struct MapYaml {
     pub mode: MapMode,
     /// `start: [x, y, yaw]`, with where it was written.
     pub start: Option<([f64; 3], Location)>,
+    /// `movers`, with where the key was written (absent: none).
+    pub movers: Option<(Vec<MoverSpec>, Location)>,
+}
+
+/// Largest radius of a moving obstacle, m: a person or a cart, not a room.
+pub const MAX_MOVER_RADIUS: f64 = 1.0;
+/// Largest speed of a moving obstacle, m/s: faster than a brisk walk is not a person or a cart.
+pub const MAX_MOVER_SPEED: f64 = 3.0;
+
+/// A moving obstacle as the YAML declares it: a disc whose centre walks `path` (closed from the
+/// last point back to the first) at `speed`, starting at the first point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MoverSpec {
+    /// Disc radius, m, in (0, [`MAX_MOVER_RADIUS`]].
+    pub radius: f64,
+    /// Walking speed, m/s, in (0, [`MAX_MOVER_SPEED`]].
+    pub speed: f64,
+    /// Waypoints, m (at least one).
+    pub path: Vec<[f64; 2]>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawMover {
+    radius: f64,
+    speed: f64,
+    path: Vec<Vec<f64>>,
 }
 
 #[derive(Deserialize)]
@@ -53,6 +83,8 @@ struct Raw {
     mode: MapMode,
     #[serde(default)]
     start: Option<Vec<f64>>,
+    #[serde(default)]
+    movers: Option<Vec<RawMover>>,
 }
 
 /// map_server reads `negate` as an integer; 0, 1, false and true are accepted.
@@ -137,6 +169,17 @@ impl MapYaml {
             )),
             None => None,
         };
+        let movers = match &raw.movers {
+            Some(list) => Some((
+                list.iter()
+                    .enumerate()
+                    .map(|(i, m)| mover(i, m))
+                    .collect::<Result<Vec<_>, _>>()
+                    .map_err(|m| invalid("movers", m))?,
+                at("movers"),
+            )),
+            None => None,
+        };
         if raw.image.trim().is_empty() {
             return Err(invalid("image", "must name a PGM file, got \"\"".into()));
         }
@@ -149,6 +192,7 @@ impl MapYaml {
             free_thresh: raw.free_thresh,
             mode: raw.mode,
             start,
+            movers,
         })
     }
 
@@ -174,6 +218,47 @@ fn three(field: &str, values: &[f64]) -> Result<[f64; 3], String> {
         return Err(format!("must be finite, got [{x}, {y}, {yaw}] for {field}"));
     }
     Ok([*x, *y, *yaw])
+}
+
+/// Entry `index` of `movers`, checked.
+fn mover(index: usize, raw: &RawMover) -> Result<MoverSpec, String> {
+    let entry = format!("entry {index}:");
+    if !(raw.radius.is_finite() && raw.radius > 0.0 && raw.radius <= MAX_MOVER_RADIUS) {
+        return Err(format!(
+            "{entry} radius must be in (0, {MAX_MOVER_RADIUS}] m, got {}",
+            raw.radius
+        ));
+    }
+    if !(raw.speed.is_finite() && raw.speed > 0.0 && raw.speed <= MAX_MOVER_SPEED) {
+        return Err(format!(
+            "{entry} speed must be in (0, {MAX_MOVER_SPEED}] m/s, got {}",
+            raw.speed
+        ));
+    }
+    if raw.path.is_empty() {
+        return Err(format!("{entry} path must hold at least one [x, y] point"));
+    }
+    let path = raw
+        .path
+        .iter()
+        .enumerate()
+        .map(|(k, point)| match point.as_slice() {
+            [x, y] if x.is_finite() && y.is_finite() => Ok([*x, *y]),
+            [x, y] => Err(format!(
+                "{entry} path point {k} must be finite, got [{x}, {y}]"
+            )),
+            other => Err(format!(
+                "{entry} path point {k} must be [x, y], got {} value{}",
+                other.len(),
+                if other.len() == 1 { "" } else { "s" }
+            )),
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(MoverSpec {
+        radius: raw.radius,
+        speed: raw.speed,
+        path,
+    })
 }
 
 /// The 1-based line on which a top-level `key:` is written, if it can be found.
@@ -247,7 +332,7 @@ mod tests {
         assert_eq!(
             error(&format!("{GOOD}colour: red\n")),
             "m.yaml:7:1: unknown field `colour`, expected one of `image`, `resolution`, \
-             `origin`, `negate`, `occupied_thresh`, `free_thresh`, `mode`, `start`"
+             `origin`, `negate`, `occupied_thresh`, `free_thresh`, `mode`, `start`, `movers`"
         );
         assert!(error(&with("image: m.pgm\n", "")).contains("missing field `image`"));
         assert_eq!(
@@ -288,5 +373,64 @@ mod tests {
         assert!(error("image: [\n").starts_with("m.yaml:"));
         assert!(error("").contains("m.yaml"));
         assert!(!error("a: b: c\n").contains('\n'));
+    }
+
+    #[test]
+    fn movers_parse_and_every_rule_names_the_entry() {
+        let yaml = MapYaml::parse(
+            "m.yaml",
+            &format!(
+                "{GOOD}movers:\n  - {{radius: 0.25, speed: 1.0, path: [[1, 2], [3.5, 2]]}}\n  \
+                 - radius: 0.3\n    speed: 0.5\n    path: [[0, 0]]\n"
+            ),
+        )
+        .unwrap();
+        let (movers, at) = yaml.movers.unwrap();
+        assert_eq!(at.to_string(), "m.yaml:7:1");
+        assert_eq!(
+            movers,
+            [
+                MoverSpec {
+                    radius: 0.25,
+                    speed: 1.0,
+                    path: vec![[1.0, 2.0], [3.5, 2.0]]
+                },
+                MoverSpec {
+                    radius: 0.3,
+                    speed: 0.5,
+                    path: vec![[0.0, 0.0]]
+                }
+            ]
+        );
+        assert_eq!(MapYaml::parse("m.yaml", GOOD).unwrap().movers, None);
+        let with = |mover: &str| error(&format!("{GOOD}movers:\n  - {mover}\n"));
+        assert_eq!(
+            with("{radius: 0, speed: 1, path: [[0, 0]]}"),
+            "m.yaml:7:1: movers entry 0: radius must be in (0, 1] m, got 0"
+        );
+        assert_eq!(
+            with("{radius: 0.2, speed: 30, path: [[0, 0]]}"),
+            "m.yaml:7:1: movers entry 0: speed must be in (0, 3] m/s, got 30"
+        );
+        assert_eq!(
+            with("{radius: 0.2, speed: .nan, path: [[0, 0]]}"),
+            "m.yaml:7:1: movers entry 0: speed must be in (0, 3] m/s, got NaN"
+        );
+        assert_eq!(
+            with("{radius: 0.2, speed: 1, path: []}"),
+            "m.yaml:7:1: movers entry 0: path must hold at least one [x, y] point"
+        );
+        assert_eq!(
+            with("{radius: 0.2, speed: 1, path: [[0, 0], [1, 2, 3]]}"),
+            "m.yaml:7:1: movers entry 0: path point 1 must be [x, y], got 3 values"
+        );
+        assert_eq!(
+            with("{radius: 0.2, speed: 1, path: [[0, .inf]]}"),
+            "m.yaml:7:1: movers entry 0: path point 0 must be finite, got [0, inf]"
+        );
+        let err = with("{radius: 0.2, speed: 1, path: [[0, 0]], colour: red}");
+        assert!(err.starts_with("m.yaml:8:"), "{err}");
+        assert!(err.contains("unknown field `colour`"), "{err}");
+        assert!(with("{radius: 0.2, path: [[0, 0]]}").contains("missing field `speed`"));
     }
 }
