@@ -1,0 +1,217 @@
+//! Ray casting for the simulated sensors: `model`'s exact grid caster, started further along the
+//! ray where a clearance field proves the way free, and the movers' discs.
+//!
+//! The field holds, for each cell, its chessboard (L∞) distance in cells to the nearest cell that
+//! blocks (occupied, unknown, or outside the map). A point in a cell at distance k ≥ 2 lies at
+//! least (k − 1) cells from every blocking cell in every direction, so a ray may skip that far
+//! without touching one; next to a blocking cell the rest is cast exactly by
+//! [`OccupancyGrid::cast`](model::raycast), a few cells at a time. The result is that of one exact
+//! cast from the original origin (the closed-cell rule included) up to rounding in the last bits;
+//! a test compares the two on thousands of rays.
+
+use glam::DVec2;
+use model::grid::{Cell, CellIndex, OccupancyGrid};
+use model::raycast::{RangeLimits, Ray, RayHit, UnknownCells};
+
+use crate::movers::Movers;
+
+/// How far short of the proven-free distance a skip stops, m: keeps the new origin strictly
+/// inside free space, far above rounding and far below any physical length.
+const SKIP_MARGIN: f64 = 1e-9;
+/// Length of each exact cast next to blocking cells, in cells.
+const CHUNK_CELLS: f64 = 4.0;
+
+/// Chessboard distance to the nearest blocking cell, per cell.
+#[derive(Debug, Clone)]
+pub struct ClearanceField {
+    width: usize,
+    height: usize,
+    resolution: f64,
+    origin: DVec2,
+    /// 0 for blocking cells; free cells next to one hold 1.
+    cells: Vec<u16>,
+}
+
+impl ClearanceField {
+    /// The exact chessboard distance transform of `grid` (two raster passes), with everything
+    /// outside the grid blocking.
+    pub fn new(grid: &OccupancyGrid) -> Self {
+        let (w, h) = (grid.width(), grid.height());
+        let mut d: Vec<u16> = grid
+            .cells()
+            .iter()
+            .map(|&c| if c == Cell::Free { u16::MAX } else { 0 })
+            .collect();
+        let at = |d: &[u16], x: i64, y: i64| -> u16 {
+            if x < 0 || y < 0 || x >= w as i64 || y >= h as i64 {
+                0
+            } else {
+                d[y as usize * w + x as usize]
+            }
+        };
+        for y in 0..h as i64 {
+            for x in 0..w as i64 {
+                let i = y as usize * w + x as usize;
+                if d[i] == 0 {
+                    continue;
+                }
+                let m = at(&d, x - 1, y)
+                    .min(at(&d, x - 1, y - 1))
+                    .min(at(&d, x, y - 1))
+                    .min(at(&d, x + 1, y - 1));
+                d[i] = d[i].min(m.saturating_add(1));
+            }
+        }
+        for y in (0..h as i64).rev() {
+            for x in (0..w as i64).rev() {
+                let i = y as usize * w + x as usize;
+                if d[i] == 0 {
+                    continue;
+                }
+                let m = at(&d, x + 1, y)
+                    .min(at(&d, x + 1, y + 1))
+                    .min(at(&d, x, y + 1))
+                    .min(at(&d, x - 1, y + 1));
+                d[i] = d[i].min(m.saturating_add(1));
+            }
+        }
+        let [ox, oy] = grid.origin();
+        Self {
+            width: w,
+            height: h,
+            resolution: grid.resolution(),
+            origin: DVec2::new(ox, oy),
+            cells: d,
+        }
+    }
+
+    /// The distance, in cells, of the cell holding `p` (0 outside the grid or in a blocking cell).
+    pub fn cells_at(&self, p: DVec2) -> u16 {
+        let u = (p - self.origin) / self.resolution;
+        if !(u.x >= 0.0 && u.y >= 0.0) {
+            return 0;
+        }
+        let (x, y) = (u.x as usize, u.y as usize);
+        if x >= self.width || y >= self.height {
+            return 0;
+        }
+        self.cells[y * self.width + x]
+    }
+
+    /// A distance, m, that every blocking cell is at least as far from `p` in each axis (hence
+    /// also in the Euclidean sense): (k − 1) cells for a cell at distance k, 0 next to a wall.
+    pub fn clearance(&self, p: DVec2) -> f64 {
+        f64::from(self.cells_at(p).saturating_sub(1)) * self.resolution
+    }
+
+    /// The value of cell `index` (for tests).
+    pub fn get(&self, index: CellIndex) -> u16 {
+        self.cells[index.y * self.width + index.x]
+    }
+}
+
+/// The grid and its clearance field: what every sensor casts against.
+#[derive(Debug, Clone)]
+pub struct Caster {
+    grid: OccupancyGrid,
+    field: ClearanceField,
+}
+
+impl Caster {
+    pub fn new(grid: &OccupancyGrid) -> Self {
+        Self {
+            grid: grid.clone(),
+            field: ClearanceField::new(grid),
+        }
+    }
+
+    pub fn grid(&self) -> &OccupancyGrid {
+        &self.grid
+    }
+
+    pub fn field(&self) -> &ClearanceField {
+        &self.field
+    }
+
+    /// Distance along the unit direction `dir` from `origin` to the first blocking cell
+    /// (occupied, unknown or outside the map) within `max` m, by the rule of
+    /// [`model::raycast`]; `None` if there is none.
+    pub fn grid_hit(&self, origin: DVec2, dir: DVec2, max: f64) -> Option<f64> {
+        let res = self.field.resolution;
+        let mut t = 0.0;
+        loop {
+            let p = origin + dir * t;
+            let k = self.field.cells_at(p);
+            if k >= 2 {
+                t += f64::from(k - 1) * res - SKIP_MARGIN;
+                if t > max {
+                    return None;
+                }
+                continue;
+            }
+            let ray = Ray::new([p.x, p.y], [dir.x, dir.y])?;
+            let chunk = (max - t).min(CHUNK_CELLS * res);
+            let limits = RangeLimits::new(0.0, chunk.max(0.0))?;
+            match self.grid.cast(&ray, limits, UnknownCells::Block) {
+                RayHit::Hit(d) | RayHit::TooClose(d) => return Some(t + d),
+                RayHit::Miss => {
+                    t += chunk;
+                    if t >= max {
+                        return None;
+                    }
+                }
+            }
+        }
+    }
+
+    /// The first return along `dir` from `origin` within `max` m, from the grid or a mover.
+    pub fn hit(&self, movers: &Movers, origin: DVec2, dir: DVec2, max: f64) -> Option<f64> {
+        let grid = self.grid_hit(origin, dir, max);
+        let limit = grid.unwrap_or(max);
+        match movers.ray_hit(origin, dir, limit) {
+            Some(t) => Some(t),
+            None => grid,
+        }
+    }
+
+    /// Whether the open segment from `from` to `to` is free of blocking cells and movers: the
+    /// line of sight to a point on a surface (the end point itself may touch its own cell).
+    pub fn line_of_sight(&self, movers: &Movers, from: DVec2, to: DVec2) -> bool {
+        let delta = to - from;
+        let distance = delta.length();
+        if distance <= LOS_END_MARGIN {
+            return true;
+        }
+        let dir = delta / distance;
+        let max = distance - LOS_END_MARGIN;
+        self.grid_hit(from, dir, max).is_none() && !movers.blocks_segment(from, to)
+    }
+}
+
+/// How far before its end point a line of sight is checked, m: a feature lies on the face of its
+/// own occupied cell, which the ray reaches exactly there.
+pub const LOS_END_MARGIN: f64 = 1e-6;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_field_is_the_chessboard_distance() {
+        // 7×5 free cells with one occupied cell at (3, 2); outside blocks.
+        let mut g = OccupancyGrid::new(7, 5, 0.1, [0.0, 0.0], Cell::Free).unwrap();
+        g.set(CellIndex::new(3, 2), Cell::Occupied);
+        let f = ClearanceField::new(&g);
+        for y in 0..5 {
+            for x in 0..7 {
+                let to_wall = (x + 1).min(y + 1).min(7 - x).min(5 - y) as i64;
+                let to_cell = (x as i64 - 3).abs().max((y as i64 - 2).abs());
+                let want = to_wall.min(to_cell) as u16;
+                assert_eq!(f.get(CellIndex::new(x, y)), want, "({x}, {y})");
+            }
+        }
+        assert_eq!(f.cells_at(DVec2::new(-0.01, 0.2)), 0);
+        assert_eq!(f.cells_at(DVec2::new(0.15, 0.25)), 2);
+        assert!((f.clearance(DVec2::new(0.15, 0.25)) - 0.1).abs() < 1e-15);
+    }
+}

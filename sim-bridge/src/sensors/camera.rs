@@ -1,0 +1,368 @@
+//! The RGB-D camera (reference §6, paper §IV-A): visual features with line of sight, and a fan of
+//! depth rays across the horizontal field of view.
+//!
+//! # Features
+//! A feature of the world's [`Texture`] is reported when all of these hold, checked in this order:
+//! its depth (distance from the camera) is within [depth_min, depth_max]; its bearing from the
+//! optical axis is within ±fov/2; its face points towards the camera and is seen within
+//! `detection.max_incidence_deg` of its normal; a detection draw succeeds, with probability
+//! p(depth)·cos(incidence)^`incidence_exponent` (p = `near_prob` up to `near_range`, falling
+//! linearly to `far_prob` at depth_max); and the segment from the camera to it crosses no blocking
+//! cell and no mover (an exact ray cast). Its bearing then gets Gaussian noise (`bearing_noise`)
+//! and is quantised to the pixel column it falls in (`width_px`, pinhole model); its depth gets
+//! Gaussian noise of σ = `depth_noise`·depth². Both are kept inside the frame's limits. A frame
+//! with more detections than the message holds keeps the strongest (largest response), then lists
+//! them by bearing.
+//!
+//! # Depth rays
+//! `rays` rays from −fov/2 to +fov/2; each reads the distance along it to the first wall or mover
+//! within [depth_min, depth_max] with the same depth noise, or +∞.
+
+use glam::DVec2;
+use model::angle::wrap;
+use model::config::sensors::Camera as CameraConfig;
+use publishers::Header;
+use publishers::msg::camera::{CAMERA_MAX_FEATURES, CameraFrame};
+use rand_chacha::ChaCha8Rng;
+
+use crate::cast::Caster;
+use crate::movers::Movers;
+use crate::rng;
+use crate::texture::{Feature, Texture};
+
+/// Most candidate detections one frame considers before keeping the strongest; more are dropped
+/// (and counted) rather than allocated for.
+pub const MAX_CANDIDATES: usize = 8192;
+
+/// A detection before it is written into the frame.
+#[derive(Debug, Clone, Copy)]
+struct Detection {
+    response: f32,
+    word: u32,
+    bearing: f64,
+    depth: f64,
+}
+
+/// What a frame found, for the node's counters.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct FrameStats {
+    /// Detections reported.
+    pub features: u64,
+    /// Detections beyond the message's capacity, dropped as the weakest.
+    pub capped: u64,
+    /// Detections beyond [`MAX_CANDIDATES`], dropped unseen.
+    pub overflow: u64,
+}
+
+/// The camera's fixed parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Optics {
+    half_fov: f64,
+    depth_min: f64,
+    depth_max: f64,
+    ray_increment: f64,
+    bearing_noise: f64,
+    depth_noise: f64,
+    /// Pinhole focal length and image width, px.
+    focal_px: f64,
+    width_px: f64,
+    near_prob: f64,
+    near_range: f64,
+    far_prob: f64,
+    incidence_exponent: f64,
+    cos_max_incidence: f64,
+}
+
+impl Optics {
+    pub fn new(config: &CameraConfig) -> Self {
+        let fov = config.hfov_deg.to_radians();
+        let d = &config.detection;
+        Self {
+            half_fov: 0.5 * fov,
+            depth_min: config.depth_min,
+            depth_max: config.depth_max,
+            ray_increment: fov / (config.rays - 1) as f64,
+            bearing_noise: config.bearing_noise,
+            depth_noise: config.depth_noise,
+            focal_px: 0.5 * config.width_px as f64 / (0.5 * fov).tan(),
+            width_px: config.width_px as f64,
+            near_prob: d.near_prob,
+            near_range: d.near_range,
+            far_prob: d.far_prob,
+            incidence_exponent: d.incidence_exponent,
+            cos_max_incidence: d.max_incidence_deg.to_radians().cos(),
+        }
+    }
+
+    /// The probability of detecting a feature in view, with line of sight, at `depth` m, seen at
+    /// an incidence whose cosine is `cos_incidence`.
+    pub fn detection_probability(&self, depth: f64, cos_incidence: f64) -> f64 {
+        if cos_incidence < self.cos_max_incidence {
+            return 0.0;
+        }
+        let by_depth = if depth <= self.near_range {
+            self.near_prob
+        } else {
+            let t = ((depth - self.near_range) / (self.depth_max - self.near_range)).min(1.0);
+            self.near_prob + (self.far_prob - self.near_prob) * t
+        };
+        let by_angle = if self.incidence_exponent == 0.0 {
+            1.0
+        } else {
+            cos_incidence.powf(self.incidence_exponent)
+        };
+        by_depth * by_angle
+    }
+
+    /// σ of the depth noise at `depth`, m.
+    pub fn depth_sigma(&self, depth: f64) -> f64 {
+        self.depth_noise * depth * depth
+    }
+
+    /// A measured depth: `depth` with noise, kept within the limits.
+    fn noisy_depth(&self, rng: &mut ChaCha8Rng, depth: f64) -> f64 {
+        let sigma = self.depth_sigma(depth);
+        let noisy = if sigma > 0.0 {
+            depth + sigma * rng::normal(rng)
+        } else {
+            depth
+        };
+        noisy.clamp(self.depth_min, self.depth_max)
+    }
+
+    /// A measured bearing: `bearing` with noise, quantised to its pixel column's centre, kept
+    /// within the field of view.
+    fn noisy_bearing(&self, rng: &mut ChaCha8Rng, bearing: f64) -> f64 {
+        let noisy = if self.bearing_noise > 0.0 {
+            bearing + self.bearing_noise * rng::normal(rng)
+        } else {
+            bearing
+        };
+        let half = 0.5 * self.width_px;
+        // Column u spans image x in [u, u + 1) with the optical axis at x = width / 2, left
+        // (positive bearing) at small x.
+        let x = half - self.focal_px * noisy.clamp(-self.half_fov, self.half_fov).tan();
+        let column = x.floor().clamp(0.0, self.width_px - 1.0);
+        (((half - (column + 0.5)) / self.focal_px).atan()).clamp(-self.half_fov, self.half_fov)
+    }
+}
+
+/// The camera: its optics, its noise stream and a preallocated buffer of candidate detections.
+#[derive(Debug, Clone)]
+pub struct CameraModel {
+    optics: Optics,
+    ray_directions: Vec<DVec2>,
+    candidates: Vec<Detection>,
+    rng: ChaCha8Rng,
+    seq: u64,
+}
+
+impl CameraModel {
+    pub fn new(config: &CameraConfig, rng: ChaCha8Rng) -> Self {
+        let optics = Optics::new(config);
+        Self {
+            optics,
+            ray_directions: (0..config.rays)
+                .map(|i| DVec2::from_angle(-optics.half_fov + i as f64 * optics.ray_increment))
+                .collect(),
+            candidates: Vec::with_capacity(MAX_CANDIDATES),
+            rng,
+            seq: 0,
+        }
+    }
+
+    pub fn optics(&self) -> &Optics {
+        &self.optics
+    }
+
+    /// A frame at `now_ns` from a camera at `position` looking along world yaw `heading`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn frame(
+        &mut self,
+        out: &mut CameraFrame,
+        now_ns: u64,
+        caster: &Caster,
+        movers: &Movers,
+        texture: &Texture,
+        position: DVec2,
+        heading: f64,
+    ) -> FrameStats {
+        let o = self.optics;
+        out.header = Header {
+            stamp_ns: now_ns,
+            seq: self.seq,
+        };
+        self.seq += 1;
+        out.fov = 2.0 * o.half_fov;
+        out.depth_min = o.depth_min;
+        out.depth_max = o.depth_max;
+        out.ray_angle_min = -o.half_fov;
+        out.ray_angle_increment = o.ray_increment;
+        let stats = self.features(out, caster, movers, texture, position, heading);
+        self.rays(out, caster, movers, position, heading);
+        stats
+    }
+
+    fn features(
+        &mut self,
+        out: &mut CameraFrame,
+        caster: &Caster,
+        movers: &Movers,
+        texture: &Texture,
+        position: DVec2,
+        heading: f64,
+    ) -> FrameStats {
+        let o = self.optics;
+        let Self {
+            candidates, rng, ..
+        } = self;
+        candidates.clear();
+        let mut overflow = 0;
+        let axis = DVec2::from_angle(heading);
+        let (min2, max2) = (o.depth_min * o.depth_min, o.depth_max * o.depth_max);
+        let cos_half = o.half_fov.cos();
+        let (lo, hi) = view_box(position, heading, o.half_fov, o.depth_max);
+        texture.for_each_near(lo, hi, |f: &Feature| {
+            let offset = f.position - position;
+            let d2 = offset.length_squared();
+            if d2 < min2 || d2 > max2 {
+                return;
+            }
+            let depth = d2.sqrt();
+            if offset.dot(axis) < depth * cos_half {
+                return;
+            }
+            // The face must look back at the camera: cos(incidence) = n · (camera − feature) / d.
+            let cos_incidence = -f.normal.dot(offset) / depth;
+            if cos_incidence < o.cos_max_incidence {
+                return;
+            }
+            if rng::uniform(rng) >= o.detection_probability(depth, cos_incidence) {
+                return;
+            }
+            if !caster.line_of_sight(movers, position, f.position) {
+                return;
+            }
+            if candidates.len() == candidates.capacity() {
+                overflow += 1;
+                return;
+            }
+            let bearing = wrap(offset.to_angle() - heading);
+            candidates.push(Detection {
+                response: f.response,
+                word: f.word,
+                bearing: o.noisy_bearing(rng, bearing),
+                depth: o.noisy_depth(rng, depth),
+            });
+        });
+        let mut capped = 0;
+        let kept = if candidates.len() > CAMERA_MAX_FEATURES {
+            capped = (candidates.len() - CAMERA_MAX_FEATURES) as u64;
+            candidates.select_nth_unstable_by(CAMERA_MAX_FEATURES - 1, |a, b| {
+                b.response.total_cmp(&a.response)
+            });
+            &mut candidates[..CAMERA_MAX_FEATURES]
+        } else {
+            &mut candidates[..]
+        };
+        kept.sort_unstable_by(|a, b| {
+            a.bearing
+                .total_cmp(&b.bearing)
+                .then(a.word.cmp(&b.word))
+                .then(a.depth.total_cmp(&b.depth))
+        });
+        let n = kept.len();
+        for (i, c) in kept.iter().enumerate() {
+            out.feature_word[i] = c.word;
+            out.feature_bearing[i] = c.bearing;
+            out.feature_depth[i] = c.depth;
+        }
+        out.feature_word[n..].fill(0);
+        out.feature_bearing[n..].fill(0.0);
+        out.feature_depth[n..].fill(0.0);
+        out.feature_count = n as u32;
+        FrameStats {
+            features: n as u64,
+            capped,
+            overflow,
+        }
+    }
+
+    fn rays(
+        &mut self,
+        out: &mut CameraFrame,
+        caster: &Caster,
+        movers: &Movers,
+        position: DVec2,
+        heading: f64,
+    ) {
+        let o = self.optics;
+        let axis = DVec2::from_angle(heading);
+        let n = self.ray_directions.len();
+        for (depth, ray) in out.ray_depth.iter_mut().zip(&self.ray_directions) {
+            let dir = axis.rotate(*ray);
+            *depth = match caster.hit(movers, position, dir, o.depth_max) {
+                Some(d) if d >= o.depth_min => o.noisy_depth(&mut self.rng, d),
+                _ => f64::INFINITY,
+            };
+        }
+        out.ray_depth[n..].fill(0.0);
+        out.ray_count = n as u32;
+    }
+}
+
+/// The bounding box of the circular sector a camera at `position` sees: half-angle `half_fov`
+/// around `heading`, radius `range`.
+pub fn view_box(position: DVec2, heading: f64, half_fov: f64, range: f64) -> (DVec2, DVec2) {
+    let mut lo = position;
+    let mut hi = position;
+    let mut include = |angle: f64| {
+        let p = position + DVec2::from_angle(angle) * range;
+        lo = lo.min(p);
+        hi = hi.max(p);
+    };
+    include(heading - half_fov);
+    include(heading + half_fov);
+    // The arc's extreme points along ±x and ±y, where they lie within the sector.
+    for k in 0..4 {
+        let axis = f64::from(k) * std::f64::consts::FRAC_PI_2;
+        if wrap(axis - heading).abs() <= half_fov {
+            include(axis);
+        }
+    }
+    (lo, hi)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use model::config::Config;
+
+    #[test]
+    fn the_view_box_holds_the_sector() {
+        let p = DVec2::new(1.0, 2.0);
+        let (lo, hi) = view_box(p, 0.0, 0.6, 4.0);
+        assert!((hi.x - 5.0).abs() < 1e-12, "{hi}");
+        assert!((lo.x - 1.0).abs() < 1e-12);
+        assert!((hi.y - (2.0 + 4.0 * 0.6f64.sin())).abs() < 1e-12);
+        let (lo, _) = view_box(p, 3.0, 0.6, 4.0);
+        assert!((lo.x + 3.0).abs() < 1e-12, "{lo}");
+    }
+
+    #[test]
+    fn bearings_are_quantised_to_pixel_columns() {
+        let config = Config::default().sensors.camera;
+        let mut rng = crate::rng::stream(1, crate::rng::Stream::Camera);
+        let mut optics = Optics::new(&config);
+        optics.bearing_noise = 0.0;
+        let f = optics.focal_px;
+        assert!((f - 424.0 / 34.7f64.to_radians().tan()).abs() < 1e-9);
+        // A bearing maps to the centre of its column, within half a pixel of itself.
+        for b in [-0.6, -0.1, 0.0, 1e-4, 0.3, 0.6] {
+            let q = optics.noisy_bearing(&mut rng, b);
+            assert!((q - b).abs() <= 0.5 / f + 1e-12, "{b} → {q}");
+            assert_eq!(optics.noisy_bearing(&mut rng, q), q);
+        }
+        assert!(optics.noisy_bearing(&mut rng, 1.0) <= optics.half_fov);
+    }
+}
