@@ -2,10 +2,11 @@
 //! ray where a clearance field proves the way free, and the movers' discs.
 //!
 //! The field holds, for each cell, its chessboard (L∞) distance in cells to the nearest cell that
-//! blocks (occupied, unknown, or outside the map). A point in a cell at distance k ≥ 2 lies at
-//! least (k − 1) cells from every blocking cell in every direction, so a ray may skip that far
-//! without touching one; next to a blocking cell the rest is cast exactly by
-//! [`OccupancyGrid::cast`](model::raycast), a few cells at a time. The result is that of one exact
+//! blocks (occupied, unknown, or outside the map). A cell at distance k ≥ 2 is the centre of a
+//! (2k − 1)-cell square of cells none of which blocks, so a ray in that cell may skip to where it
+//! leaves the square (less a nanometre) without touching a blocking cell; next to a blocking cell
+//! (k = 1) the rest is cast exactly by [`OccupancyGrid::cast`](model::raycast), a few cells at a
+//! time. The result is that of one exact
 //! cast from the original origin (the closed-cell rule included) up to rounding in the last bits;
 //! a test compares the two on thousands of rays.
 
@@ -27,6 +28,7 @@ pub struct ClearanceField {
     width: usize,
     height: usize,
     resolution: f64,
+    inverse_resolution: f64,
     origin: DVec2,
     /// 0 for blocking cells; free cells next to one hold 1.
     cells: Vec<u16>,
@@ -80,6 +82,7 @@ impl ClearanceField {
             width: w,
             height: h,
             resolution: grid.resolution(),
+            inverse_resolution: 1.0 / grid.resolution(),
             origin: DVec2::new(ox, oy),
             cells: d,
         }
@@ -87,15 +90,23 @@ impl ClearanceField {
 
     /// The distance, in cells, of the cell holding `p` (0 outside the grid or in a blocking cell).
     pub fn cells_at(&self, p: DVec2) -> u16 {
-        let u = (p - self.origin) / self.resolution;
+        self.locate(p).0
+    }
+
+    /// The distance of the cell holding `p`, `p` in cell coordinates (cell (i, j) spans
+    /// [i, i+1) × [j, j+1)), and that cell's lower-left corner in cell coordinates.
+    fn locate(&self, p: DVec2) -> (u16, DVec2, DVec2) {
+        let u = (p - self.origin) * self.inverse_resolution;
         if !(u.x >= 0.0 && u.y >= 0.0) {
-            return 0;
+            return (0, u, u);
         }
+        // Truncation is the floor here (u ≥ 0), without a call to `floor`.
         let (x, y) = (u.x as usize, u.y as usize);
         if x >= self.width || y >= self.height {
-            return 0;
+            return (0, u, u);
         }
-        self.cells[y * self.width + x]
+        let corner = DVec2::new(x as f64, y as f64);
+        (self.cells[y * self.width + x], u, corner)
     }
 
     /// A distance, m, that every blocking cell is at least as far from `p` in each axis (hence
@@ -138,12 +149,26 @@ impl Caster {
     /// [`model::raycast`]; `None` if there is none.
     pub fn grid_hit(&self, origin: DVec2, dir: DVec2, max: f64) -> Option<f64> {
         let res = self.field.resolution;
+        // Metres of ray per cell of travel along each axis (∞ along an axis it does not move on).
+        let per_cell = DVec2::new(res / dir.x.abs(), res / dir.y.abs());
         let mut t = 0.0;
         loop {
             let p = origin + dir * t;
-            let k = self.field.cells_at(p);
+            let (k, u, c) = self.field.locate(p);
             if k >= 2 {
-                t += f64::from(k - 1) * res - SKIP_MARGIN;
+                // The free square spans cells [c − k + 1, c + k) on each axis.
+                let reach = f64::from(k) - 1.0;
+                let to_x = if dir.x > 0.0 {
+                    (c.x + reach + 1.0 - u.x) * per_cell.x
+                } else {
+                    (u.x - (c.x - reach)) * per_cell.x
+                };
+                let to_y = if dir.y > 0.0 {
+                    (c.y + reach + 1.0 - u.y) * per_cell.y
+                } else {
+                    (u.y - (c.y - reach)) * per_cell.y
+                };
+                t += to_x.min(to_y) - SKIP_MARGIN;
                 if t > max {
                     return None;
                 }
@@ -177,14 +202,18 @@ impl Caster {
     /// Whether the open segment from `from` to `to` is free of blocking cells and movers: the
     /// line of sight to a point on a surface (the end point itself may touch its own cell).
     pub fn line_of_sight(&self, movers: &Movers, from: DVec2, to: DVec2) -> bool {
+        self.grid_line_of_sight(from, to) && !movers.blocks_segment(from, to)
+    }
+
+    /// [`line_of_sight`](Self::line_of_sight) through the grid alone.
+    pub fn grid_line_of_sight(&self, from: DVec2, to: DVec2) -> bool {
         let delta = to - from;
         let distance = delta.length();
         if distance <= LOS_END_MARGIN {
             return true;
         }
-        let dir = delta / distance;
-        let max = distance - LOS_END_MARGIN;
-        self.grid_hit(from, dir, max).is_none() && !movers.blocks_segment(from, to)
+        self.grid_hit(from, delta / distance, distance - LOS_END_MARGIN)
+            .is_none()
     }
 }
 

@@ -39,6 +39,9 @@ pub struct Feature {
     /// Keypoint strength in [0, 1): a frame with more features than it can carry keeps the
     /// strongest.
     pub response: f32,
+    /// Which cell face it lies on (faces are numbered in generation order); the features of one
+    /// face are adjacent in the texture.
+    pub face: u32,
 }
 
 /// The features of a world, bucketed by position.
@@ -63,6 +66,7 @@ impl Texture {
         let res = grid.resolution();
 
         let mut features = Vec::new();
+        let mut face = 0u32;
         let (w, h) = (grid.width(), grid.height());
         for y in 0..h {
             for x in 0..w {
@@ -101,15 +105,26 @@ impl Texture {
                             normal,
                             word,
                             response: rng.random::<f32>(),
+                            face,
                         });
                     }
+                    face += 1;
                 }
             }
         }
         Self::bucketed(features, origin, [sx, sy])
     }
 
-    /// `features` sorted into buckets over the rectangle from `origin` of `size` m.
+    /// A texture of the given features over the map of `grid` (for tests and tools that need known
+    /// features). Features given for one face must be given one after the other.
+    pub fn from_features(grid: &OccupancyGrid, features: Vec<Feature>) -> Self {
+        let [ox, oy] = grid.origin();
+        Self::bucketed(features, DVec2::new(ox, oy), grid.size_m())
+    }
+
+    /// `features` sorted into buckets over the rectangle from `origin` of `size` m, keeping their
+    /// order within a bucket. A face lies within one bucket (buckets are whole cells and a face's
+    /// features keep off its corners), so its features stay adjacent.
     fn bucketed(features: Vec<Feature>, origin: DVec2, size: [f64; 2]) -> Self {
         let buckets = [
             ((size[0] / BUCKET_SIZE).ceil() as usize).max(1),
@@ -137,6 +152,7 @@ impl Texture {
                 normal: DVec2::X,
                 word: 0,
                 response: 0.0,
+                face: 0,
             };
             features.len()
         ];

@@ -5,6 +5,10 @@
 //! (explicit Euler at 1 ms; `SimNode::new` requires J > kp·1 ms, so the rate approaches its
 //! set-point without overshoot from the proportional term). The integral is held while the effort
 //! saturates, so it cannot wind up. The wheels are decoupled: the base's mass is folded into J.
+//! Like the reference's three independent joint controllers, they keep the commanded twist's
+//! direction only while no effort saturates: a step command that saturates the wheels unequally
+//! bends the path for a few tens of milliseconds (a 0.4 m/s sideways step drifts a few mm);
+//! commands that ramp over ~0.1 s or more, as the NMPC's do, stay below the clamp.
 
 use model::config::robot::Pid;
 

@@ -8,11 +8,19 @@
 //! `detection.max_incidence_deg` of its normal; a detection draw succeeds, with probability
 //! p(depth)·cos(incidence)^`incidence_exponent` (p = `near_prob` up to `near_range`, falling
 //! linearly to `far_prob` at depth_max); and the segment from the camera to it crosses no blocking
-//! cell and no mover (an exact ray cast). Its bearing then gets Gaussian noise (`bearing_noise`)
+//! cell and no mover (exact ray casts; see below). Its bearing then gets Gaussian noise (`bearing_noise`)
 //! and is quantised to the pixel column it falls in (`width_px`, pinhole model); its depth gets
 //! Gaussian noise of σ = `depth_noise`·depth². Both are kept inside the frame's limits. A frame
 //! with more detections than the message holds keeps the strongest (largest response), then lists
 //! them by bearing.
+//!
+//! # Shared lines of sight
+//! The detected features of one cell face share their casts: if the lines of sight to the two
+//! outermost of them cross no blocking cell, none of the lines in between does either. (Those
+//! lines fill a triangle narrower than the face, 0.045 m, so a blocking cell, 0.05 m square,
+//! cannot lie inside it without crossing one of its two long sides; the third side is on the
+//! face, which no blocking cell crosses.) Movers are checked for each line. Otherwise each line is
+//! cast on its own. The result is the same as casting every line, which a test checks.
 //!
 //! # Depth rays
 //! `rays` rays from −fov/2 to +fov/2; each reads the distance along it to the first wall or mover
@@ -33,6 +41,17 @@ use crate::texture::{Feature, Texture};
 /// Most candidate detections one frame considers before keeping the strongest; more are dropped
 /// (and counted) rather than allocated for.
 pub const MAX_CANDIDATES: usize = 8192;
+
+/// A detected feature waiting for its line of sight.
+#[derive(Debug, Clone, Copy)]
+struct Pending {
+    feature: Feature,
+    offset: DVec2,
+    depth: f64,
+}
+
+/// Most detections of one face held for a shared line of sight; more start a new group.
+const MAX_PENDING: usize = 256;
 
 /// A detection before it is written into the frame.
 #[derive(Debug, Clone, Copy)]
@@ -152,6 +171,9 @@ impl Optics {
 pub struct CameraModel {
     optics: Optics,
     ray_directions: Vec<DVec2>,
+    /// Cast every line of sight on its own (a test's reference; the output is the same).
+    unshared: bool,
+    pending: Vec<Pending>,
     candidates: Vec<Detection>,
     rng: ChaCha8Rng,
     seq: u64,
@@ -165,6 +187,8 @@ impl CameraModel {
             ray_directions: (0..config.rays)
                 .map(|i| DVec2::from_angle(-optics.half_fov + i as f64 * optics.ray_increment))
                 .collect(),
+            unshared: false,
+            pending: Vec::with_capacity(MAX_PENDING),
             candidates: Vec::with_capacity(MAX_CANDIDATES),
             rng,
             seq: 0,
@@ -173,6 +197,12 @@ impl CameraModel {
 
     pub fn optics(&self) -> &Optics {
         &self.optics
+    }
+
+    /// Casts every line of sight on its own instead of sharing them per face: slower, the same
+    /// frames (for the test that says so).
+    pub fn set_unshared_lines_of_sight(&mut self, unshared: bool) {
+        self.unshared = unshared;
     }
 
     /// A frame at `now_ns` from a camera at `position` looking along world yaw `heading`.
@@ -213,16 +243,33 @@ impl CameraModel {
         heading: f64,
     ) -> FrameStats {
         let o = self.optics;
+        let unshared = self.unshared;
         let Self {
-            candidates, rng, ..
+            candidates,
+            pending,
+            rng,
+            ..
         } = self;
         candidates.clear();
+        pending.clear();
         let mut overflow = 0;
         let axis = DVec2::from_angle(heading);
         let (min2, max2) = (o.depth_min * o.depth_min, o.depth_max * o.depth_max);
         let cos_half = o.half_fov.cos();
         let (lo, hi) = view_box(position, heading, o.half_fov, o.depth_max);
+        let mut face = u32::MAX;
+        let mut sight = Sight {
+            caster,
+            movers,
+            position,
+            heading,
+            unshared,
+        };
         texture.for_each_near(lo, hi, |f: &Feature| {
+            if f.face != face || pending.len() == MAX_PENDING {
+                sight.resolve(pending, candidates, rng, &o, &mut overflow);
+                face = f.face;
+            }
             let offset = f.position - position;
             let d2 = offset.length_squared();
             if d2 < min2 || d2 > max2 {
@@ -240,21 +287,13 @@ impl CameraModel {
             if rng::uniform(rng) >= o.detection_probability(depth, cos_incidence) {
                 return;
             }
-            if !caster.line_of_sight(movers, position, f.position) {
-                return;
-            }
-            if candidates.len() == candidates.capacity() {
-                overflow += 1;
-                return;
-            }
-            let bearing = wrap(offset.to_angle() - heading);
-            candidates.push(Detection {
-                response: f.response,
-                word: f.word,
-                bearing: o.noisy_bearing(rng, bearing),
-                depth: o.noisy_depth(rng, depth),
+            pending.push(Pending {
+                feature: *f,
+                offset,
+                depth,
             });
         });
+        sight.resolve(pending, candidates, rng, &o, &mut overflow);
         let mut capped = 0;
         let kept = if candidates.len() > CAMERA_MAX_FEATURES {
             capped = (candidates.len() - CAMERA_MAX_FEATURES) as u64;
@@ -308,6 +347,71 @@ impl CameraModel {
         }
         out.ray_depth[n..].fill(0.0);
         out.ray_count = n as u32;
+    }
+}
+
+/// Lines of sight from the camera, shared per face.
+struct Sight<'a> {
+    caster: &'a Caster,
+    movers: &'a Movers,
+    position: DVec2,
+    heading: f64,
+    unshared: bool,
+}
+
+impl Sight<'_> {
+    /// Turns the pending detections of one face into candidates where the line of sight is clear,
+    /// in their order, drawing their noise.
+    fn resolve(
+        &mut self,
+        pending: &mut Vec<Pending>,
+        candidates: &mut Vec<Detection>,
+        rng: &mut ChaCha8Rng,
+        o: &Optics,
+        overflow: &mut u64,
+    ) {
+        if pending.is_empty() {
+            return;
+        }
+        let grid_clear = |p: DVec2| self.caster.grid_line_of_sight(self.position, p);
+        let shared = !self.unshared && pending.len() >= 2 && {
+            let normal = pending[0].feature.normal;
+            let along = |p: &Pending| p.feature.position.perp_dot(normal);
+            let (mut first, mut last) = (&pending[0], &pending[0]);
+            for p in pending.iter() {
+                if along(p) < along(first) {
+                    first = p;
+                }
+                if along(p) > along(last) {
+                    last = p;
+                }
+            }
+            grid_clear(first.feature.position) && grid_clear(last.feature.position)
+        };
+        for p in pending.iter() {
+            let target = p.feature.position;
+            let visible = if shared {
+                !self.movers.blocks_segment(self.position, target)
+            } else {
+                self.caster
+                    .line_of_sight(self.movers, self.position, target)
+            };
+            if !visible {
+                continue;
+            }
+            if candidates.len() == candidates.capacity() {
+                *overflow += 1;
+                continue;
+            }
+            let bearing = wrap(p.offset.to_angle() - self.heading);
+            candidates.push(Detection {
+                response: p.feature.response,
+                word: p.feature.word,
+                bearing: o.noisy_bearing(rng, bearing),
+                depth: o.noisy_depth(rng, p.depth),
+            });
+        }
+        pending.clear();
     }
 }
 
