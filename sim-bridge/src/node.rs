@@ -130,7 +130,8 @@ pub struct SimCounters {
     pub commands_repeated: u64,
     /// Times the motor watchdog stopped the robot.
     pub watchdog_stops: u64,
-    /// Contacts: steps that were blocked after one that was not.
+    /// Collisions: pushing on against a wall is one; backing off (more than 1 cm) and hitting
+    /// again is another.
     pub collisions: u64,
     /// Steps the base could not take.
     pub blocked_steps: u64,
@@ -533,6 +534,15 @@ impl SimNode {
 
     pub fn counters(&self) -> SimCounters {
         self.counters
+    }
+
+    /// The motor set-points in force at the last step: the last accepted command, or zero before
+    /// the first and after the watchdog stopped the robot.
+    pub fn command_in_force(&self) -> MotorRates {
+        match self.command.accepted_at {
+            Some(at) if self.now_ns - at < self.command.watchdog_ns => self.command.active,
+            _ => zero_rates(),
+        }
     }
 
     /// The time of the last step (the start time before the first), ns.

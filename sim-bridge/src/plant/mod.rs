@@ -15,9 +15,10 @@
 //! or unknown cell (or the outside of the map) and to any mover: it may touch, never overlap.
 //! Checking the swept path (not only the end pose) at every 1 ms step leaves no room for
 //! tunnelling at any speed. A step that would collide is not taken: the base stays where it was,
-//! and the wheels stop dead (rates and motor controllers to zero), as against a wall; each new
-//! contact (a blocked step after a free one) counts as one collision. The camera joint turns
-//! regardless.
+//! and the wheels stop dead (rates and motor controllers to zero), as against a wall. Pushing on
+//! counts as one collision: after a blocked step, the next one starts a new collision only if the
+//! base has meanwhile moved more than [`CONTACT_RELEASE`] from where it was blocked. The camera
+//! joint turns regardless.
 
 pub mod joint;
 pub mod wheels;
@@ -57,12 +58,16 @@ impl Slip {
     }
 }
 
+/// How far the base must move away from where it was last blocked before a blocked step counts as
+/// a new collision, m.
+pub const CONTACT_RELEASE: f64 = 0.01;
+
 /// What one step did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct StepOutcome {
     /// The base could not move this step.
     pub blocked: bool,
-    /// This step began a contact (the previous one was free).
+    /// This step began a new collision.
     pub new_contact: bool,
 }
 
@@ -84,7 +89,8 @@ pub struct Plant {
     /// Cumulative wheel angles, rad (what the encoders measure).
     wheel_angles: [f64; 3],
     odometer: RotationOdometer,
-    in_contact: bool,
+    /// Where the base was when a step was last blocked.
+    last_blocked_at: Option<DVec2>,
 }
 
 impl Plant {
@@ -107,7 +113,7 @@ impl Plant {
             acceleration: DVec2::ZERO,
             wheel_angles: [0.0; 3],
             odometer: RotationOdometer::default(),
-            in_contact: false,
+            last_blocked_at: None,
         }
     }
 
@@ -152,8 +158,15 @@ impl Plant {
             },
             dt,
         );
-        let new_contact = blocked && !self.in_contact;
-        self.in_contact = blocked;
+        let new_contact = blocked && self.last_blocked_at.is_none();
+        if blocked {
+            self.last_blocked_at = Some(self.position);
+        } else if self
+            .last_blocked_at
+            .is_some_and(|p| p.distance(self.position) > CONTACT_RELEASE)
+        {
+            self.last_blocked_at = None;
+        }
         StepOutcome {
             blocked,
             new_contact,
