@@ -111,3 +111,45 @@ fn a_closed_square_returns_to_the_start_and_odometry_follows_it() {
         gt.wheel_rotation
     );
 }
+
+/// Wheel odometry's distance over a 2 m straight leg, and the true distance.
+fn leg(config: &model::config::Config, seed: u64) -> (f64, f64) {
+    let node = SimNode::new(config, &room(6.0, 6.0, ""), pose(1.0, 3.0, 0.0), seed).unwrap();
+    let mut d = Driver::new(node);
+    let kinematics = *d.node.plant().kinematics();
+    let per_tick = TAU / f64::from(config.sensors.wheel_encoders.ticks_per_rev);
+    // The counts start at 0 with the robot at rest.
+    let mut last = [0i64; 3];
+    d.drive([0.4, 0.0, 0.0], 0.0, 5.0, |tick| {
+        if let Some(e) = tick.wheel_encoders {
+            last = e.ticks;
+        }
+    });
+    d.idle(1.0, |tick| {
+        if let Some(e) = tick.wheel_encoders {
+            last = e.ticks;
+        }
+    });
+    let dphi = Vector3::from_fn(|i, _| last[i] as f64 * per_tick);
+    let odometry = kinematics.body_twist_from_wheel_rates(&dphi);
+    let gt = d.node.ground_truth().pose;
+    (odometry.x, gt[0] - 1.0)
+}
+
+#[test]
+fn wheel_slip_shows_as_odometry_against_true_motion() {
+    let mut config = noise_free();
+    let (odometry, truth) = leg(&config, 1);
+    assert!((odometry - truth).abs() < 5e-4, "{odometry} vs {truth}");
+    // With 1 % slip correlated over 0.5 s, a 5 s leg's mean slip has σ ≈ 1 % · √(2·0.5/5):
+    // about 9 mm on 2 m.
+    config.robot.wheel_slip.sigma = 0.01;
+    let errors: Vec<f64> = (1..=20)
+        .map(|seed| {
+            let (odometry, truth) = leg(&config, seed);
+            odometry - truth
+        })
+        .collect();
+    let rms = (errors.iter().map(|e| e * e).sum::<f64>() / errors.len() as f64).sqrt();
+    assert!((0.003..0.03).contains(&rms), "rms {rms}: {errors:?}");
+}
