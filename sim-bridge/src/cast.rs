@@ -30,8 +30,9 @@ pub struct ClearanceField {
     resolution: f64,
     inverse_resolution: f64,
     origin: DVec2,
-    /// 0 for blocking cells; free cells next to one hold 1.
-    cells: Vec<u16>,
+    /// 0 for blocking cells; free cells next to one hold 1; capped at 255 (12.75 m at 0.05 m,
+    /// more than any sensor's reach needs), which keeps the field small enough for the cache.
+    cells: Vec<u8>,
 }
 
 impl ClearanceField {
@@ -39,12 +40,12 @@ impl ClearanceField {
     /// outside the grid blocking.
     pub fn new(grid: &OccupancyGrid) -> Self {
         let (w, h) = (grid.width(), grid.height());
-        let mut d: Vec<u16> = grid
+        let mut d: Vec<u8> = grid
             .cells()
             .iter()
-            .map(|&c| if c == Cell::Free { u16::MAX } else { 0 })
+            .map(|&c| if c == Cell::Free { u8::MAX } else { 0 })
             .collect();
-        let at = |d: &[u16], x: i64, y: i64| -> u16 {
+        let at = |d: &[u8], x: i64, y: i64| -> u8 {
             if x < 0 || y < 0 || x >= w as i64 || y >= h as i64 {
                 0
             } else {
@@ -89,13 +90,13 @@ impl ClearanceField {
     }
 
     /// The distance, in cells, of the cell holding `p` (0 outside the grid or in a blocking cell).
-    pub fn cells_at(&self, p: DVec2) -> u16 {
+    pub fn cells_at(&self, p: DVec2) -> u8 {
         self.locate(p).0
     }
 
     /// The distance of the cell holding `p`, `p` in cell coordinates (cell (i, j) spans
     /// [i, i+1) × [j, j+1)), and that cell's lower-left corner in cell coordinates.
-    fn locate(&self, p: DVec2) -> (u16, DVec2, DVec2) {
+    fn locate(&self, p: DVec2) -> (u8, DVec2, DVec2) {
         let u = (p - self.origin) * self.inverse_resolution;
         if !(u.x >= 0.0 && u.y >= 0.0) {
             return (0, u, u);
@@ -116,7 +117,7 @@ impl ClearanceField {
     }
 
     /// The value of cell `index` (for tests).
-    pub fn get(&self, index: CellIndex) -> u16 {
+    pub fn get(&self, index: CellIndex) -> u8 {
         self.cells[index.y * self.width + index.x]
     }
 }
@@ -148,32 +149,134 @@ impl Caster {
     /// (occupied, unknown or outside the map) within `max` m, by the rule of
     /// [`model::raycast`]; `None` if there is none.
     pub fn grid_hit(&self, origin: DVec2, dir: DVec2, max: f64) -> Option<f64> {
-        let res = self.field.resolution;
-        // Metres of ray per cell of travel along each axis (∞ along an axis it does not move on).
-        let per_cell = DVec2::new(res / dir.x.abs(), res / dir.y.abs());
+        let per_cell = self.per_cell(dir);
         let mut t = 0.0;
         loop {
-            let p = origin + dir * t;
-            let (k, u, c) = self.field.locate(p);
-            if k >= 2 {
-                // The free square spans cells [c − k + 1, c + k) on each axis.
-                let reach = f64::from(k) - 1.0;
-                let to_x = if dir.x > 0.0 {
-                    (c.x + reach + 1.0 - u.x) * per_cell.x
-                } else {
-                    (u.x - (c.x - reach)) * per_cell.x
-                };
-                let to_y = if dir.y > 0.0 {
-                    (c.y + reach + 1.0 - u.y) * per_cell.y
-                } else {
-                    (u.y - (c.y - reach)) * per_cell.y
-                };
-                t += to_x.min(to_y) - SKIP_MARGIN;
-                if t > max {
-                    return None;
-                }
-                continue;
+            match self.skip(origin, dir, per_cell, t, max) {
+                Skip::Free(next) => t = next,
+                Skip::Beyond => return None,
+                Skip::Near => return self.finish(origin, dir, t, max),
             }
+        }
+    }
+
+    /// [`grid_hit`](Self::grid_hit) from `origin` along each of `dirs`, into `out` (as long as
+    /// `dirs`). The rays skip through free space four at a time, so that their latency-bound
+    /// steps overlap; each answer is the one `grid_hit` gives.
+    pub fn grid_hits(&self, origin: DVec2, dirs: &[DVec2], max: f64, out: &mut [Option<f64>]) {
+        self.batch(
+            origin,
+            dirs.len(),
+            |i| (dirs[i], max),
+            |i, hit| out[i] = hit,
+        );
+    }
+
+    /// [`grid_line_of_sight`](Self::grid_line_of_sight) from `from` to each of `targets`, into
+    /// `clear` (as long as `targets`), four at a time.
+    pub fn grid_lines_of_sight(&self, from: DVec2, targets: &[DVec2], clear: &mut [bool]) {
+        let ray = |i: usize| {
+            let delta = targets[i] - from;
+            let distance = delta.length();
+            if distance <= LOS_END_MARGIN {
+                (DVec2::X, -1.0)
+            } else {
+                (delta / distance, distance - LOS_END_MARGIN)
+            }
+        };
+        self.batch(from, targets.len(), ray, |i, hit| clear[i] = hit.is_none());
+    }
+
+    /// Casts `n` rays from `origin`, ray i along the unit direction and up to the range `ray(i)`
+    /// gives (a negative range: nothing to cast, a miss), handing each answer to `answer`.
+    fn batch<R, A>(&self, origin: DVec2, n: usize, ray: R, mut answer: A)
+    where
+        R: Fn(usize) -> (DVec2, f64),
+        A: FnMut(usize, Option<f64>),
+    {
+        const LANES: usize = 4;
+        for base in (0..n).step_by(LANES) {
+            let lanes = LANES.min(n - base);
+            let mut t = [0.0; LANES];
+            let mut dir = [DVec2::X; LANES];
+            let mut max = [0.0; LANES];
+            let mut per_cell = [DVec2::ZERO; LANES];
+            // 0: skipping, 1: missed, 2: next to a blocking cell.
+            let mut state = [1u8; LANES];
+            for i in 0..lanes {
+                (dir[i], max[i]) = ray(base + i);
+                per_cell[i] = self.per_cell(dir[i]);
+                state[i] = if max[i] < 0.0 { 1 } else { 0 };
+            }
+            loop {
+                let mut skipping = false;
+                for i in 0..lanes {
+                    if state[i] != 0 {
+                        continue;
+                    }
+                    match self.skip(origin, dir[i], per_cell[i], t[i], max[i]) {
+                        Skip::Free(next) => {
+                            t[i] = next;
+                            skipping = true;
+                        }
+                        Skip::Beyond => state[i] = 1,
+                        Skip::Near => state[i] = 2,
+                    }
+                }
+                if !skipping {
+                    break;
+                }
+            }
+            for i in 0..lanes {
+                let hit = match state[i] {
+                    2 => self.finish(origin, dir[i], t[i], max[i]),
+                    _ => None,
+                };
+                answer(base + i, hit);
+            }
+        }
+    }
+
+    /// Metres of ray per cell of travel along each axis (∞ along an axis it does not move on).
+    fn per_cell(&self, dir: DVec2) -> DVec2 {
+        let res = self.field.resolution;
+        DVec2::new(res / dir.x.abs(), res / dir.y.abs())
+    }
+
+    /// One skip from distance `t` along the ray.
+    #[inline]
+    fn skip(&self, origin: DVec2, dir: DVec2, per_cell: DVec2, t: f64, max: f64) -> Skip {
+        let (k, u, c) = self.field.locate(origin + dir * t);
+        if k < 2 {
+            return Skip::Near;
+        }
+        // The free square spans cells [c − k + 1, c + k) on each axis.
+        let reach = f64::from(k) - 1.0;
+        let to_x = if dir.x > 0.0 {
+            (c.x + reach + 1.0 - u.x) * per_cell.x
+        } else {
+            (u.x - (c.x - reach)) * per_cell.x
+        };
+        let to_y = if dir.y > 0.0 {
+            (c.y + reach + 1.0 - u.y) * per_cell.y
+        } else {
+            (u.y - (c.y - reach)) * per_cell.y
+        };
+        let next = t + to_x.min(to_y) - SKIP_MARGIN;
+        if next > max {
+            Skip::Beyond
+        } else {
+            Skip::Free(next)
+        }
+    }
+
+    /// The rest of a cast from distance `t`, where the ray is next to a blocking cell: exact
+    /// casts a few cells long, skipping again where the way opens up.
+    fn finish(&self, origin: DVec2, dir: DVec2, mut t: f64, max: f64) -> Option<f64> {
+        let res = self.field.resolution;
+        let per_cell = self.per_cell(dir);
+        loop {
+            let p = origin + dir * t;
             let ray = Ray::new([p.x, p.y], [dir.x, dir.y])?;
             let chunk = (max - t).min(CHUNK_CELLS * res);
             let limits = RangeLimits::new(0.0, chunk.max(0.0))?;
@@ -185,6 +288,34 @@ impl Caster {
                         return None;
                     }
                 }
+            }
+            loop {
+                match self.skip(origin, dir, per_cell, t, max) {
+                    Skip::Free(next) => t = next,
+                    Skip::Beyond => return None,
+                    Skip::Near => break,
+                }
+            }
+        }
+    }
+
+    /// [`hit`](Self::hit) along each of `dirs`, into `out`.
+    pub fn hits(
+        &self,
+        movers: &Movers,
+        origin: DVec2,
+        dirs: &[DVec2],
+        max: f64,
+        out: &mut [Option<f64>],
+    ) {
+        self.grid_hits(origin, dirs, max, out);
+        if movers.is_empty() {
+            return;
+        }
+        for (dir, hit) in dirs.iter().zip(out.iter_mut()) {
+            let limit = hit.unwrap_or(max);
+            if let Some(t) = movers.ray_hit(origin, *dir, limit) {
+                *hit = Some(t);
             }
         }
     }
@@ -217,6 +348,16 @@ impl Caster {
     }
 }
 
+/// What one skip found.
+enum Skip {
+    /// Free up to this distance.
+    Free(f64),
+    /// Free beyond the cast's maximum range.
+    Beyond,
+    /// Next to a blocking cell: cast exactly from here.
+    Near,
+}
+
 /// How far before its end point a line of sight is checked, m: a feature lies on the face of its
 /// own occupied cell, which the ray reaches exactly there.
 pub const LOS_END_MARGIN: f64 = 1e-6;
@@ -235,7 +376,7 @@ mod tests {
             for x in 0..7 {
                 let to_wall = (x + 1).min(y + 1).min(7 - x).min(5 - y) as i64;
                 let to_cell = (x as i64 - 3).abs().max((y as i64 - 2).abs());
-                let want = to_wall.min(to_cell) as u16;
+                let want = to_wall.min(to_cell) as u8;
                 assert_eq!(f.get(CellIndex::new(x, y)), want, "({x}, {y})");
             }
         }

@@ -176,7 +176,17 @@ impl Texture {
 
     /// The features of every bucket that meets the box `lo`–`hi` (a superset of those in the box),
     /// bucket row by bucket row, for `visit`.
-    pub fn for_each_near<F: FnMut(&Feature)>(&self, lo: DVec2, hi: DVec2, mut visit: F) {
+    pub fn for_each_near<F: FnMut(&Feature)>(&self, lo: DVec2, hi: DVec2, visit: F) {
+        self.for_each_in_buckets(lo, hi, |_, _| true, visit);
+    }
+
+    /// As [`for_each_near`](Self::for_each_near), skipping the buckets for which `keep` (given
+    /// the bucket's lower-left and upper-right corners) says no, bucket by bucket in row order.
+    pub fn for_each_in_buckets<K, F>(&self, lo: DVec2, hi: DVec2, keep: K, mut visit: F)
+    where
+        K: Fn(DVec2, DVec2) -> bool,
+        F: FnMut(&Feature),
+    {
         let (Some((x0, x1)), Some((y0, y1))) = (
             self.span(lo.x, hi.x, self.origin.x, self.buckets[0]),
             self.span(lo.y, hi.y, self.origin.y, self.buckets[1]),
@@ -185,9 +195,15 @@ impl Texture {
         };
         for by in y0..=y1 {
             let row = by * self.buckets[0];
-            let (from, to) = (self.starts[row + x0], self.starts[row + x1 + 1]);
-            for f in &self.features[from as usize..to as usize] {
-                visit(f);
+            for bx in x0..=x1 {
+                let corner = self.origin + DVec2::new(bx as f64, by as f64) * BUCKET_SIZE;
+                if !keep(corner, corner + DVec2::splat(BUCKET_SIZE)) {
+                    continue;
+                }
+                let (from, to) = (self.starts[row + bx], self.starts[row + bx + 1]);
+                for f in &self.features[from as usize..to as usize] {
+                    visit(f);
+                }
             }
         }
     }

@@ -106,6 +106,10 @@ fn main() -> ExitCode {
 
 struct Outcome {
     wall_s: f64,
+    /// CPU time of the running thread, where the kernel says (Linux schedstat), s.
+    cpu_s: Option<f64>,
+    /// Features per camera frame, sorted.
+    features: Vec<u32>,
     counters: SimCounters,
     travelled_m: f64,
 }
@@ -142,6 +146,8 @@ fn run<P: Probe>(config: &Config, world: &World, options: &Options, probe: &mut 
     let kinematics = *node.plant().kinematics();
     let mut travelled = 0.0;
     let mut last = node.plant().position();
+    let mut features = Vec::with_capacity((options.duration * 15.0) as usize + 1);
+    let cpu0 = thread_cpu_ns();
     let t0 = Instant::now();
     for n in 1..=steps {
         let now = n * STEP_NS;
@@ -163,16 +169,36 @@ fn run<P: Probe>(config: &Config, world: &World, options: &Options, probe: &mut 
         let tick = node
             .step_probed(now, fresh.as_ref(), probe)
             .expect("steps are 1 ms apart");
-        std::hint::black_box(&tick);
+        if let Some(frame) = tick.camera {
+            features.push(frame.feature_count);
+        }
         let p = node.plant().position();
         travelled += p.distance(last);
         last = p;
     }
+    let wall_s = t0.elapsed().as_secs_f64();
+    let cpu_s = match (cpu0, thread_cpu_ns()) {
+        (Some(a), Some(b)) => Some((b - a) as f64 * 1e-9),
+        _ => None,
+    };
+    features.sort_unstable();
     Outcome {
-        wall_s: t0.elapsed().as_secs_f64(),
+        wall_s,
+        cpu_s,
+        features,
         counters: node.counters(),
         travelled_m: travelled,
     }
+}
+
+/// CPU time of this thread so far, ns (the first field of /proc/thread-self/schedstat).
+fn thread_cpu_ns() -> Option<u64> {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()?
+        .split_whitespace()
+        .next()?
+        .parse()
+        .ok()
 }
 
 /// A breadth-first path from room to room over cells clear of walls, and a follower.
@@ -330,11 +356,21 @@ fn report(options: &Options, plain: &Outcome, probed: &Outcome, timing: &Timing)
         })
         .collect();
     let pc = &plain.counters;
+    let cpu_factor = plain.cpu_s.map_or("null".to_owned(), |cpu| {
+        format!("{:.1}", options.duration / cpu)
+    });
+    let pct = |q: f64| {
+        let f = &plain.features;
+        f.get(((f.len() as f64 - 1.0) * q).round() as usize)
+            .copied()
+            .unwrap_or(0)
+    };
     let json = format!(
         "{{\"world\": \"{}\", \"sim_seconds\": {}, \"wall_seconds\": {:.3}, \"realtime_factor\": {:.1}, \
-         \"ns_per_step\": {:.1}, \"stages\": {{{}}}, \"probed_wall_seconds\": {:.3}, \
-         \"probed_stage_share\": {:.4}, \"travelled_m\": {:.1}, \"collisions\": {}, \
-         \"features_per_frame\": {:.1}, \"frames_capped\": {}}}",
+         \"cpu_realtime_factor\": {cpu_factor}, \"ns_per_step\": {:.1}, \"stages\": {{{}}}, \
+         \"probed_wall_seconds\": {:.3}, \"probed_stage_share\": {:.4}, \"travelled_m\": {:.1}, \
+         \"collisions\": {}, \"features_per_frame\": {{\"mean\": {:.1}, \"p10\": {}, \"p50\": {}, \
+         \"p90\": {}, \"max\": {}}}, \"frames_capped\": {}}}",
         options.world,
         options.duration,
         plain.wall_s,
@@ -346,6 +382,10 @@ fn report(options: &Options, plain: &Outcome, probed: &Outcome, timing: &Timing)
         plain.travelled_m,
         pc.collisions,
         pc.camera_features as f64 / pc.camera_frames.max(1) as f64,
+        pct(0.1),
+        pct(0.5),
+        pct(0.9),
+        pct(1.0),
         pc.camera_features_capped,
     );
     if options.json {
@@ -356,7 +396,7 @@ fn report(options: &Options, plain: &Outcome, probed: &Outcome, timing: &Timing)
             options.duration,
             plain.wall_s,
             plain.travelled_m,
-            pc.camera_features as f64 / pc.camera_frames.max(1) as f64
+            pc.camera_features as f64 / pc.camera_frames.max(1) as f64,
         );
         println!("{json}");
     }

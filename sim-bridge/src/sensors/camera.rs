@@ -38,8 +38,8 @@ use crate::movers::Movers;
 use crate::rng;
 use crate::texture::{Feature, Texture};
 
-/// Most candidate detections one frame considers before keeping the strongest; more are dropped
-/// (and counted) rather than allocated for.
+/// Most detections one frame considers before keeping the strongest; more are dropped (and
+/// counted) rather than allocated for.
 pub const MAX_CANDIDATES: usize = 8192;
 
 /// A detected feature waiting for its line of sight.
@@ -48,10 +48,17 @@ struct Pending {
     feature: Feature,
     offset: DVec2,
     depth: f64,
+    visible: bool,
 }
 
-/// Most detections of one face held for a shared line of sight; more start a new group.
-const MAX_PENDING: usize = 256;
+/// The detections of one face: `pending[start..end]`.
+#[derive(Debug, Clone, Copy)]
+struct Run {
+    start: usize,
+    end: usize,
+    /// The lines of sight to both ends are clear, so all of the run's are.
+    shared: bool,
+}
 
 /// A detection before it is written into the frame.
 #[derive(Debug, Clone, Copy)]
@@ -125,10 +132,12 @@ impl Optics {
             let t = ((depth - self.near_range) / (self.depth_max - self.near_range)).min(1.0);
             self.near_prob + (self.far_prob - self.near_prob) * t
         };
-        let by_angle = if self.incidence_exponent == 0.0 {
-            1.0
-        } else {
-            cos_incidence.powf(self.incidence_exponent)
+        // powf costs as much as the rest of the test; the usual exponents need none.
+        let by_angle = match self.incidence_exponent {
+            0.0 => 1.0,
+            1.0 => cos_incidence,
+            2.0 => cos_incidence * cos_incidence,
+            e => cos_incidence.powf(e),
         };
         by_depth * by_angle
     }
@@ -171,9 +180,15 @@ impl Optics {
 pub struct CameraModel {
     optics: Optics,
     ray_directions: Vec<DVec2>,
+    /// This frame's ray directions in the world, and what each hit.
+    ray_world: Vec<DVec2>,
+    ray_hits: Vec<Option<f64>>,
     /// Cast every line of sight on its own (a test's reference; the output is the same).
     unshared: bool,
     pending: Vec<Pending>,
+    runs: Vec<Run>,
+    targets: Vec<DVec2>,
+    clear: Vec<bool>,
     candidates: Vec<Detection>,
     rng: ChaCha8Rng,
     seq: u64,
@@ -187,8 +202,13 @@ impl CameraModel {
             ray_directions: (0..config.rays)
                 .map(|i| DVec2::from_angle(-optics.half_fov + i as f64 * optics.ray_increment))
                 .collect(),
+            ray_world: vec![DVec2::X; config.rays],
+            ray_hits: vec![None; config.rays],
             unshared: false,
-            pending: Vec::with_capacity(MAX_PENDING),
+            pending: Vec::with_capacity(MAX_CANDIDATES),
+            runs: Vec::with_capacity(MAX_CANDIDATES),
+            targets: Vec::with_capacity(MAX_CANDIDATES),
+            clear: Vec::with_capacity(MAX_CANDIDATES),
             candidates: Vec::with_capacity(MAX_CANDIDATES),
             rng,
             seq: 0,
@@ -243,33 +263,29 @@ impl CameraModel {
         heading: f64,
     ) -> FrameStats {
         let o = self.optics;
-        let unshared = self.unshared;
         let Self {
             candidates,
             pending,
+            runs,
+            targets,
+            clear,
             rng,
+            unshared,
             ..
         } = self;
         candidates.clear();
         pending.clear();
+        runs.clear();
         let mut overflow = 0;
         let axis = DVec2::from_angle(heading);
         let (min2, max2) = (o.depth_min * o.depth_min, o.depth_max * o.depth_max);
         let cos_half = o.half_fov.cos();
         let (lo, hi) = view_box(position, heading, o.half_fov, o.depth_max);
+        let keep =
+            |a: DVec2, b: DVec2| sector_meets_box(position, heading, o.half_fov, o.depth_max, a, b);
+        // 1. Every detection in view, grouped in runs of one face each.
         let mut face = u32::MAX;
-        let mut sight = Sight {
-            caster,
-            movers,
-            position,
-            heading,
-            unshared,
-        };
-        texture.for_each_near(lo, hi, |f: &Feature| {
-            if f.face != face || pending.len() == MAX_PENDING {
-                sight.resolve(pending, candidates, rng, &o, &mut overflow);
-                face = f.face;
-            }
+        texture.for_each_in_buckets(lo, hi, keep, |f: &Feature| {
             let offset = f.position - position;
             let d2 = offset.length_squared();
             if d2 < min2 || d2 > max2 {
@@ -287,13 +303,93 @@ impl CameraModel {
             if rng::uniform(rng) >= o.detection_probability(depth, cos_incidence) {
                 return;
             }
+            if pending.len() == pending.capacity() {
+                overflow += 1;
+                return;
+            }
+            if f.face != face {
+                runs.push(Run {
+                    start: pending.len(),
+                    end: pending.len(),
+                    shared: false,
+                });
+                face = f.face;
+            }
+            if let Some(run) = runs.last_mut() {
+                run.end += 1;
+            }
             pending.push(Pending {
                 feature: *f,
                 offset,
                 depth,
+                visible: false,
             });
         });
-        sight.resolve(pending, candidates, rng, &o, &mut overflow);
+        // 2. One line of sight to each end of a face's run; where both are clear, all of the
+        //    run's are (see the module doc).
+        targets.clear();
+        if !*unshared {
+            for run in runs.iter() {
+                if run.end - run.start >= 2 {
+                    let (first, last) = outermost(&pending[run.start..run.end]);
+                    targets.push(pending[run.start + first].feature.position);
+                    targets.push(pending[run.start + last].feature.position);
+                }
+            }
+            clear.clear();
+            clear.resize(targets.len(), false);
+            caster.grid_lines_of_sight(position, targets, clear);
+            let mut k = 0;
+            for run in runs.iter_mut() {
+                if run.end - run.start >= 2 {
+                    run.shared = clear[k] && clear[k + 1];
+                    k += 2;
+                }
+            }
+        }
+        // 3. Every other line of sight on its own.
+        targets.clear();
+        for run in runs.iter() {
+            if !run.shared {
+                targets.extend(
+                    pending[run.start..run.end]
+                        .iter()
+                        .map(|p| p.feature.position),
+                );
+            }
+        }
+        clear.clear();
+        clear.resize(targets.len(), false);
+        caster.grid_lines_of_sight(position, targets, clear);
+        let mut k = 0;
+        for run in runs.iter() {
+            for p in &mut pending[run.start..run.end] {
+                p.visible = if run.shared {
+                    true
+                } else {
+                    k += 1;
+                    clear[k - 1]
+                };
+            }
+        }
+        // 4. Movers, then the measurements, in the order the features were met.
+        for p in pending.iter() {
+            let target = p.feature.position;
+            if !p.visible || movers.blocks_segment(position, target) {
+                continue;
+            }
+            if candidates.len() == candidates.capacity() {
+                overflow += 1;
+                continue;
+            }
+            let bearing = wrap(p.offset.to_angle() - heading);
+            candidates.push(Detection {
+                response: p.feature.response,
+                word: p.feature.word,
+                bearing: o.noisy_bearing(rng, bearing),
+                depth: o.noisy_depth(rng, p.depth),
+            });
+        }
         let mut capped = 0;
         let kept = if candidates.len() > CAMERA_MAX_FEATURES {
             capped = (candidates.len() - CAMERA_MAX_FEATURES) as u64;
@@ -338,9 +434,18 @@ impl CameraModel {
         let o = self.optics;
         let axis = DVec2::from_angle(heading);
         let n = self.ray_directions.len();
-        for (depth, ray) in out.ray_depth.iter_mut().zip(&self.ray_directions) {
-            let dir = axis.rotate(*ray);
-            *depth = match caster.hit(movers, position, dir, o.depth_max) {
+        for (world, ray) in self.ray_world.iter_mut().zip(&self.ray_directions) {
+            *world = axis.rotate(*ray);
+        }
+        caster.hits(
+            movers,
+            position,
+            &self.ray_world,
+            o.depth_max,
+            &mut self.ray_hits,
+        );
+        for (depth, hit) in out.ray_depth.iter_mut().zip(&self.ray_hits) {
+            *depth = match *hit {
                 Some(d) if d >= o.depth_min => o.noisy_depth(&mut self.rng, d),
                 _ => f64::INFINITY,
             };
@@ -350,69 +455,48 @@ impl CameraModel {
     }
 }
 
-/// Lines of sight from the camera, shared per face.
-struct Sight<'a> {
-    caster: &'a Caster,
-    movers: &'a Movers,
-    position: DVec2,
-    heading: f64,
-    unshared: bool,
+/// The indices of the two features of a face's run that lie outermost along the face.
+fn outermost(run: &[Pending]) -> (usize, usize) {
+    let normal = run[0].feature.normal;
+    let along = |p: &Pending| p.feature.position.perp_dot(normal);
+    let (mut first, mut last) = (0, 0);
+    for (i, p) in run.iter().enumerate() {
+        if along(p) < along(&run[first]) {
+            first = i;
+        }
+        if along(p) > along(&run[last]) {
+            last = i;
+        }
+    }
+    (first, last)
 }
 
-impl Sight<'_> {
-    /// Turns the pending detections of one face into candidates where the line of sight is clear,
-    /// in their order, drawing their noise.
-    fn resolve(
-        &mut self,
-        pending: &mut Vec<Pending>,
-        candidates: &mut Vec<Detection>,
-        rng: &mut ChaCha8Rng,
-        o: &Optics,
-        overflow: &mut u64,
-    ) {
-        if pending.is_empty() {
-            return;
-        }
-        let grid_clear = |p: DVec2| self.caster.grid_line_of_sight(self.position, p);
-        let shared = !self.unshared && pending.len() >= 2 && {
-            let normal = pending[0].feature.normal;
-            let along = |p: &Pending| p.feature.position.perp_dot(normal);
-            let (mut first, mut last) = (&pending[0], &pending[0]);
-            for p in pending.iter() {
-                if along(p) < along(first) {
-                    first = p;
-                }
-                if along(p) > along(last) {
-                    last = p;
-                }
-            }
-            grid_clear(first.feature.position) && grid_clear(last.feature.position)
-        };
-        for p in pending.iter() {
-            let target = p.feature.position;
-            let visible = if shared {
-                !self.movers.blocks_segment(self.position, target)
-            } else {
-                self.caster
-                    .line_of_sight(self.movers, self.position, target)
-            };
-            if !visible {
-                continue;
-            }
-            if candidates.len() == candidates.capacity() {
-                *overflow += 1;
-                continue;
-            }
-            let bearing = wrap(p.offset.to_angle() - self.heading);
-            candidates.push(Detection {
-                response: p.feature.response,
-                word: p.feature.word,
-                bearing: o.noisy_bearing(rng, bearing),
-                depth: o.noisy_depth(rng, p.depth),
-            });
-        }
-        pending.clear();
+/// Whether the box `lo`–`hi` may meet the sector of half-angle `half_fov` (< π/2) around
+/// `heading` and radius `range` from `apex`: false only when the box is certainly outside it
+/// (beyond the range, or wholly beyond one of the sector's straight edges).
+pub fn sector_meets_box(
+    apex: DVec2,
+    heading: f64,
+    half_fov: f64,
+    range: f64,
+    lo: DVec2,
+    hi: DVec2,
+) -> bool {
+    let nearest = apex.clamp(lo, hi);
+    if nearest.distance_squared(apex) > range * range {
+        return false;
     }
+    let corners = [lo, DVec2::new(hi.x, lo.y), hi, DVec2::new(lo.x, hi.y)];
+    // Outward normals of the two edges: the left edge at heading + half_fov, the right one at
+    // heading − half_fov.
+    let left = DVec2::from_angle(heading + half_fov).perp();
+    let right = -DVec2::from_angle(heading - half_fov).perp();
+    for normal in [left, right] {
+        if corners.iter().all(|c| (*c - apex).dot(normal) > 0.0) {
+            return false;
+        }
+    }
+    true
 }
 
 /// The bounding box of the circular sector a camera at `position` sees: half-angle `half_fov`
@@ -451,6 +535,22 @@ mod tests {
         assert!((hi.y - (2.0 + 4.0 * 0.6f64.sin())).abs() < 1e-12);
         let (lo, _) = view_box(p, 3.0, 0.6, 4.0);
         assert!((lo.x + 3.0).abs() < 1e-12, "{lo}");
+    }
+
+    #[test]
+    fn boxes_beyond_the_sector_are_culled() {
+        let apex = DVec2::ZERO;
+        let meets = |lo: [f64; 2], hi: [f64; 2]| {
+            sector_meets_box(apex, 0.0, 0.6, 4.0, DVec2::from(lo), DVec2::from(hi))
+        };
+        assert!(meets([1.0, -0.5], [2.0, 0.5]));
+        assert!(meets([-0.5, -0.5], [0.5, 0.5]));
+        assert!(!meets([4.5, -0.5], [5.5, 0.5]), "beyond the range");
+        assert!(!meets([1.0, 2.0], [2.0, 3.0]), "left of the left edge");
+        assert!(!meets([1.0, -3.0], [2.0, -2.0]), "right of the right edge");
+        assert!(!meets([-2.0, -0.5], [-1.0, 0.5]), "behind");
+        // Straddling an edge stays.
+        assert!(meets([2.0, 1.0], [3.0, 2.0]));
     }
 
     #[test]

@@ -25,6 +25,9 @@ pub struct LidarModel {
     resolution: f64,
     /// Beam directions in the laser frame, unit vectors.
     directions: Vec<DVec2>,
+    /// This scan's beam directions in the world, and what each hit.
+    world: Vec<DVec2>,
+    hits: Vec<Option<f64>>,
     rng: ChaCha8Rng,
     seq: u64,
 }
@@ -41,6 +44,8 @@ impl LidarModel {
             directions: (0..config.beams)
                 .map(|i| DVec2::from_angle(-PI + i as f64 * increment))
                 .collect(),
+            world: vec![DVec2::X; config.beams],
+            hits: vec![None; config.beams],
             rng,
             seq: 0,
         }
@@ -68,9 +73,18 @@ impl LidarModel {
         out.count = self.beams as u32;
         out.reserved = 0;
         let heading = DVec2::from_angle(yaw);
+        for (world, beam) in self.world.iter_mut().zip(&self.directions) {
+            *world = heading.rotate(*beam);
+        }
+        caster.hits(
+            movers,
+            position,
+            &self.world,
+            self.range_max,
+            &mut self.hits,
+        );
         for i in 0..self.beams {
-            let dir = heading.rotate(self.directions[i]);
-            out.ranges[i] = match caster.hit(movers, position, dir, self.range_max) {
+            out.ranges[i] = match self.hits[i] {
                 Some(d) if d >= self.range_min => self.measure(d),
                 _ => f64::INFINITY,
             };
