@@ -44,15 +44,28 @@ pub struct Feature {
     pub face: u32,
 }
 
-/// The features of a world, bucketed by position.
+/// The features of a world, bucketed by position and, within a bucket, by the way they face.
 #[derive(Debug, Clone)]
 pub struct Texture {
-    /// Sorted by bucket (row-major), in generation order within a bucket.
+    /// Sorted by slot (bucket row-major, then facing +x, −x, +y, −y), in generation order within a
+    /// slot.
     features: Vec<Feature>,
-    /// `features[starts[b]..starts[b + 1]]` is bucket b.
+    /// `features[starts[s]..starts[s + 1]]` is slot s = 4·bucket + facing.
     starts: Vec<u32>,
     buckets: [usize; 2],
     origin: DVec2,
+    /// Every normal is ±x or ±y (generated textures are), so a slot's features all face one way.
+    axis_aligned: bool,
+}
+
+/// The slot, among a bucket's four, of features with `normal`: +x, −x, +y, −y by its larger
+/// component.
+fn facing(normal: DVec2) -> usize {
+    if normal.x.abs() >= normal.y.abs() {
+        usize::from(normal.x < 0.0)
+    } else {
+        2 + usize::from(normal.y < 0.0)
+    }
 }
 
 impl Texture {
@@ -122,24 +135,27 @@ impl Texture {
         Self::bucketed(features, DVec2::new(ox, oy), grid.size_m())
     }
 
-    /// `features` sorted into buckets over the rectangle from `origin` of `size` m, keeping their
-    /// order within a bucket. A face lies within one bucket (buckets are whole cells and a face's
-    /// features keep off its corners), so its features stay adjacent.
+    /// `features` sorted into slots over the rectangle from `origin` of `size` m, keeping their
+    /// order within a slot. A face lies within one bucket (buckets are whole cells and a face's
+    /// features keep off its corners) and faces one way, so its features stay adjacent.
     fn bucketed(features: Vec<Feature>, origin: DVec2, size: [f64; 2]) -> Self {
         let buckets = [
             ((size[0] / BUCKET_SIZE).ceil() as usize).max(1),
             ((size[1] / BUCKET_SIZE).ceil() as usize).max(1),
         ];
-        let bucket_of = |p: DVec2| -> usize {
-            let u = (p - origin) / BUCKET_SIZE;
+        let slot_of = |f: &Feature| -> usize {
+            let u = (f.position - origin) / BUCKET_SIZE;
             let bx = (u.x.max(0.0) as usize).min(buckets[0] - 1);
             let by = (u.y.max(0.0) as usize).min(buckets[1] - 1);
-            by * buckets[0] + bx
+            4 * (by * buckets[0] + bx) + facing(f.normal)
         };
-        let n = buckets[0] * buckets[1];
+        let axis_aligned = features
+            .iter()
+            .all(|f| f.normal.x == 0.0 || f.normal.y == 0.0);
+        let n = 4 * buckets[0] * buckets[1];
         let mut counts = vec![0u32; n + 1];
         for f in &features {
-            counts[bucket_of(f.position) + 1] += 1;
+            counts[slot_of(f) + 1] += 1;
         }
         for b in 0..n {
             counts[b + 1] += counts[b];
@@ -157,7 +173,7 @@ impl Texture {
             features.len()
         ];
         for f in features {
-            let b = bucket_of(f.position);
+            let b = slot_of(&f);
             sorted[next[b] as usize] = f;
             next[b] += 1;
         }
@@ -166,6 +182,7 @@ impl Texture {
             starts,
             buckets,
             origin,
+            axis_aligned,
         }
     }
 
@@ -177,13 +194,21 @@ impl Texture {
     /// The features of every bucket that meets the box `lo`–`hi` (a superset of those in the box),
     /// bucket row by bucket row, for `visit`.
     pub fn for_each_near<F: FnMut(&Feature)>(&self, lo: DVec2, hi: DVec2, visit: F) {
-        self.for_each_in_buckets(lo, hi, |_, _| true, visit);
+        self.for_each_in_buckets(lo, hi, |_, _| true, None, visit);
     }
 
     /// As [`for_each_near`](Self::for_each_near), skipping the buckets for which `keep` (given
-    /// the bucket's lower-left and upper-right corners) says no, bucket by bucket in row order.
-    pub fn for_each_in_buckets<K, F>(&self, lo: DVec2, hi: DVec2, keep: K, mut visit: F)
-    where
+    /// the bucket's lower-left and upper-right corners) says no and, given a `viewer`, the
+    /// features of a bucket that certainly face away from it (their normal · (viewer − feature)
+    /// ≤ 0). Buckets in row order, within a bucket the features facing +x, −x, +y, −y.
+    pub fn for_each_in_buckets<K, F>(
+        &self,
+        lo: DVec2,
+        hi: DVec2,
+        keep: K,
+        viewer: Option<DVec2>,
+        mut visit: F,
+    ) where
         K: Fn(DVec2, DVec2) -> bool,
         F: FnMut(&Feature),
     {
@@ -193,16 +218,34 @@ impl Texture {
         ) else {
             return;
         };
+        let viewer = viewer.filter(|_| self.axis_aligned);
         for by in y0..=y1 {
             let row = by * self.buckets[0];
             for bx in x0..=x1 {
-                let corner = self.origin + DVec2::new(bx as f64, by as f64) * BUCKET_SIZE;
-                if !keep(corner, corner + DVec2::splat(BUCKET_SIZE)) {
+                let lo = self.origin + DVec2::new(bx as f64, by as f64) * BUCKET_SIZE;
+                let hi = lo + DVec2::splat(BUCKET_SIZE);
+                if !keep(lo, hi) {
                     continue;
                 }
-                let (from, to) = (self.starts[row + bx], self.starts[row + bx + 1]);
-                for f in &self.features[from as usize..to as usize] {
-                    visit(f);
+                // A feature at x in [lo.x, hi.x) facing +x faces a viewer only if viewer.x > x.
+                let faces_viewer = |slot: usize| match viewer {
+                    None => true,
+                    Some(v) => match slot {
+                        0 => v.x > lo.x,
+                        1 => v.x < hi.x,
+                        2 => v.y > lo.y,
+                        _ => v.y < hi.y,
+                    },
+                };
+                let bucket = 4 * (row + bx);
+                for slot in 0..4 {
+                    if !faces_viewer(slot) {
+                        continue;
+                    }
+                    let (from, to) = (self.starts[bucket + slot], self.starts[bucket + slot + 1]);
+                    for f in &self.features[from as usize..to as usize] {
+                        visit(f);
+                    }
                 }
             }
         }

@@ -36,11 +36,16 @@ use crate::rng;
 use joint::CameraJoint;
 use wheels::WheelMotors;
 
-/// The slip of the three wheels: first-order Gauss–Markov processes.
+/// The slip of the three wheels: first-order Gauss–Markov processes, s ← a·s + σ√(1 − a²)·N
+/// with a = exp(−dt/τ) per step, so that s keeps its stationary σ.
 #[derive(Debug, Clone)]
 struct Slip {
     sigma: f64,
     correlation_time: f64,
+    /// a and σ√(1 − a²) for the step they were computed for.
+    step_dt: f64,
+    decay: f64,
+    kick: f64,
     values: [f64; 3],
     rng: ChaCha8Rng,
 }
@@ -50,10 +55,13 @@ impl Slip {
         if self.sigma == 0.0 {
             return;
         }
-        let a = (-dt / self.correlation_time).exp();
-        let kick = self.sigma * (1.0 - a * a).sqrt();
+        if dt != self.step_dt {
+            self.step_dt = dt;
+            self.decay = (-dt / self.correlation_time).exp();
+            self.kick = self.sigma * (1.0 - self.decay * self.decay).sqrt();
+        }
         for s in &mut self.values {
-            *s = a * *s + kick * rng::normal(&mut self.rng);
+            *s = self.decay * *s + self.kick * rng::normal(&mut self.rng);
         }
     }
 }
@@ -103,6 +111,9 @@ impl Plant {
             slip: Slip {
                 sigma: robot.wheel_slip.sigma,
                 correlation_time: robot.wheel_slip.correlation_time,
+                step_dt: 0.0,
+                decay: 0.0,
+                kick: 0.0,
                 values: [0.0; 3],
                 rng: slip_rng,
             },
@@ -131,10 +142,11 @@ impl Plant {
         let ground = Vector3::from_fn(|i, _| proposal.rates[i] * (1.0 + self.slip.values[i]));
         let twist = self.kinematics.body_twist_from_wheel_rates(&ground);
         let (vx, vy, w) = (twist.x, twist.y, twist.z);
-        let target = self.position + rotate(self.local_displacement(vx, vy, w, dt), self.yaw);
+        let heading = DVec2::from_angle(self.yaw);
+        let target = self.position + heading.rotate(self.local_displacement(vx, vy, w, dt));
 
         let blocked = self.collides(self.position, target, caster, movers);
-        let old_velocity = rotate(DVec2::new(self.twist[0], self.twist[1]), self.yaw);
+        let old_velocity = heading.rotate(DVec2::new(self.twist[0], self.twist[1]));
         let rates = if blocked {
             self.motors.stop();
             self.twist = [0.0; 3];
@@ -149,7 +161,12 @@ impl Plant {
             }
             proposal.rates
         };
-        let velocity = rotate(DVec2::new(self.twist[0], self.twist[1]), self.yaw);
+        let heading = if blocked || w == 0.0 {
+            heading
+        } else {
+            DVec2::from_angle(self.yaw)
+        };
+        let velocity = heading.rotate(DVec2::new(self.twist[0], self.twist[1]));
         self.acceleration = (velocity - old_velocity) / dt;
         self.odometer.accumulate(
             &MotorRates {

@@ -285,7 +285,7 @@ impl CameraModel {
             |a: DVec2, b: DVec2| sector_meets_box(position, heading, o.half_fov, o.depth_max, a, b);
         // 1. Every detection in view, grouped in runs of one face each.
         let mut face = u32::MAX;
-        texture.for_each_in_buckets(lo, hi, keep, |f: &Feature| {
+        texture.for_each_in_buckets(lo, hi, keep, Some(position), |f: &Feature| {
             let offset = f.position - position;
             let d2 = offset.length_squared();
             if d2 < min2 || d2 > max2 {
