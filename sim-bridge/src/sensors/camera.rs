@@ -8,9 +8,10 @@
 //! `detection.max_incidence_deg` of its normal; a detection draw succeeds, with probability
 //! p(depth)·cos(incidence)^`incidence_exponent` (p = `near_prob` up to `near_range`, falling
 //! linearly to `far_prob` at depth_max); and the segment from the camera to it crosses no blocking
-//! cell and no mover (exact ray casts; see below). Its bearing then gets Gaussian noise (`bearing_noise`)
-//! and is quantised to the pixel column it falls in (`width_px`, pinhole model); its depth gets
-//! Gaussian noise of σ = `depth_noise`·depth². Both are kept inside the frame's limits. A frame
+//! cell and no mover (exact ray casts; see below). Its bearing is that of the centre of the pixel
+//! column it projects to (`width_px`, pinhole model), after Gaussian noise of `bearing_noise`
+//! (applied in the image plane, which is the same to first order); its depth gets Gaussian noise
+//! of σ = `depth_noise`·depth², kept within [depth_min, depth_max]. A frame
 //! with more detections than the message holds keeps the strongest (largest response), then lists
 //! them by bearing.
 //!
@@ -158,27 +159,42 @@ impl Optics {
         noisy.clamp(self.depth_min, self.depth_max)
     }
 
-    /// A measured bearing: `bearing` with noise, quantised to its pixel column's centre, kept
-    /// within the field of view.
-    fn noisy_bearing(&self, rng: &mut ChaCha8Rng, bearing: f64) -> f64 {
-        let noisy = if self.bearing_noise > 0.0 {
-            bearing + self.bearing_noise * rng::normal(rng)
+    /// The image column (0 at the left edge) that a point at camera-frame coordinates
+    /// (`forward` > 0, `left`) falls in, with the bearing noise: Gaussian in the image plane with
+    /// σ = `bearing_noise`·f·(1 + (left/forward)²) px, which is `bearing_noise` in angle to first
+    /// order (the pinhole's dx/dθ), and no trigonometry.
+    fn measured_column(&self, rng: &mut ChaCha8Rng, forward: f64, left: f64) -> usize {
+        let t = left / forward;
+        let mut x = 0.5 * self.width_px - self.focal_px * t;
+        if self.bearing_noise > 0.0 {
+            x += self.bearing_noise * self.focal_px * (1.0 + t * t) * rng::normal(rng);
+        }
+        // Truncation is the floor for x > 0, and x ≤ 0 is column 0 anyway.
+        if x > 0.0 {
+            (x as usize).min(self.width_px as usize - 1)
         } else {
-            bearing
-        };
-        let half = 0.5 * self.width_px;
-        // Column u spans image x in [u, u + 1) with the optical axis at x = width / 2, left
-        // (positive bearing) at small x.
-        let x = half - self.focal_px * noisy.clamp(-self.half_fov, self.half_fov).tan();
-        let column = x.floor().clamp(0.0, self.width_px - 1.0);
-        (((half - (column + 0.5)) / self.focal_px).atan()).clamp(-self.half_fov, self.half_fov)
+            0
+        }
+    }
+
+    /// The bearing of the centre of image column `column`, within the field of view.
+    pub fn column_bearing(&self, column: usize) -> f64 {
+        let x = 0.5 * self.width_px - (column as f64 + 0.5);
+        (x / self.focal_px)
+            .atan()
+            .clamp(-self.half_fov, self.half_fov)
     }
 }
+
+/// Widest image whose column bearings are tabulated rather than computed per feature.
+const MAX_TABULATED_COLUMNS: usize = 1 << 16;
 
 /// The camera: its optics, its noise stream and a preallocated buffer of candidate detections.
 #[derive(Debug, Clone)]
 pub struct CameraModel {
     optics: Optics,
+    /// The bearing of each image column's centre (empty for very wide images).
+    column_bearings: Vec<f64>,
     ray_directions: Vec<DVec2>,
     /// This frame's ray directions in the world, and what each hit.
     ray_world: Vec<DVec2>,
@@ -197,8 +213,16 @@ pub struct CameraModel {
 impl CameraModel {
     pub fn new(config: &CameraConfig, rng: ChaCha8Rng) -> Self {
         let optics = Optics::new(config);
+        let column_bearings = if config.width_px <= MAX_TABULATED_COLUMNS {
+            (0..config.width_px)
+                .map(|c| optics.column_bearing(c))
+                .collect()
+        } else {
+            Vec::new()
+        };
         Self {
             optics,
+            column_bearings,
             ray_directions: (0..config.rays)
                 .map(|i| DVec2::from_angle(-optics.half_fov + i as f64 * optics.ray_increment))
                 .collect(),
@@ -271,6 +295,7 @@ impl CameraModel {
             clear,
             rng,
             unshared,
+            column_bearings,
             ..
         } = self;
         candidates.clear();
@@ -373,6 +398,7 @@ impl CameraModel {
             }
         }
         // 4. Movers, then the measurements, in the order the features were met.
+        let left = axis.perp();
         for p in pending.iter() {
             let target = p.feature.position;
             if !p.visible || movers.blocks_segment(position, target) {
@@ -382,11 +408,15 @@ impl CameraModel {
                 overflow += 1;
                 continue;
             }
-            let bearing = wrap(p.offset.to_angle() - heading);
+            let column = o.measured_column(rng, p.offset.dot(axis), p.offset.dot(left));
+            let bearing = match column_bearings.get(column) {
+                Some(&b) => b,
+                None => o.column_bearing(column),
+            };
             candidates.push(Detection {
                 response: p.feature.response,
                 word: p.feature.word,
-                bearing: o.noisy_bearing(rng, bearing),
+                bearing,
                 depth: o.noisy_depth(rng, p.depth),
             });
         }
@@ -561,12 +591,18 @@ mod tests {
         optics.bearing_noise = 0.0;
         let f = optics.focal_px;
         assert!((f - 424.0 / 34.7f64.to_radians().tan()).abs() < 1e-9);
-        // A bearing maps to the centre of its column, within half a pixel of itself.
-        for b in [-0.6, -0.1, 0.0, 1e-4, 0.3, 0.6] {
-            let q = optics.noisy_bearing(&mut rng, b);
+        // A bearing maps to the centre of its column, within half a pixel of itself, and the
+        // centre to itself.
+        for b in [-0.6f64, -0.1, 0.0, 1e-4, 0.3, 0.6] {
+            let column = optics.measured_column(&mut rng, b.cos(), b.sin());
+            let q = optics.column_bearing(column);
             assert!((q - b).abs() <= 0.5 / f + 1e-12, "{b} → {q}");
-            assert_eq!(optics.noisy_bearing(&mut rng, q), q);
+            assert_eq!(optics.measured_column(&mut rng, q.cos(), q.sin()), column);
         }
-        assert!(optics.noisy_bearing(&mut rng, 1.0) <= optics.half_fov);
+        assert_eq!(optics.measured_column(&mut rng, 1.0, 5.0), 0);
+        assert_eq!(optics.measured_column(&mut rng, 1.0, -5.0), 847);
+        assert!(optics.column_bearing(0) <= optics.half_fov);
+        // The left edge is positive (counter-clockwise) bearing.
+        assert!(optics.column_bearing(0) > 0.6 && optics.column_bearing(847) < -0.6);
     }
 }
