@@ -62,9 +62,11 @@ pub struct Pid {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CameraJoint {
-    /// Period of the joint PID, s.
+    /// The joint PID's fixed integration step dt, s (the reference's plugin evaluates the PID at
+    /// every physics update with this dt).
     pub pid_period: f64,
-    /// Time from the first non-zero rate command until the joint starts to turn, s.
+    /// Time from a non-zero rate command, given while the joint is at rest, until it starts to
+    /// turn, s.
     pub start_delay: f64,
     /// PID on the camera-rate error (rad/s); its output is the joint rate command, rad/s.
     pub pid: Pid,

@@ -91,7 +91,7 @@ pub struct Lidar {
 pub struct Camera {
     /// Frame rate, Hz.
     pub rate_hz: f64,
-    /// Horizontal resolution, px: bearings of features and depth rays are quantised to columns.
+    /// Horizontal resolution, px: feature bearings are quantised to pixel columns.
     pub width_px: usize,
     /// Horizontal field of view, degrees.
     pub hfov_deg: f64,
