@@ -129,7 +129,8 @@ impl Texture {
     }
 
     /// A texture of the given features over the map of `grid` (for tests and tools that need known
-    /// features). Features given for one face must be given one after the other.
+    /// features). Features sharing a `face` id must lie on one cell face, away from its corners,
+    /// and be given one after the other: the camera shares their lines of sight.
     pub fn from_features(grid: &OccupancyGrid, features: Vec<Feature>) -> Self {
         let [ox, oy] = grid.origin();
         Self::bucketed(features, DVec2::new(ox, oy), grid.size_m())

@@ -11,17 +11,17 @@
 //! cell and no mover (exact ray casts; see below). Its bearing is that of the centre of the pixel
 //! column it projects to (`width_px`, pinhole model), after Gaussian noise of `bearing_noise`
 //! (applied in the image plane, which is the same to first order); its depth gets Gaussian noise
-//! of σ = `depth_noise`·depth², kept within [depth_min, depth_max]. A frame
-//! with more detections than the message holds keeps the strongest (largest response), then lists
-//! them by bearing.
+//! of σ = `depth_noise`·depth², kept within [depth_min, depth_max]. A frame with more detections
+//! than the message holds keeps the strongest (largest response), then lists them by bearing.
 //!
 //! # Shared lines of sight
 //! The detected features of one cell face share their casts: if the lines of sight to the two
 //! outermost of them cross no blocking cell, none of the lines in between does either. (Those
-//! lines fill a triangle narrower than the face, 0.045 m, so a blocking cell, 0.05 m square,
-//! cannot lie inside it without crossing one of its two long sides; the third side is on the
-//! face, which no blocking cell crosses.) Movers are checked for each line. Otherwise each line is
-//! cast on its own. The result is the same as casting every line, which a test checks.
+//! lines fill a triangle narrower than the features' span on the face, 90 % of a cell, so a
+//! blocking cell cannot lie inside it without crossing one of its two long sides; the third side
+//! lies on the face, which no blocking cell crosses.) Movers are checked for each line. Where an
+//! outermost line is blocked, each line is cast on its own. The result is the same as casting
+//! every line, which a test checks.
 //!
 //! # Depth rays
 //! `rays` rays from −fov/2 to +fov/2; each reads the distance along it to the first wall or mover
