@@ -645,8 +645,8 @@ fn missing_worlds_and_unknown_names_exit_2() {
     assert_eq!(output.status.code(), Some(2));
     assert_eq!(
         stderr(&output),
-        "unknown world \"castle\": the shipped worlds are apartment, bistro; a map file must end \
-         in .yaml\n"
+        "unknown world \"castle\": the shipped worlds are apartment, bistro, bistro_people; a map \
+         file must end in .yaml\n"
     );
 }
 

@@ -174,7 +174,7 @@ pub enum WorldError {
     Map(#[from] MapError),
     #[error(
         "unknown world {name:?}: the shipped worlds are {}; a map file must end in .yaml",
-        shipped_names().collect::<Vec<_>>().join(", ")
+        shipped_names().chain(shipped_variant_names()).collect::<Vec<_>>().join(", ")
     )]
     UnknownName { name: String },
     /// The YAML's `start`, or a `--start` override, is not a free cell of the map.
@@ -514,8 +514,8 @@ mod tests {
         let err = World::load("castle").unwrap_err().to_string();
         assert_eq!(
             err,
-            "unknown world \"castle\": the shipped worlds are apartment, bistro; a map file must \
-             end in .yaml"
+            "unknown world \"castle\": the shipped worlds are apartment, bistro, bistro_people; a \
+             map file must end in .yaml"
         );
         let err = World::load("/nonexistent/swivel/w.yaml")
             .unwrap_err()
