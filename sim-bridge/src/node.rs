@@ -524,6 +524,7 @@ impl SimNode {
             camera_rate: joint.rate(),
             wheel_rotation: odometer.wheels,
             joint_rotation: odometer.joint,
+            collisions: self.counters.collisions,
         };
     }
 

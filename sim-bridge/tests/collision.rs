@@ -28,6 +28,8 @@ fn driving_into_a_wall_stops_outside_it_and_counts_one_collision() {
     assert!(6.0 - radius - max_x < 1e-3, "{:?}", gt.pose);
     let c = d.node.counters();
     assert_eq!(c.collisions, 1, "{c:?}");
+    // The ground truth carries the count too (eval reads it from there).
+    assert_eq!(gt.collisions, 1);
     assert!(c.blocked_steps > 1000, "{c:?}");
     // The base stood still; the camera kept turning.
     assert_eq!(gt.twist, [0.0; 3]);
@@ -36,6 +38,7 @@ fn driving_into_a_wall_stops_outside_it_and_counts_one_collision() {
     d.drive([-0.5, 0.0, 0.0], 0.0, 1.0, |_| {});
     d.drive([0.5, 0.0, 0.0], 0.0, 3.0, |_| {});
     assert_eq!(d.node.counters().collisions, 2);
+    assert_eq!(d.node.ground_truth().collisions, 2);
     assert!(d.node.ground_truth().pose[0] <= 6.0 - radius);
 }
 

@@ -28,6 +28,8 @@ pub struct GroundTruth {
     pub wheel_rotation: [f64; 3],
     /// Cumulative |rotation| of the camera joint since the start, rad.
     pub joint_rotation: f64,
+    /// Collisions since the start (the base pushed against an obstacle and stopped).
+    pub collisions: u64,
 }
 
 impl GroundTruth {

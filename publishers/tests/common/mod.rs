@@ -139,6 +139,7 @@ pub fn ground_truth(k: u64) -> GroundTruth {
             value(k, 10, 0.0, 900.0),
         ],
         joint_rotation: value(k, 11, 0.0, 100.0),
+        collisions: k,
     }
 }
 
