@@ -1,0 +1,392 @@
+//! The planner's route mode: a pure node that hands the control node a fixed [`Route`].
+//!
+//! Each [`RoutePlanner::step`] takes the latest `scan`, `state` and `control/status` (each
+//! optional) and returns what to publish:
+//!
+//! * `plan` (latched, on change): plan 1 (the whole route) on the first step. When the control
+//!   status reports INVALID or OSCILLATING for the current plan, a new plan (next id) goes out that
+//!   starts at the route waypoint the control node was at, so it retries that waypoint instead of
+//!   restarting the tour; at most one plan per second ([`REPLAN_MIN_INTERVAL_NS`]): a request
+//!   inside that second waits and goes out when allowed, unless the control node reports
+//!   OPERATING or REACHED for the current plan first. REACHED at the last waypoint of the current
+//!   plan ends the route ([`RoutePlanner::done`]): nothing is republished after that.
+//! * `obstacles` at `planner.obstacle_rate_hz`: the 10 nearest finite returns of the latest scan, in
+//!   the odometry frame by the latest state's robot pose, nearest first (ties by beam index),
+//!   static. Before both a scan and a state have arrived the list is empty but still sent, so the
+//!   control node's watchdog sees the planner alive.
+//! * `headings` at `planner.exploration.feature_heading_rate_hz`: always empty (no features in route
+//!   mode), so the control node steers the camera by the waypoint headings.
+//! * `diagnostics` at 1 Hz: received, rejected (failing `validate()` or a stamp going backwards)
+//!   and dropped (sequence gaps) input messages.
+//!
+//! A message whose header equals the last one accepted on its input is the same sample again and is
+//! ignored. Deterministic and allocation-free per step; time is the executive's `now_ns`.
+
+use model::config::Config;
+use publishers::Message;
+use publishers::header::Header;
+use publishers::msg::control::{ControlState, ControlStatus};
+use publishers::msg::diagnostics::{Diagnostics, NodeId};
+use publishers::msg::ground_truth::MAX_COORD;
+use publishers::msg::plan::{Headings, MAX_OBSTACLES, Obstacle, Obstacles, Plan};
+use publishers::msg::scan::Scan;
+use publishers::msg::state::State;
+
+use crate::route::Route;
+
+/// Shortest time between two plans, ns.
+pub const REPLAN_MIN_INTERVAL_NS: u64 = 1_000_000_000;
+/// Period of the diagnostics, ns.
+pub const DIAGNOSTICS_PERIOD_NS: u64 = 1_000_000_000;
+
+/// The latest message on each input this step (`None`: nothing new).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RouteInputs<'a> {
+    pub scan: Option<&'a Scan>,
+    pub state: Option<&'a State>,
+    pub status: Option<&'a ControlStatus>,
+}
+
+/// What to publish after a step (`None`: nothing on that topic this step).
+#[derive(Debug, Clone, Default)]
+pub struct RouteOutputs {
+    pub plan: Option<Plan>,
+    pub obstacles: Option<Obstacles>,
+    pub headings: Option<Headings>,
+    pub diagnostics: Option<Diagnostics>,
+}
+
+/// Acceptance bookkeeping of one input.
+#[derive(Debug, Clone, Copy, Default)]
+struct InputTrack {
+    last: Option<Header>,
+}
+
+/// Outcome of offering a message to an input.
+enum Admit {
+    Accepted,
+    Repeated,
+    Rejected,
+}
+
+/// Fixed-rate schedule: due at the first step, then every `period_ns`.
+#[derive(Debug, Clone, Copy)]
+struct Schedule {
+    period_ns: u64,
+    next_ns: Option<u64>,
+}
+
+impl Schedule {
+    fn hz(rate_hz: f64) -> Self {
+        // Config validation keeps rates positive; clamp so a tiny rate cannot make a zero period.
+        let period = (1.0e9 / rate_hz).round();
+        Self {
+            period_ns: if period.is_finite() && period >= 1.0 {
+                period as u64
+            } else {
+                1
+            },
+            next_ns: None,
+        }
+    }
+
+    /// Whether it is due at `now`; if so, schedules the next one (skipping missed slots).
+    fn due(&mut self, now: u64) -> bool {
+        match self.next_ns {
+            Some(next) if now < next => false,
+            Some(next) => {
+                let missed = (now - next) / self.period_ns;
+                self.next_ns = Some(next + (missed + 1) * self.period_ns);
+                true
+            }
+            None => {
+                self.next_ns = Some(now.saturating_add(self.period_ns));
+                true
+            }
+        }
+    }
+}
+
+/// The route-mode planner node.
+#[derive(Debug, Clone)]
+pub struct RoutePlanner {
+    route: Route,
+    /// Id of the plan last sent (0: none yet).
+    plan_id: u64,
+    /// Route index of the current plan's first waypoint.
+    plan_offset: usize,
+    /// Waypoints in the current plan.
+    plan_count: usize,
+    last_plan_ns: Option<u64>,
+    /// A retry from this route index waits for the once-a-second limit.
+    pending_retry: Option<usize>,
+    done: bool,
+    scan: Option<Scan>,
+    pose: Option<[f64; 3]>,
+    scan_in: InputTrack,
+    state_in: InputTrack,
+    status_in: InputTrack,
+    obstacle_schedule: Schedule,
+    heading_schedule: Schedule,
+    diagnostics_schedule: Schedule,
+    plan_seq: u64,
+    obstacles_seq: u64,
+    headings_seq: u64,
+    diagnostics_seq: u64,
+    received: u64,
+    rejected: u64,
+    dropped: u64,
+    plans_sent: u64,
+    last_stamp_ns: Option<u64>,
+    outputs: RouteOutputs,
+}
+
+impl RoutePlanner {
+    pub fn new(config: &Config, route: Route) -> Self {
+        Self {
+            route,
+            plan_id: 0,
+            plan_offset: 0,
+            plan_count: 0,
+            last_plan_ns: None,
+            pending_retry: None,
+            done: false,
+            scan: None,
+            pose: None,
+            scan_in: InputTrack::default(),
+            state_in: InputTrack::default(),
+            status_in: InputTrack::default(),
+            obstacle_schedule: Schedule::hz(config.planner.obstacle_rate_hz),
+            heading_schedule: Schedule::hz(config.planner.exploration.feature_heading_rate_hz),
+            diagnostics_schedule: Schedule {
+                period_ns: DIAGNOSTICS_PERIOD_NS,
+                next_ns: None,
+            },
+            plan_seq: 0,
+            obstacles_seq: 0,
+            headings_seq: 0,
+            diagnostics_seq: 0,
+            received: 0,
+            rejected: 0,
+            dropped: 0,
+            plans_sent: 0,
+            last_stamp_ns: None,
+            outputs: RouteOutputs::default(),
+        }
+    }
+
+    /// The route being followed.
+    pub fn route(&self) -> &Route {
+        &self.route
+    }
+
+    /// Whether the control node reported the route's last waypoint reached.
+    pub fn done(&self) -> bool {
+        self.done
+    }
+
+    /// Id of the plan last sent (0: none yet).
+    pub fn plan_id(&self) -> u64 {
+        self.plan_id
+    }
+
+    /// Plans sent so far.
+    pub fn plans_sent(&self) -> u64 {
+        self.plans_sent
+    }
+
+    /// Input messages accepted so far.
+    pub fn received(&self) -> u64 {
+        self.received
+    }
+
+    /// Input messages rejected so far.
+    pub fn rejected(&self) -> u64 {
+        self.rejected
+    }
+
+    /// One step at `now_ns` (the executive's clock; a `now_ns` smaller than the last is treated
+    /// as the last).
+    pub fn step(&mut self, now_ns: u64, inputs: RouteInputs<'_>) -> &RouteOutputs {
+        let now = self.last_stamp_ns.map_or(now_ns, |last| now_ns.max(last));
+        self.last_stamp_ns = Some(now);
+        self.outputs = RouteOutputs::default();
+
+        if let Some(scan) = inputs.scan
+            && let Admit::Accepted = self.admit(Input::Scan, scan)
+        {
+            self.scan = Some(*scan);
+        }
+        if let Some(state) = inputs.state
+            && let Admit::Accepted = self.admit(Input::State, state)
+        {
+            self.pose = Some(state.robot_pose);
+        }
+        if let Some(status) = inputs.status
+            && let Admit::Accepted = self.admit(Input::Status, status)
+        {
+            self.on_status(status);
+        }
+
+        self.plan_step(now);
+
+        if self.obstacle_schedule.due(now) {
+            let mut msg = self.nearest_obstacles();
+            msg.header = next_header(now, &mut self.obstacles_seq);
+            self.outputs.obstacles = Some(msg);
+        }
+        if self.heading_schedule.due(now) {
+            let mut msg: Headings = bytemuck::Zeroable::zeroed();
+            msg.header = next_header(now, &mut self.headings_seq);
+            self.outputs.headings = Some(msg);
+        }
+        if self.diagnostics_schedule.due(now) {
+            let mut msg: Diagnostics = bytemuck::Zeroable::zeroed();
+            msg.header = next_header(now, &mut self.diagnostics_seq);
+            msg.node = NodeId::Planner as u32;
+            msg.received = self.received;
+            msg.rejected = self.rejected;
+            msg.dropped = self.dropped;
+            self.outputs.diagnostics = Some(msg);
+        }
+        &self.outputs
+    }
+
+    fn admit<M: Message>(&mut self, input: Input, msg: &M) -> Admit {
+        let track = match input {
+            Input::Scan => &mut self.scan_in,
+            Input::State => &mut self.state_in,
+            Input::Status => &mut self.status_in,
+        };
+        let header = *msg.header();
+        if track.last == Some(header) {
+            return Admit::Repeated;
+        }
+        let backwards = track
+            .last
+            .is_some_and(|last| header.stamp_ns < last.stamp_ns);
+        if backwards || msg.validate().is_err() {
+            self.rejected += 1;
+            return Admit::Rejected;
+        }
+        if let Some(last) = track.last
+            && header.seq > last.seq + 1
+        {
+            self.dropped += header.seq - last.seq - 1;
+        }
+        track.last = Some(header);
+        self.received += 1;
+        Admit::Accepted
+    }
+
+    fn on_status(&mut self, status: &ControlStatus) {
+        if self.done || self.plan_id == 0 || status.plan_id != self.plan_id {
+            return;
+        }
+        let index = (status.waypoint_index as usize).min(self.plan_count.saturating_sub(1));
+        match ControlState::from_wire(status.state) {
+            Some(ControlState::Invalid | ControlState::Oscillating) => {
+                self.pending_retry = Some(self.plan_offset + index);
+            }
+            Some(ControlState::Reached) if index + 1 == self.plan_count => {
+                self.done = true;
+                self.pending_retry = None;
+            }
+            Some(ControlState::Operating | ControlState::Reached) => self.pending_retry = None,
+            _ => {}
+        }
+    }
+
+    fn plan_step(&mut self, now: u64) {
+        if self.done {
+            return;
+        }
+        let first = if self.plan_id == 0 {
+            0
+        } else if let Some(first) = self.pending_retry {
+            let allowed = self
+                .last_plan_ns
+                .is_none_or(|last| now >= last.saturating_add(REPLAN_MIN_INTERVAL_NS));
+            if !allowed {
+                return;
+            }
+            first
+        } else {
+            return;
+        };
+        self.pending_retry = None;
+        self.plan_id += 1;
+        let mut plan = self.route.to_plan_from(self.plan_id, first);
+        plan.header = next_header(now, &mut self.plan_seq);
+        self.plan_offset = first.min(self.route.waypoints.len().saturating_sub(1));
+        self.plan_count = plan.count as usize;
+        self.last_plan_ns = Some(now);
+        self.plans_sent += 1;
+        self.outputs.plan = Some(plan);
+    }
+
+    /// The nearest finite returns of the latest scan in the odometry frame (empty without a scan
+    /// and a pose).
+    fn nearest_obstacles(&self) -> Obstacles {
+        let mut msg: Obstacles = bytemuck::Zeroable::zeroed();
+        let (Some(scan), Some([x, y, theta])) = (&self.scan, self.pose) else {
+            return msg;
+        };
+        // Insertion into a fixed array sorted by (range, beam): nearest first, ties by beam index.
+        let mut best = [(0.0f64, 0usize); MAX_OBSTACLES];
+        let mut n = 0;
+        for (i, &r) in scan.ranges().iter().enumerate() {
+            if !r.is_finite() {
+                continue;
+            }
+            if n == MAX_OBSTACLES && r >= best[n - 1].0 {
+                continue;
+            }
+            let mut j = n.min(MAX_OBSTACLES - 1);
+            while j > 0 && best[j - 1].0 > r {
+                best[j] = best[j - 1];
+                j -= 1;
+            }
+            best[j] = (r, i);
+            n = (n + 1).min(MAX_OBSTACLES);
+        }
+        let (s, c) = theta.sin_cos();
+        let mut k = 0;
+        for &(r, i) in &best[..n] {
+            let b = scan.bearing(i);
+            let (px, py) = (r * b.cos(), r * b.sin());
+            let position = [x + c * px - s * py, y + s * px + c * py];
+            if position
+                .iter()
+                .any(|v| !v.is_finite() || v.abs() > MAX_COORD)
+            {
+                continue;
+            }
+            msg.obstacles[k] = Obstacle {
+                position,
+                velocity: [0.0; 2],
+                tracked: 0,
+                reserved: 0,
+            };
+            k += 1;
+        }
+        msg.count = k as u32;
+        msg
+    }
+}
+
+#[derive(Clone, Copy)]
+enum Input {
+    Scan,
+    State,
+    Status,
+}
+
+fn next_header(now: u64, seq: &mut u64) -> Header {
+    let header = Header {
+        stamp_ns: now,
+        seq: *seq,
+    };
+    *seq += 1;
+    header
+}
