@@ -144,6 +144,28 @@ fn locate(file: &str, text: &str, offset: usize) -> Location {
     }
 }
 
+/// The serde path as written in the file: `waypoint[1].x`, without `Spanned`'s internal keys.
+fn clean_path(path: &serde_path_to_error::Path) -> String {
+    use serde_path_to_error::Segment;
+    let mut out = String::new();
+    for segment in path.iter() {
+        match segment {
+            Segment::Seq { index } => out.push_str(&format!("[{index}]")),
+            Segment::Map { key } | Segment::Enum { variant: key } => {
+                if key.starts_with("$__serde_spanned") {
+                    continue;
+                }
+                if !out.is_empty() {
+                    out.push('.');
+                }
+                out.push_str(key);
+            }
+            Segment::Unknown => {}
+        }
+    }
+    out
+}
+
 /// Messages from the TOML parser hold line breaks and excerpts; keep the first line's message.
 fn one_line(message: &str) -> String {
     let first = message.lines().next().unwrap_or("").trim();
@@ -158,11 +180,11 @@ impl Route {
             message: one_line(e.message()),
         })?;
         let raw: RawRoute = serde_path_to_error::deserialize(de).map_err(|e| {
-            let path = e.path().to_string();
+            let path = clean_path(e.path());
             let inner = e.into_inner();
             let at = locate(file, text, inner.span().map_or(0, |s| s.start));
             let message = one_line(inner.message());
-            if path.is_empty() || path == "." {
+            if path.is_empty() {
                 RouteError::Syntax { at, message }
             } else {
                 RouteError::Syntax {
