@@ -21,7 +21,6 @@
 //! Every problem is reported as one line, `FILE:LINE:COL: field problem`, e.g.
 //! `tour.toml:9:5: waypoint[1].x must be finite, not inf`.
 
-use std::fmt;
 use std::path::Path;
 
 use model::grid::{Cell, OccupancyGrid};
@@ -35,19 +34,8 @@ pub const MAX_HEADING_DEG: f64 = 360.0;
 /// Longest step between the points of a leg checked against a world, m.
 pub const LEG_SAMPLE_STEP: f64 = 0.025;
 
-/// A position in a route file: 1-based line and column (in characters).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Location {
-    pub file: String,
-    pub line: usize,
-    pub column: usize,
-}
-
-impl fmt::Display for Location {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}:{}:{}", self.file, self.line, self.column)
-    }
-}
+/// A position in a route file: the same 1-based line and column the configuration errors use.
+pub use model::config::Location;
 
 /// Why a route could not be loaded or does not fit its world. `Display` is one line.
 #[derive(Debug, thiserror::Error)]
