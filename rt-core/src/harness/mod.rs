@@ -3,9 +3,11 @@
 
 pub mod closed_loop;
 pub mod course;
+pub mod planner_stand_in;
 pub mod plant;
 pub mod stats;
 
 pub use closed_loop::{ClosedLoop, TickRecord};
 pub use course::Course;
+pub use planner_stand_in::{PlannerStandIn, StandInMessages};
 pub use plant::{ExactPlant, PlantState, SensorBatch};

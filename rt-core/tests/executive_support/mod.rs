@@ -18,11 +18,7 @@ use publishers::msg::plan::{Headings, Obstacles, Plan};
 use publishers::topic;
 use publishers::transport::{Publisher, Subscriber, Transport};
 use rt_core::executive::{TickHook, TickRecord, TickStart};
-use rt_core::harness::{Course, ExactPlant, SensorBatch};
-
-const PLANNER_PERIOD_NS: u64 = 100_000_000;
-const FIX_PERIOD_NS: u64 = 1_000_000_000;
-const FIX_SIGMA: f64 = 0.02;
+use rt_core::harness::{Course, ExactPlant, PlannerStandIn, SensorBatch};
 
 /// The start pose the node must be built with for a [`PlantFeed`].
 pub fn start_pose() -> [f64; 3] {
@@ -32,16 +28,10 @@ pub fn start_pose() -> [f64; 3] {
 /// Sim and planner stand-ins publishing into the loop's transport.
 pub struct PlantFeed<Tr: Transport> {
     plant: ExactPlant,
-    course: Course,
     batch: SensorBatch,
     /// `CLOCK_MONOTONIC` of the plant's time 0.
     origin_ns: Option<u64>,
-    plan: Plan,
-    plan_sent: bool,
-    planner_seq: u64,
-    next_planner_ns: u64,
-    fix: LocFix,
-    next_fix_ns: u64,
+    planner: PlannerStandIn,
     imu_base: Tr::Publisher<Imu>,
     imu_camera: Tr::Publisher<Imu>,
     wheels: Tr::Publisher<WheelEncoders>,
@@ -60,15 +50,9 @@ impl<Tr: Transport> PlantFeed<Tr> {
         let start = course.start_pose();
         Self {
             plant: ExactPlant::new(config, start, 0.0),
-            plan: course.plan(1, 3, 2.0),
-            course,
+            planner: PlannerStandIn::new(course, 3),
             batch: SensorBatch::with_capacity(64),
             origin_ns: None,
-            plan_sent: false,
-            planner_seq: 0,
-            next_planner_ns: 0,
-            fix: bytemuck::Zeroable::zeroed(),
-            next_fix_ns: FIX_PERIOD_NS,
             imu_base: transport.publisher(topic::IMU_BASE).unwrap(),
             imu_camera: transport.publisher(topic::IMU_CAMERA).unwrap(),
             wheels: transport.publisher(topic::ENCODERS_WHEELS).unwrap(),
@@ -113,35 +97,16 @@ impl<Tr: Transport> PlantFeed<Tr> {
         }
         let truth = self.plant.state();
         let xy = [truth.pose[0], truth.pose[1]];
-        if !self.plan_sent {
-            self.plan.header = Header {
-                stamp_ns: now_ns,
-                seq: 0,
-            };
-            self.plan_pub.send(&self.plan).unwrap();
-            self.plan_sent = true;
+        let due = self.planner.step(t, now_ns, xy);
+        if let Some(plan) = due.plan {
+            self.plan_pub.send(plan).unwrap();
         }
-        if t >= self.next_planner_ns {
-            self.next_planner_ns = t + PLANNER_PERIOD_NS;
-            let header = Header {
-                stamp_ns: now_ns,
-                seq: self.planner_seq,
-            };
-            self.planner_seq += 1;
-            self.obstacles
-                .send(&self.course.obstacles(header, xy))
-                .unwrap();
-            self.headings
-                .send(&self.course.headings(header, xy))
-                .unwrap();
+        if let (Some(obstacles), Some(headings)) = (due.obstacles, due.headings) {
+            self.obstacles.send(obstacles).unwrap();
+            self.headings.send(headings).unwrap();
         }
-        if t >= self.next_fix_ns {
-            self.next_fix_ns = t + FIX_PERIOD_NS;
-            self.fix.header.stamp_ns = now_ns;
-            self.fix.position = xy;
-            self.fix.position_cov = [FIX_SIGMA * FIX_SIGMA, 0.0, 0.0, FIX_SIGMA * FIX_SIGMA];
-            self.loc_fix.send(&self.fix).unwrap();
-            self.fix.header.seq += 1;
+        if let Some(fix) = due.fix {
+            self.loc_fix.send(fix).unwrap();
         }
         // Latched topics reach late subscribers only through a live publisher (iceoryx2's rule).
         for r in [
