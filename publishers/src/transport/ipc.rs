@@ -36,8 +36,10 @@ impl IpcTransport {
             reason,
         };
         let name = NodeName::new(node_name).map_err(|e| fail(format!("{e:?}")))?;
+        let config = run_config(run).map_err(fail)?;
         let node = NodeBuilder::new()
             .name(&name)
+            .config(&config)
             .signal_handling_mode(SignalHandlingMode::Disabled)
             .create::<ipc::Service>()
             .map_err(|e| fail(format!("{e:?}")))?;
@@ -76,6 +78,21 @@ impl IpcTransport {
             .map_err(|e| service_error(&service, &s, e))?;
         Ok((service, factory))
     }
+}
+
+/// The file-name prefix of every shared-memory and iceoryx2 file a run creates: `swivel_<run-id>_`.
+pub fn run_file_prefix(run: &RunId) -> String {
+    format!("swivel_{}_", run.as_str())
+}
+
+/// iceoryx2's configuration for one run: its default settings with the run's own file prefix, so
+/// that everything a run leaves in `/dev/shm` and iceoryx2's directory is recognisable (cleanup,
+/// permission checks) and two runs share no management segment.
+fn run_config(run: &RunId) -> Result<Config, String> {
+    let mut config = Config::default();
+    config.global.prefix = FileName::new(run_file_prefix(run).as_bytes())
+        .map_err(|e| format!("run prefix: {e:?}"))?;
+    Ok(config)
 }
 
 fn service_error(
