@@ -19,6 +19,10 @@
 //! * `diagnostics` at 1 Hz: received, rejected (failing `validate()` or a stamp going backwards)
 //!   and dropped (sequence gaps) input messages.
 //!
+//! After a crash ([`RoutePlanner::with_resume`]) no plan goes out until the first `control/status`:
+//! if it reports the previous incarnation's last plan, the new plan (next id) starts at the route
+//! waypoint the control node was heading to, else at that plan's first waypoint.
+//!
 //! A message whose header equals the last one accepted on its input is the same sample again and is
 //! ignored. Deterministic and allocation-free per step; time is the executive's `now_ns`.
 
@@ -54,6 +58,14 @@ pub struct RouteOutputs {
     pub obstacles: Option<Obstacles>,
     pub headings: Option<Headings>,
     pub diagnostics: Option<Diagnostics>,
+}
+
+/// Where a restarted planner picks up: the last plan its previous incarnations sent, and the route
+/// index of that plan's first waypoint.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ResumePoint {
+    pub last_plan_id: u64,
+    pub route_index: usize,
 }
 
 /// Acceptance bookkeeping of one input.
@@ -120,6 +132,8 @@ pub struct RoutePlanner {
     last_plan_ns: Option<u64>,
     /// A retry from this route index waits for the once-a-second limit.
     pending_retry: Option<usize>,
+    /// Resumed: the first status decides where the next plan starts.
+    awaiting_status: bool,
     done: bool,
     scan: Option<Scan>,
     pose: Option<[f64; 3]>,
@@ -150,6 +164,7 @@ impl RoutePlanner {
             plan_count: 0,
             last_plan_ns: None,
             pending_retry: None,
+            awaiting_status: false,
             done: false,
             scan: None,
             pose: None,
@@ -173,6 +188,26 @@ impl RoutePlanner {
             last_stamp_ns: None,
             outputs: RouteOutputs::default(),
         }
+    }
+
+    /// Continues after a previous incarnation that sent plan `resume.last_plan_id`, instead of
+    /// starting the tour again with plan 1. A `last_plan_id` of 0 (nothing was sent) starts afresh.
+    pub fn with_resume(mut self, resume: ResumePoint) -> Self {
+        if resume.last_plan_id == 0 {
+            return self;
+        }
+        let last = self.route.waypoints.len().saturating_sub(1);
+        self.plan_id = resume.last_plan_id;
+        self.plan_offset = resume.route_index.min(last);
+        self.plan_count = (self.route.waypoints.len() - self.plan_offset)
+            .clamp(1, publishers::msg::plan::PLAN_MAX_WAYPOINTS);
+        self.awaiting_status = true;
+        self
+    }
+
+    /// What the last [`step`](Self::step) returned.
+    pub fn outputs(&self) -> &RouteOutputs {
+        &self.outputs
     }
 
     /// The route being followed.
@@ -280,6 +315,22 @@ impl RoutePlanner {
     }
 
     fn on_status(&mut self, status: &ControlStatus) {
+        if self.awaiting_status {
+            self.awaiting_status = false;
+            if status.plan_id == self.plan_id {
+                let index = (status.waypoint_index as usize).min(self.plan_count.saturating_sub(1));
+                if ControlState::from_wire(status.state) == Some(ControlState::Reached)
+                    && index + 1 == self.plan_count
+                {
+                    self.done = true;
+                    return;
+                }
+                self.pending_retry = Some(self.plan_offset + index);
+            } else {
+                self.pending_retry = Some(self.plan_offset);
+            }
+            return;
+        }
         if self.done || self.plan_id == 0 || status.plan_id != self.plan_id {
             return;
         }
@@ -298,7 +349,7 @@ impl RoutePlanner {
     }
 
     fn plan_step(&mut self, now: u64) {
-        if self.done {
+        if self.done || self.awaiting_status {
             return;
         }
         let first = if self.plan_id == 0 {
