@@ -2,8 +2,10 @@
 //! exploration (DESIGN §6).
 //!
 //! [`route`] and [`route_mode`] are the route mode: a pure planner that follows a user-given list
-//! of waypoints for repeatable runs.
+//! of waypoints for repeatable runs; [`process`] puts it on a transport, [`resume`] finds where a
+//! restarted planner process continues.
 
 pub mod process;
+pub mod resume;
 pub mod route;
 pub mod route_mode;

@@ -149,3 +149,77 @@ fn a_resume_point_without_a_plan_starts_afresh() {
     let (before, _) = resumed(resume, None);
     assert_eq!(before.iter().map(|p| p.plan_id).collect::<Vec<_>>(), [1]);
 }
+
+/// A scratch directory of its own under the system's temporary directory.
+fn scratch(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("swivel-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn write_plans(path: &std::path::Path, plans: &[Plan], crash: bool) {
+    use publishers::recorder::{RecordingOptions, RecordingWriter};
+    let file = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
+    let mut w = RecordingWriter::with_options(file, RecordingOptions { chunk_size: 1024 }).unwrap();
+    let id = w.add_message_topic(&topic::PLAN).unwrap();
+    let obstacles = w.add_message_topic(&topic::OBSTACLES).unwrap();
+    for p in plans {
+        w.write_message(id, p).unwrap();
+    }
+    // The writer closes a full chunk at the next message, as the planner's next obstacles do.
+    let o: publishers::msg::plan::Obstacles = bytemuck::Zeroable::zeroed();
+    w.write_message(obstacles, &o).unwrap();
+    if crash {
+        // What kill -9 leaves: the flushed chunks, no summary, no footer.
+        w.flush().unwrap();
+        std::mem::forget(w);
+    } else {
+        w.finish().unwrap();
+    }
+}
+
+#[test]
+fn the_resume_point_is_the_last_recorded_plan_and_its_route_index() {
+    use planner::resume::{recording_path, resume_point};
+    let dir = scratch("resume");
+    let route = route();
+    assert_eq!(resume_point(&dir, 2, &route).unwrap(), None);
+
+    let mut p1 = route.to_plan(1);
+    p1.header.stamp_ns = 1;
+    let mut p2 = route.to_plan_from(2, 3);
+    p2.header.stamp_ns = 2;
+    write_plans(&recording_path(&dir, 0), &[p1, p2], false);
+    // Incarnation 1 crashed before recording anything: its file is missing.
+    assert_eq!(
+        resume_point(&dir, 2, &route).unwrap(),
+        Some(ResumePoint {
+            last_plan_id: 2,
+            route_index: 3
+        })
+    );
+    // Incarnation 2 sent plan 3 from route waypoint 4 and was killed.
+    let mut p3 = route.to_plan_from(3, 4);
+    p3.header.stamp_ns = 3;
+    write_plans(&recording_path(&dir, 2), &[p3], true);
+    assert_eq!(
+        resume_point(&dir, 3, &route).unwrap(),
+        Some(ResumePoint {
+            last_plan_id: 3,
+            route_index: 4
+        })
+    );
+    // Only earlier incarnations count.
+    assert_eq!(
+        resume_point(&dir, 1, &route).unwrap().unwrap().last_plan_id,
+        2
+    );
+
+    // A plan of another route is an error, not a silent restart.
+    let mut other = route.to_plan(1);
+    other.waypoints[0].position[0] += 0.25;
+    write_plans(&recording_path(&dir, 0), &[other], false);
+    assert!(resume_point(&dir, 1, &route).is_err());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -1,0 +1,413 @@
+//! `planner`: the route-mode planner as a process. Follows a route file for one run over
+//! iceoryx2, stepping every 10 ms on CLOCK_MONOTONIC (`--realtime`, the default) until
+//! `--duration` or SIGINT/SIGTERM, and records what it publishes to `planner.mcap`
+//! (`planner.K.mcap` for incarnation K) in the run directory. Incarnation K > 0 continues the tour
+//! from the last plan its predecessors recorded there.
+//!
+//! Exit status (DESIGN §9): 0 done, 2 bad arguments, configuration or route, 1 runtime failure;
+//! every error is one line on stderr.
+
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use model::config::{Config, ConfigFileKind, ConfigSources, Scenario, ScenarioSource};
+use planner::process::RouteProcess;
+use planner::resume::{recording_path, resume_point};
+use planner::route::Route;
+use planner::route_mode::RouteOutputs;
+use publishers::recorder::{RecordingError, RecordingOptions, RecordingWriter, TopicId};
+use publishers::topic;
+use publishers::transport::RunId;
+use publishers::transport::ipc::IpcTransport;
+
+const EXIT_BAD_INPUT: u8 = 2;
+const EXIT_RUNTIME: u8 = 1;
+
+/// The iceoryx2 node name of this process.
+const NODE_NAME: &str = "swivel-planner";
+/// Step period in real time, ns (100 Hz: the obstacle and heading rates are 10 Hz).
+const PERIOD_NS: u64 = 10_000_000;
+/// Smaller than one plan (4 KiB of waypoints), so the message after a plan (the same step's
+/// obstacles, or at most 100 ms later) closes the plan's chunk and it survives a kill -9 from then
+/// on; without plans, the 10 Hz obstacles close a chunk about every second.
+const CHUNK_BYTES: u64 = 4 * 1024;
+
+const USAGE: &str = "usage: planner --run-id ID --out DIR --route FILE [--incarnation K] \
+                     [--lockstep | --realtime] [--duration S] [--config FILE]... [--scenario NAME]";
+
+const HELP: &str = "\
+Runs swivel's route-mode planner over iceoryx2 for one run.
+
+  --run-id ID        the run's id: its services are swivel/ID/<topic> (required)
+  --out DIR          the run directory: planner.mcap goes there (required)
+  --route FILE       the route file to follow (required)
+  --incarnation K    the K-th restart: continue from the plans recorded in DIR (default 0)
+  --realtime         step every 10 ms on CLOCK_MONOTONIC (the default)
+  --lockstep         be stepped by the simulation's clock barrier
+  --duration S       stop after S seconds (default: until SIGINT or SIGTERM)
+  --config FILE ...  section files or one scenario file over the defaults; repeatable
+  --scenario NAME    a scenario of the paper's Table I (a, a_nc, hh, hh_nc, oc, oc_nc, y0, y0_nc)
+
+Exit status: 0 done, 2 bad arguments, configuration or route, 1 runtime failure.";
+
+static STOP: AtomicBool = AtomicBool::new(false);
+
+extern "C" fn request_stop(_signal: libc::c_int) {
+    STOP.store(true, Ordering::Relaxed);
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Clock {
+    Realtime,
+    Lockstep,
+}
+
+struct Args {
+    run_id: String,
+    out: PathBuf,
+    route: PathBuf,
+    incarnation: u32,
+    clock: Clock,
+    duration_s: Option<f64>,
+    configs: Vec<PathBuf>,
+    scenario: Option<String>,
+}
+
+enum Parsed {
+    Run(Args),
+    Help,
+}
+
+fn parse(mut argv: impl Iterator<Item = String>) -> Result<Parsed, String> {
+    let (mut run_id, mut out, mut route) = (None, None, None);
+    let mut incarnation = 0;
+    let mut clock = None;
+    let mut duration_s = None;
+    let mut configs = Vec::new();
+    let mut scenario = None;
+    let mut pending: Option<String> = None;
+    while let Some(arg) = pending.take().or_else(|| argv.next()) {
+        let mut value = |name: &str| {
+            argv.next()
+                .filter(|v| !v.starts_with("--"))
+                .ok_or_else(|| format!("{name} needs a value; {USAGE}"))
+        };
+        let mut set_clock = |c: Clock| {
+            if clock.is_some_and(|old| old != c) {
+                return Err("--lockstep and --realtime exclude each other".to_owned());
+            }
+            clock = Some(c);
+            Ok(())
+        };
+        match arg.as_str() {
+            "-h" | "--help" => return Ok(Parsed::Help),
+            "--run-id" => run_id = Some(value("--run-id")?),
+            "--out" => out = Some(PathBuf::from(value("--out")?)),
+            "--route" => route = Some(PathBuf::from(value("--route")?)),
+            "--incarnation" => {
+                let v = value("--incarnation")?;
+                incarnation = v.parse().map_err(|_| {
+                    format!("--incarnation expects a non-negative integer, got {v:?}")
+                })?;
+            }
+            "--realtime" => set_clock(Clock::Realtime)?,
+            "--lockstep" => set_clock(Clock::Lockstep)?,
+            "--duration" => {
+                let v = value("--duration")?;
+                duration_s = Some(
+                    v.parse::<f64>()
+                        .ok()
+                        .filter(|d| d.is_finite() && *d > 0.0 && *d <= 1e7)
+                        .ok_or_else(|| {
+                            format!("--duration expects seconds in (0, 1e7], got {v:?}")
+                        })?,
+                );
+            }
+            "--scenario" => {
+                if scenario.is_some() {
+                    return Err("--scenario given twice".to_owned());
+                }
+                scenario = Some(value("--scenario")?);
+            }
+            "--config" => {
+                configs.push(PathBuf::from(value("--config")?));
+                // Further files up to the next option belong to it too.
+                for v in argv.by_ref() {
+                    if v.starts_with("--") {
+                        pending = Some(v);
+                        break;
+                    }
+                    configs.push(PathBuf::from(v));
+                }
+            }
+            other => return Err(format!("unexpected argument {other:?}; {USAGE}")),
+        }
+    }
+    Ok(Parsed::Run(Args {
+        run_id: required(run_id, "--run-id")?,
+        out: required(out, "--out")?,
+        route: required(route, "--route")?,
+        incarnation,
+        clock: clock.unwrap_or(Clock::Realtime),
+        duration_s,
+        configs,
+        scenario,
+    }))
+}
+
+fn required<T>(v: Option<T>, name: &str) -> Result<T, String> {
+    v.ok_or_else(|| format!("{name} is required; {USAGE}"))
+}
+
+fn config_sources(args: &Args) -> Result<ConfigSources, String> {
+    let mut sources = ConfigSources::default();
+    if let Some(name) = &args.scenario {
+        let s = Scenario::from_name(name).ok_or_else(|| {
+            let names: Vec<&str> = Scenario::ALL.iter().map(|s| s.name()).collect();
+            format!("--scenario {name:?} is not one of {}", names.join(", "))
+        })?;
+        sources = sources.with_scenario(ScenarioSource::Named(s));
+    }
+    for path in &args.configs {
+        match ConfigFileKind::of(path).map_err(|e| e.to_string())? {
+            ConfigFileKind::Section(section) => {
+                if sources.section_file(section).is_some() {
+                    return Err(format!(
+                        "{}: a second {section} section file; give each section once",
+                        path.display()
+                    ));
+                }
+                sources = sources.with_section_file(section, path);
+            }
+            ConfigFileKind::Scenario => {
+                if sources.scenario.is_some() {
+                    return Err(format!(
+                        "{}: a scenario is already given; give one scenario (file or --scenario)",
+                        path.display()
+                    ));
+                }
+                sources = sources.with_scenario(ScenarioSource::File(path.clone()));
+            }
+        }
+    }
+    Ok(sources)
+}
+
+fn install_signal_handlers() -> Result<(), String> {
+    for signal in [libc::SIGINT, libc::SIGTERM] {
+        // SAFETY: the handler only stores to an atomic, which is async-signal-safe; the sigaction
+        // is zero-initialised and then filled. No SA_RESTART, so a sleep ends at the signal.
+        let rc = unsafe {
+            let mut action: libc::sigaction = std::mem::zeroed();
+            action.sa_sigaction = request_stop as *const () as libc::sighandler_t;
+            libc::sigemptyset(&mut action.sa_mask);
+            libc::sigaction(signal, &action, std::ptr::null_mut())
+        };
+        if rc != 0 {
+            return Err(format!(
+                "cannot install the handler of signal {signal}: {}",
+                std::io::Error::last_os_error()
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// CLOCK_MONOTONIC, ns: the clock every process of a real-time run shares.
+fn monotonic_ns() -> u64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid, writable timespec; CLOCK_MONOTONIC always exists on Linux.
+    unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
+    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
+}
+
+/// Sleeps until CLOCK_MONOTONIC reaches `deadline_ns`, or a signal arrives.
+fn sleep_until(deadline_ns: u64) {
+    let ts = libc::timespec {
+        tv_sec: (deadline_ns / 1_000_000_000) as libc::time_t,
+        tv_nsec: (deadline_ns % 1_000_000_000) as libc::c_long,
+    };
+    // SAFETY: `ts` is a valid timespec; the remaining-time pointer may be null with TIMER_ABSTIME.
+    // An EINTR return is fine: the loop checks STOP and the clock again.
+    unsafe {
+        libc::clock_nanosleep(
+            libc::CLOCK_MONOTONIC,
+            libc::TIMER_ABSTIME,
+            &ts,
+            std::ptr::null_mut(),
+        )
+    };
+}
+
+/// The planner's recording: everything it publishes, written in the loop (the planner is not
+/// real-time) and flushed every step, so that a crash loses at most the open chunk.
+struct PlanRecording {
+    writer: RecordingWriter<BufWriter<File>>,
+    plan: TopicId,
+    obstacles: TopicId,
+    headings: TopicId,
+    diagnostics: TopicId,
+    plans: u64,
+}
+
+impl PlanRecording {
+    fn create(path: &std::path::Path) -> Result<Self, RecordingError> {
+        let file = File::create(path).map_err(|source| RecordingError::Create {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let mut writer = RecordingWriter::with_options(
+            BufWriter::new(file),
+            RecordingOptions {
+                chunk_size: CHUNK_BYTES,
+            },
+        )?;
+        Ok(Self {
+            plan: writer.add_message_topic(&topic::PLAN)?,
+            obstacles: writer.add_message_topic(&topic::OBSTACLES)?,
+            headings: writer.add_message_topic(&topic::HEADINGS)?,
+            diagnostics: writer.add_message_topic(&topic::DIAGNOSTICS)?,
+            writer,
+            plans: 0,
+        })
+    }
+
+    fn record(&mut self, out: &RouteOutputs) -> Result<(), RecordingError> {
+        let mut wrote = false;
+        if let Some(m) = &out.plan {
+            self.writer.write_message(self.plan, m)?;
+            self.plans += 1;
+            wrote = true;
+        }
+        if let Some(m) = &out.obstacles {
+            self.writer.write_message(self.obstacles, m)?;
+            wrote = true;
+        }
+        if let Some(m) = &out.headings {
+            self.writer.write_message(self.headings, m)?;
+            wrote = true;
+        }
+        if let Some(m) = &out.diagnostics {
+            self.writer.write_message(self.diagnostics, m)?;
+            wrote = true;
+        }
+        if wrote {
+            self.writer.flush()?;
+        }
+        Ok(())
+    }
+}
+
+struct Failure {
+    code: u8,
+    message: String,
+}
+
+fn bad_input(message: impl ToString) -> Failure {
+    Failure {
+        code: EXIT_BAD_INPUT,
+        message: message.to_string(),
+    }
+}
+
+fn runtime(message: impl ToString) -> Failure {
+    Failure {
+        code: EXIT_RUNTIME,
+        message: message.to_string(),
+    }
+}
+
+fn run(args: Args) -> Result<String, Failure> {
+    let run = RunId::new(&args.run_id).map_err(bad_input)?;
+    let config = Config::load(&config_sources(&args).map_err(bad_input)?).map_err(bad_input)?;
+    let route = Route::load(&args.route).map_err(bad_input)?;
+    if args.clock == Clock::Lockstep {
+        return Err(bad_input(
+            "--lockstep is not available yet (no clock barrier in this build); use --realtime",
+        ));
+    }
+    std::fs::create_dir_all(&args.out)
+        .map_err(|e| runtime(format!("cannot create {}: {e}", args.out.display())))?;
+    let resume = if args.incarnation > 0 {
+        resume_point(&args.out, args.incarnation, &route).map_err(runtime)?
+    } else {
+        None
+    };
+    let path = recording_path(&args.out, args.incarnation);
+    let mut recording = PlanRecording::create(&path).map_err(runtime)?;
+
+    let transport = IpcTransport::new(&run, NODE_NAME).map_err(runtime)?;
+    let mut process = RouteProcess::new(&config, route, &transport).map_err(runtime)?;
+    if let Some(resume) = resume {
+        process = process.with_resume(resume);
+    }
+    install_signal_handlers().map_err(runtime)?;
+
+    let started = monotonic_ns();
+    let end = args
+        .duration_s
+        .map(|s| started.saturating_add((s * 1e9).round() as u64));
+    let mut release = started;
+    let mut steps = 0u64;
+    while !STOP.load(Ordering::Relaxed) && end.is_none_or(|end| release < end) {
+        process.step(release).map_err(runtime)?;
+        recording
+            .record(process.outputs())
+            .map_err(|e| runtime(format!("{}: {e}", path.display())))?;
+        steps += 1;
+        // Missed releases are skipped, not made up in a burst.
+        let now = monotonic_ns();
+        release += PERIOD_NS;
+        if release <= now {
+            release += (now - release) / PERIOD_NS * PERIOD_NS + PERIOD_NS;
+        }
+        while !STOP.load(Ordering::Relaxed) && monotonic_ns() < release {
+            sleep_until(release);
+        }
+    }
+
+    let plans = recording.plans;
+    recording
+        .writer
+        .finish()
+        .map_err(|e| runtime(format!("{}: {e}", path.display())))?;
+    let resumed = resume.map_or(String::new(), |r| {
+        format!(
+            ", resumed after plan {} at route waypoint {}",
+            r.last_plan_id, r.route_index
+        )
+    });
+    Ok(format!(
+        "planner {}: {steps} steps, {plans} plans (last id {}){resumed} -> {}",
+        run.as_str(),
+        process.planner().plan_id(),
+        path.display()
+    ))
+}
+
+fn main() -> ExitCode {
+    let result = match parse(std::env::args().skip(1)) {
+        Ok(Parsed::Help) => {
+            println!("{USAGE}\n\n{HELP}");
+            return ExitCode::SUCCESS;
+        }
+        Ok(Parsed::Run(args)) => run(args),
+        Err(message) => Err(bad_input(message)),
+    };
+    match result {
+        Ok(summary) => {
+            eprintln!("{summary}");
+            ExitCode::SUCCESS
+        }
+        Err(f) => {
+            eprintln!("planner: {}", f.message);
+            ExitCode::from(f.code)
+        }
+    }
+}
