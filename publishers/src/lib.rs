@@ -8,6 +8,7 @@
 
 pub mod convert;
 pub mod header;
+pub mod lockstep;
 pub mod message;
 pub mod msg;
 pub mod recorder;

@@ -8,6 +8,7 @@ use std::marker::PhantomData;
 
 use crate::message::Message;
 use crate::msg::camera::CameraFrame;
+use crate::msg::clock::{ClockReply, ClockTick};
 use crate::msg::control::{ControlStatus, MotorCommand};
 use crate::msg::diagnostics::Diagnostics;
 use crate::msg::encoders::{CameraEncoder, WheelEncoders};
@@ -166,8 +167,29 @@ pub const HEADINGS: Topic<Headings> = Topic::new("headings", 10.0, ServiceSizing
 /// Nearest obstacles, planner → rt-core, 10 Hz; latched.
 pub const OBSTACLES: Topic<Obstacles> = Topic::new("obstacles", 10.0, ServiceSizing::latched(4));
 /// Health counters, every node, 1 Hz.
-pub const DIAGNOSTICS: Topic<Diagnostics> =
-    Topic::new("diagnostics", 1.0, ServiceSizing::stream(8));
+pub const DIAGNOSTICS: Topic<Diagnostics> = Topic::new(
+    "diagnostics",
+    1.0,
+    ServiceSizing {
+        // rt-core and the planner both publish, and each may restart before its old port is
+        // cleaned up.
+        max_publishers: 4,
+        ..ServiceSizing::stream(8)
+    },
+);
+
+/// Lockstep clock: master → rt-core.
+pub const CLOCK_TICK_CONTROL: Topic<ClockTick> =
+    Topic::new("clock/control/tick", 0.0, ServiceSizing::stream(4));
+/// Lockstep clock: rt-core → master.
+pub const CLOCK_REPLY_CONTROL: Topic<ClockReply> =
+    Topic::new("clock/control/reply", 0.0, ServiceSizing::stream(4));
+/// Lockstep clock: master → planner.
+pub const CLOCK_TICK_PLANNER: Topic<ClockTick> =
+    Topic::new("clock/planner/tick", 0.0, ServiceSizing::stream(4));
+/// Lockstep clock: planner → master.
+pub const CLOCK_REPLY_PLANNER: Topic<ClockReply> =
+    Topic::new("clock/planner/reply", 0.0, ServiceSizing::stream(4));
 
 /// Every topic, in DESIGN §3 order.
 pub fn all_topics() -> [TopicInfo; 16] {

@@ -22,6 +22,7 @@ pub mod ground_truth;
 pub mod movers;
 pub mod node;
 pub mod plant;
+pub mod process;
 mod rng;
 pub mod sensors;
 pub mod texture;

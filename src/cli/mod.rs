@@ -1,6 +1,8 @@
 //! The command-line parser and dispatch to one module per subcommand.
 
 mod check;
+mod explore;
+mod scene;
 
 use std::io::Write;
 use std::process::ExitCode;
@@ -9,6 +11,8 @@ use clap::{Parser, Subcommand};
 
 /// Exit code for usage, configuration and input errors (DESIGN §9); clap uses it for usage errors.
 const EXIT_BAD_INPUT: u8 = 2;
+/// Exit code for runtime failures (DESIGN §9).
+const EXIT_RUNTIME: u8 = 1;
 
 #[derive(Parser)]
 #[command(
@@ -23,11 +27,13 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    Explore(explore::Args),
     Check(check::Args),
 }
 
 pub fn run() -> ExitCode {
     match Cli::parse().command {
+        Command::Explore(args) => explore::run(&args),
         Command::Check(args) => check::run(&args),
     }
 }

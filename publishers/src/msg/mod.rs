@@ -6,6 +6,7 @@
 //! array entries are in use, the rest are zero; `reserved*` fields are explicit padding and must be 0.
 
 pub mod camera;
+pub mod clock;
 pub mod control;
 pub mod diagnostics;
 pub mod encoders;

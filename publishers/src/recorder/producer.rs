@@ -27,6 +27,7 @@ pub struct RecorderProducer {
     /// Payload size of each topic, indexed by [`TopicId`].
     payload_sizes: Box<[usize]>,
     lost: Arc<Lost>,
+    lossless: bool,
 }
 
 impl RecorderProducer {
@@ -35,7 +36,15 @@ impl RecorderProducer {
             ring,
             payload_sizes,
             lost,
+            lossless: false,
         }
+    }
+
+    /// Makes [`push`](Self::push) wait for room instead of dropping when the ring is full. For
+    /// lockstep executives, whose recording must be complete and which have no deadline to keep;
+    /// never on a real-time thread. A ring whose writer thread is gone still drops (and counts).
+    pub fn set_lossless(&mut self, lossless: bool) {
+        self.lossless = lossless;
     }
 
     /// Queues one message for recording. Returns `false`, and counts the message, if the ring has
@@ -51,7 +60,11 @@ impl RecorderProducer {
             stamp_ns,
             seq,
         };
-        let queued = frame::push(&mut self.ring, header, payload);
+        let mut queued = frame::push(&mut self.ring, header, payload);
+        while !queued && self.lossless && !self.ring.is_abandoned() {
+            std::thread::sleep(std::time::Duration::from_micros(100));
+            queued = frame::push(&mut self.ring, header, payload);
+        }
         if !queued {
             self.lost.dropped.fetch_add(1, Ordering::Relaxed);
         }

@@ -54,6 +54,12 @@ impl IpcTransport {
         &self.run
     }
 
+    /// The iceoryx2 node, for the services that are not publish-subscribe (the lockstep barrier's
+    /// wake-up events).
+    pub(crate) fn node(&self) -> &Node<ipc::Service> {
+        &self.node
+    }
+
     fn service<T: Message>(
         &self,
         topic: &Topic<T>,

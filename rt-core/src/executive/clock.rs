@@ -18,6 +18,27 @@ pub fn now_ns() -> u64 {
     ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
 }
 
+/// Where a tick takes its time from: the wall clock in real time, or the executive's simulated
+/// instant in lockstep (every reading of the tick is then that instant, so nothing it records
+/// depends on the machine).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TickTime {
+    /// `CLOCK_MONOTONIC`, read each time.
+    Wall,
+    /// A fixed simulated instant, ns.
+    Simulated(u64),
+}
+
+impl TickTime {
+    /// Now, by this source.
+    pub fn now_ns(self) -> u64 {
+        match self {
+            TickTime::Wall => now_ns(),
+            TickTime::Simulated(t) => t,
+        }
+    }
+}
+
 /// Sleeps until `CLOCK_MONOTONIC` reaches `deadline_ns`; returns at once if it already has.
 /// An interrupting signal restarts the sleep towards the same absolute instant, which cannot
 /// drift. Returns the error number of any other failure (there is none for a valid deadline).

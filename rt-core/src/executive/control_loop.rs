@@ -13,14 +13,15 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use model::config::{Config, RtConfig};
-use publishers::msg::control::MotorCommand;
+use publishers::msg::control::{ControlStatus, MotorCommand};
 use publishers::transport::{Publisher, Transport, TransportError};
 
-use super::clock;
+use super::clock::{self, TickTime};
 use super::hook::{TickHook, TickStart};
 use super::inbox::Inbox;
 use super::latency::LatencyBook;
 use super::miss_policy::{MissPolicy, Mode};
+use super::output_hash::OutputHash;
 use super::ports::{ControlPorts, TransportCounters};
 use super::privileges::{Grants, RtSetup};
 use super::recording::TickRecorder;
@@ -126,6 +127,10 @@ pub struct ControlLoop<Tr: Transport> {
     counters: LoopCounters,
     /// Wheel and joint rates of the last command published in normal mode.
     held: [f64; 4],
+    /// Fingerprint of every command, state and status published.
+    output_hash: OutputHash,
+    /// The status published by the last tick.
+    last_status: ControlStatus,
 }
 
 impl<Tr: Transport> ControlLoop<Tr> {
@@ -148,6 +153,8 @@ impl<Tr: Transport> ControlLoop<Tr> {
             recorder,
             counters: LoopCounters::default(),
             held: [0.0; 4],
+            output_hash: OutputHash::default(),
+            last_status: bytemuck::Zeroable::zeroed(),
         })
     }
 
@@ -209,7 +216,7 @@ impl<Tr: Transport> ControlLoop<Tr> {
                 wake_ns,
             };
             hook.before_drain(&start);
-            let mut record = self.tick(&start);
+            let mut record = self.tick(&start, TickTime::Wall);
             end_ns = clock::now_ns();
             let advance = schedule.after_tick(end_ns);
             record.skipped_before = skipped_before;
@@ -235,31 +242,83 @@ impl<Tr: Transport> ControlLoop<Tr> {
         report
     }
 
-    /// One tick's work, from the drain to the recorder push of its inputs and outputs.
-    fn tick(&mut self, start: &TickStart) -> TickRecord {
+    /// Runs one tick at simulated time `now_ns`, for a lockstep executive: the same drain,
+    /// estimation, NMPC, publishing and recording as a real-time tick, with every reading of the
+    /// clock replaced by `now_ns` and the NMPC unbounded by wall time, so its outputs depend only
+    /// on its inputs. There are no releases, so no misses: the mode stays normal.
+    pub fn step_simulated(&mut self, now_ns: u64) -> TickRecord {
+        let start = TickStart {
+            tick: self.counters.ticks,
+            release_index: self.counters.ticks,
+            release_ns: now_ns,
+            wake_ns: now_ns,
+        };
+        let mut record = self.tick(&start, TickTime::Simulated(now_ns));
+        record.end_ns = now_ns;
+        self.account(&record, false);
+        if let Some(r) = &mut self.recorder {
+            r.push_tick(&record);
+        }
+        record
+    }
+
+    /// Recorded messages lost to a full recorder ring so far.
+    pub fn recorder_dropped(&self) -> u64 {
+        self.recorder.as_ref().map_or(0, TickRecorder::dropped)
+    }
+
+    /// The status the last tick published.
+    pub fn last_status(&self) -> &ControlStatus {
+        &self.last_status
+    }
+
+    /// Fingerprint of the outputs published so far.
+    pub fn output_hash(&self) -> &OutputHash {
+        &self.output_hash
+    }
+
+    /// Makes the recording wait for room instead of dropping (lockstep: no deadline to keep, and
+    /// the recording must be complete).
+    pub fn set_lossless_recording(&mut self, lossless: bool) {
+        if let Some(r) = &mut self.recorder {
+            r.set_lossless(lossless);
+        }
+    }
+
+    /// The loop's counters so far.
+    pub fn counters(&self) -> &LoopCounters {
+        &self.counters
+    }
+
+    /// One tick's work, from the drain to the recorder push of its inputs and outputs, reading the
+    /// time from `time`.
+    fn tick(&mut self, start: &TickStart, time: TickTime) -> TickRecord {
         let mode = self.policy.mode();
         let mut record = TickRecord::zeroed_for(start, mode, self.policy.consecutive_misses());
         self.counters.receive_errors +=
-            u64::from(self.ports.drain(&mut self.inbox, &mut self.book));
+            u64::from(self.ports.drain(&mut self.inbox, &mut self.book, time));
         record.taken = self.inbox.taken;
-        let now_ns = clock::now_ns();
+        let now_ns = time.now_ns();
         self.node.estimate(now_ns, &self.inbox.inputs());
-        let estimated_ns = clock::now_ns();
+        let estimated_ns = time.now_ns();
         let deadline_ns = estimated_ns + self.settings.solve_deadline_ns;
-        let budget = SolveBudget {
-            max_ipm_iterations: None,
-            wall: Some(WallDeadline {
-                now_ns: clock::now_ns,
-                deadline_ns,
-            }),
+        let budget = match time {
+            TickTime::Wall => SolveBudget {
+                max_ipm_iterations: None,
+                wall: Some(WallDeadline {
+                    now_ns: clock::now_ns,
+                    deadline_ns,
+                }),
+            },
+            TickTime::Simulated(_) => SolveBudget::default(),
         };
         let out = *self.node.control(now_ns, &budget);
-        let controlled_ns = clock::now_ns();
+        let controlled_ns = time.now_ns();
         record.node_now_ns = now_ns;
         record.estimation_ns = estimated_ns - now_ns;
         record.nmpc_ns = controlled_ns - estimated_ns;
         record.set_solve(out.solve.as_ref());
-        if out.solve.is_some() {
+        if out.solve.is_some() && budget.wall.is_some() {
             record.nmpc_deadline_ns = deadline_ns;
         }
 
@@ -270,6 +329,8 @@ impl<Tr: Transport> ControlLoop<Tr> {
             Mode::SafeStop => set_rates(&mut command, [0.0; 4]),
         }
         record.command = rates(&command);
+        self.output_hash.add(&command, &out.state, &out.status);
+        self.last_status = out.status;
         let mut diagnostics = out.diagnostics;
         if let Some(d) = &mut diagnostics {
             let t = self.ports.counters();

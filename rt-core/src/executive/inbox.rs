@@ -9,7 +9,7 @@ use publishers::msg::localization::{IcpOdometry, LocFix};
 use publishers::msg::plan::{Headings, Obstacles, Plan};
 use publishers::transport::{Subscriber, TransportError};
 
-use super::clock;
+use super::clock::TickTime;
 use super::latency::{INPUT_COUNT, Input, LatencyBook};
 use crate::node::ControlInputs;
 
@@ -43,11 +43,12 @@ impl<T: Message, const N: usize> Batch<T, N> {
         sub: &mut S,
         input: Input,
         book: &mut LatencyBook,
+        time: TickTime,
     ) -> (usize, Option<TransportError>) {
         self.len = 0;
         let (items, len) = (&mut self.items, &mut self.len);
         let error = drain(sub, N, |m| {
-            book.record_age(input, clock::now_ns(), m.header().stamp_ns);
+            book.record_age(input, time.now_ns(), m.header().stamp_ns);
             items[*len] = *m;
             *len += 1;
         });
@@ -97,13 +98,14 @@ impl<T: Message> Latest<T> {
         input: Input,
         max: usize,
         book: &mut LatencyBook,
+        time: TickTime,
     ) -> (usize, Option<TransportError>) {
         self.fresh = false;
         let mut received_ns = 0;
         let mut n = 0;
         let msg = &mut self.msg;
         let error = drain(sub, max, |m| {
-            received_ns = clock::now_ns();
+            received_ns = time.now_ns();
             *msg = *m;
             n += 1;
         });
@@ -176,8 +178,9 @@ impl Inbox {
         sub: &mut S,
         input: Input,
         book: &mut LatencyBook,
+        time: TickTime,
     ) -> Result<(), TransportError> {
-        let (n, error) = batch.drain_from(sub, input, book);
+        let (n, error) = batch.drain_from(sub, input, book, time);
         *taken = n as u32;
         error.map_or(Ok(()), Err)
     }
@@ -189,8 +192,9 @@ impl Inbox {
         sub: &mut S,
         input: Input,
         book: &mut LatencyBook,
+        time: TickTime,
     ) -> Result<(), TransportError> {
-        let (n, error) = latest.drain_from(sub, input, DRAIN_CAPACITY, book);
+        let (n, error) = latest.drain_from(sub, input, DRAIN_CAPACITY, book, time);
         *taken = n as u32;
         error.map_or(Ok(()), Err)
     }

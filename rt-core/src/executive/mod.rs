@@ -16,6 +16,7 @@ pub mod hook;
 pub mod inbox;
 pub mod latency;
 pub mod miss_policy;
+pub mod output_hash;
 pub mod ports;
 pub mod privileges;
 pub mod recording;
@@ -27,6 +28,7 @@ pub use control_loop::{ControlLoop, LoopCounters, LoopSettings, RunLimit, RunRep
 pub use hook::{NoHook, TickHook, TickStart};
 pub use latency::{INPUTS, Input, LatencyBook};
 pub use miss_policy::{MissPolicy, Mode};
+pub use output_hash::OutputHash;
 pub use privileges::{Grants, Privilege, RtSetup};
 pub use recording::{DEFAULT_RING_BYTES, RecorderTopics, TickRecorder};
 pub use report::{LATENCY_JSON, LatencyReport, hgrm_file_name, write_reports};

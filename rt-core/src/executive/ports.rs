@@ -11,6 +11,7 @@ use publishers::msg::state::State;
 use publishers::topic;
 use publishers::transport::{Publisher, Subscriber, SubscriberStats, Transport, TransportError};
 
+use super::clock::TickTime;
 use super::inbox::Inbox;
 use super::latency::{Input, LatencyBook};
 
@@ -70,9 +71,10 @@ impl<Tr: Transport> ControlPorts<Tr> {
         })
     }
 
-    /// Drains every subscriber without blocking into `inbox`; returns how many subscribers failed
-    /// to receive (each keeps what it delivered before the failure).
-    pub fn drain(&mut self, inbox: &mut Inbox, book: &mut LatencyBook) -> u32 {
+    /// Drains every subscriber without blocking into `inbox`, recording each input's age at receipt
+    /// by `time`; returns how many subscribers failed to receive (each keeps what it delivered
+    /// before the failure).
+    pub fn drain(&mut self, inbox: &mut Inbox, book: &mut LatencyBook, time: TickTime) -> u32 {
         let t = &mut inbox.taken;
         let results = [
             Inbox::drain_stream(
@@ -81,6 +83,7 @@ impl<Tr: Transport> ControlPorts<Tr> {
                 &mut self.imu_base,
                 Input::ImuBase,
                 book,
+                time,
             ),
             Inbox::drain_stream(
                 &mut inbox.imu_camera,
@@ -88,6 +91,7 @@ impl<Tr: Transport> ControlPorts<Tr> {
                 &mut self.imu_camera,
                 Input::ImuCamera,
                 book,
+                time,
             ),
             Inbox::drain_stream(
                 &mut inbox.wheel_encoders,
@@ -95,6 +99,7 @@ impl<Tr: Transport> ControlPorts<Tr> {
                 &mut self.wheel_encoders,
                 Input::WheelEncoders,
                 book,
+                time,
             ),
             Inbox::drain_stream(
                 &mut inbox.camera_encoder,
@@ -102,6 +107,7 @@ impl<Tr: Transport> ControlPorts<Tr> {
                 &mut self.camera_encoder,
                 Input::CameraEncoder,
                 book,
+                time,
             ),
             Inbox::drain_stream(
                 &mut inbox.icp_odometry,
@@ -109,6 +115,7 @@ impl<Tr: Transport> ControlPorts<Tr> {
                 &mut self.icp_odometry,
                 Input::IcpOdometry,
                 book,
+                time,
             ),
             Inbox::drain_stream(
                 &mut inbox.loc_fix,
@@ -116,6 +123,7 @@ impl<Tr: Transport> ControlPorts<Tr> {
                 &mut self.loc_fix,
                 Input::LocFix,
                 book,
+                time,
             ),
             Inbox::drain_latched(
                 &mut inbox.plan,
@@ -123,6 +131,7 @@ impl<Tr: Transport> ControlPorts<Tr> {
                 &mut self.plan,
                 Input::Plan,
                 book,
+                time,
             ),
             Inbox::drain_latched(
                 &mut inbox.headings,
@@ -130,6 +139,7 @@ impl<Tr: Transport> ControlPorts<Tr> {
                 &mut self.headings,
                 Input::Headings,
                 book,
+                time,
             ),
             Inbox::drain_latched(
                 &mut inbox.obstacles,
@@ -137,6 +147,7 @@ impl<Tr: Transport> ControlPorts<Tr> {
                 &mut self.obstacles,
                 Input::Obstacles,
                 book,
+                time,
             ),
         ];
         results.iter().filter(|r| r.is_err()).count() as u32

@@ -91,6 +91,11 @@ impl TickRecorder {
         Ok((Self::new(producer, topics), handle))
     }
 
+    /// Waits for room instead of dropping when the ring is full (lockstep executives only).
+    pub fn set_lossless(&mut self, lossless: bool) {
+        self.producer.set_lossless(lossless);
+    }
+
     /// Pushes what the node consumed this tick.
     pub fn push_inputs(&mut self, inbox: &Inbox) {
         let t = &self.topics.inputs;

@@ -1,0 +1,110 @@
+//! The simulation node with its ports on a [`Transport`]: each step takes the newest motor command,
+//! advances the node by 1 ms and publishes what its sensors produce, so the same code runs in the
+//! in-process lockstep executive and in the sim-bridge process.
+
+use publishers::msg::camera::CameraFrame;
+use publishers::msg::control::MotorCommand;
+use publishers::msg::encoders::{CameraEncoder, WheelEncoders};
+use publishers::msg::ground_truth::GroundTruth;
+use publishers::msg::imu::Imu;
+use publishers::msg::scan::Scan;
+use publishers::topic;
+use publishers::transport::{Publisher, Subscriber, Transport, TransportError};
+use thiserror::Error;
+
+use crate::{SimNode, StepError};
+
+/// A step that could not be taken or published.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum SimProcessError {
+    #[error(transparent)]
+    Step(#[from] StepError),
+    #[error(transparent)]
+    Transport(#[from] TransportError),
+}
+
+/// Every port of the simulation node.
+pub struct SimPorts<Tr: Transport> {
+    imu_base: Tr::Publisher<Imu>,
+    imu_camera: Tr::Publisher<Imu>,
+    wheel_encoders: Tr::Publisher<WheelEncoders>,
+    camera_encoder: Tr::Publisher<CameraEncoder>,
+    scan: Tr::Publisher<Scan>,
+    camera: Tr::Publisher<CameraFrame>,
+    ground_truth: Tr::Publisher<GroundTruth>,
+    commands: Tr::Subscriber<MotorCommand>,
+}
+
+impl<Tr: Transport> SimPorts<Tr> {
+    /// Opens (or creates) every service and creates the ports.
+    pub fn open(tr: &Tr) -> Result<Self, TransportError> {
+        Ok(Self {
+            imu_base: tr.publisher(topic::IMU_BASE)?,
+            imu_camera: tr.publisher(topic::IMU_CAMERA)?,
+            wheel_encoders: tr.publisher(topic::ENCODERS_WHEELS)?,
+            camera_encoder: tr.publisher(topic::ENCODERS_CAMERA)?,
+            scan: tr.publisher(topic::SCAN)?,
+            camera: tr.publisher(topic::CAMERA)?,
+            ground_truth: tr.publisher(topic::GROUND_TRUTH)?,
+            commands: tr.subscriber(topic::CMD_MOTORS)?,
+        })
+    }
+}
+
+/// The node and its ports.
+pub struct SimProcess<Tr: Transport> {
+    node: SimNode,
+    ports: SimPorts<Tr>,
+    /// The command taken at the last step, if one arrived.
+    command: Option<MotorCommand>,
+}
+
+impl<Tr: Transport> SimProcess<Tr> {
+    pub fn new(node: SimNode, transport: &Tr) -> Result<Self, TransportError> {
+        Ok(Self {
+            node,
+            ports: SimPorts::open(transport)?,
+            command: None,
+        })
+    }
+
+    pub fn node(&self) -> &SimNode {
+        &self.node
+    }
+
+    /// The command that arrived for the last step, if any.
+    pub fn last_command(&self) -> Option<&MotorCommand> {
+        self.command.as_ref()
+    }
+
+    /// Takes the newest command, steps the node to `now_ns` and publishes its samples; returns
+    /// the ground truth if one was due.
+    pub fn step(&mut self, now_ns: u64) -> Result<Option<GroundTruth>, SimProcessError> {
+        self.command = self.ports.commands.latest()?;
+        let tick = self.node.step(now_ns, self.command.as_ref())?;
+        let p = &mut self.ports;
+        if let Some(m) = tick.imu_base {
+            p.imu_base.send(m)?;
+        }
+        if let Some(m) = tick.imu_camera {
+            p.imu_camera.send(m)?;
+        }
+        if let Some(m) = tick.wheel_encoders {
+            p.wheel_encoders.send(m)?;
+        }
+        if let Some(m) = tick.camera_encoder {
+            p.camera_encoder.send(m)?;
+        }
+        if let Some(m) = tick.scan {
+            p.scan.send(m)?;
+        }
+        if let Some(m) = tick.camera {
+            p.camera.send(m)?;
+        }
+        let truth = tick.ground_truth.copied();
+        if let Some(m) = &truth {
+            p.ground_truth.send(m)?;
+        }
+        Ok(truth)
+    }
+}

@@ -1,0 +1,136 @@
+//! What a run simulates, as the `explore` and `run` commands take it: world, start pose, scenario,
+//! configuration files, seed, duration and route, resolved into checked values.
+
+use std::path::{Path, PathBuf};
+
+use model::config::{Config, ConfigFileKind, ConfigSources, Scenario, ScenarioSource};
+use model::world::{StartPose, World, parse_start};
+use planner::route::Route;
+
+/// The shipped routes, by the world they tour: `swivel explore` and `swivel run` follow one of
+/// these when no `--route` is given (route mode, until the exploring planner lands).
+const SHIPPED_ROUTES: [(&str, &str, &str); 3] = [
+    (
+        "apartment",
+        "configs/routes/apartment_tour.toml",
+        include_str!("../../configs/routes/apartment_tour.toml"),
+    ),
+    (
+        "bistro",
+        "configs/routes/bistro_loop.toml",
+        include_str!("../../configs/routes/bistro_loop.toml"),
+    ),
+    (
+        "bistro_people",
+        "configs/routes/bistro_loop.toml",
+        include_str!("../../configs/routes/bistro_loop.toml"),
+    ),
+];
+
+/// The options every simulated run takes.
+#[derive(clap::Args, Debug, Clone)]
+pub struct SceneArgs {
+    /// A shipped world (apartment, bistro, bistro_people) or a map_server YAML file
+    #[arg(long, value_name = "NAME|PATH.yaml", default_value = model::world::DEFAULT_WORLD)]
+    pub world: String,
+    /// Start pose X,Y,YAW (m, m, rad); default: the world's `start`
+    #[arg(long, value_name = "X,Y,YAW", allow_hyphen_values = true)]
+    pub start: Option<String>,
+    /// Scenario of the paper's Table I: a, a_nc, hh, hh_nc, oc, oc_nc, y0, y0_nc
+    #[arg(long, value_name = "NAME", default_value = "hh")]
+    pub scenario: String,
+    /// Section files (robot.toml … rt.toml) replacing that section, or one scenario file
+    #[arg(long = "config", value_name = "FILE")]
+    pub configs: Vec<PathBuf>,
+    /// Seed of the simulator's noise
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Simulated seconds to run
+    #[arg(long, value_name = "S", default_value_t = 600.0)]
+    pub duration: f64,
+    /// Route file (TOML waypoints with headings) to follow; default: the world's shipped route
+    #[arg(long, value_name = "FILE")]
+    pub route: Option<PathBuf>,
+}
+
+/// A checked scene.
+pub struct Scene {
+    pub config: Config,
+    pub world: World,
+    pub start: StartPose,
+    pub seed: u64,
+    pub duration_s: f64,
+    pub route: Route,
+    /// Where the route came from (a file, or the shipped route's path).
+    pub route_source: String,
+    /// The route file's text, to copy into the run directory.
+    pub route_text: String,
+}
+
+impl SceneArgs {
+    /// Loads and checks everything; the error is one line naming what is wrong.
+    pub fn resolve(&self) -> Result<Scene, String> {
+        if !(self.duration.is_finite() && self.duration > 0.0 && self.duration <= 1e7) {
+            return Err(format!(
+                "--duration expects seconds in (0, 1e7], got {}",
+                self.duration
+            ));
+        }
+        let mut sources = ConfigSources::default();
+        for path in &self.configs {
+            sources = match ConfigFileKind::of(path).map_err(|e| e.to_string())? {
+                ConfigFileKind::Section(section) => sources.with_section_file(section, path),
+                ConfigFileKind::Scenario => {
+                    sources.with_scenario(ScenarioSource::File(path.clone()))
+                }
+            };
+        }
+        let scenario = Scenario::from_name(&self.scenario)
+            .ok_or_else(|| format!("unknown scenario {:?}", self.scenario))?;
+        if !matches!(sources.scenario, Some(ScenarioSource::File(_))) {
+            sources = sources.with_scenario(ScenarioSource::Named(scenario));
+        }
+        let config = Config::load(&sources).map_err(|e| e.to_string())?;
+        let world = World::load(&self.world).map_err(|e| e.to_string())?;
+        let start = match &self.start {
+            Some(s) => Some(parse_start(s).map_err(|e| format!("--start: {e}"))?),
+            None => None,
+        };
+        let start = world.start_pose(start).map_err(|e| e.to_string())?;
+        let (route_source, route_text) = self.route_text()?;
+        let route = Route::parse(&route_source, &route_text).map_err(|e| e.to_string())?;
+        Ok(Scene {
+            config,
+            world,
+            start,
+            seed: self.seed,
+            duration_s: self.duration,
+            route,
+            route_source,
+            route_text,
+        })
+    }
+
+    fn route_text(&self) -> Result<(String, String), String> {
+        if let Some(path) = &self.route {
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| format!("{}: cannot read the route: {e}", path.display()))?;
+            return Ok((path.display().to_string(), text));
+        }
+        let world = Path::new(&self.world)
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or(&self.world);
+        SHIPPED_ROUTES
+            .iter()
+            .find(|(w, _, _)| *w == world && World::is_shipped(&self.world))
+            .map(|(_, source, text)| (source.to_string(), text.to_string()))
+            .ok_or_else(|| {
+                format!(
+                    "world {:?} has no shipped route: pass --route FILE (route mode; the \
+                     exploring planner is not built yet)",
+                    self.world
+                )
+            })
+    }
+}

@@ -1,0 +1,116 @@
+//! The in-process lockstep executive (DESIGN §2): the simulation, control and planner nodes on one
+//! thread over the in-process transport, stepped at the instants and in the order the multi-process
+//! lockstep run uses (1 ms physics steps; at each, sim → rt-core → planner, each only when
+//! [`StepSchedule`] says it is due), so that both give bit-identical control outputs.
+
+use model::config::Config;
+use model::world::{StartPose, World};
+use planner::process::RouteProcess;
+use planner::route::Route;
+use publishers::lockstep::{MemberId, PHYSICS_STEP_NS, StepSchedule};
+use publishers::msg::ground_truth::GroundTruth;
+use publishers::transport::local::LocalTransport;
+use publishers::transport::{RunId, TransportError};
+use rt_core::executive::{ControlLoop, TickRecord, TickRecorder};
+use rt_core::node::{ControlNode, ControlNodeError};
+use sim_bridge::process::{SimProcess, SimProcessError};
+use sim_bridge::{SimError, SimNode};
+use thiserror::Error;
+
+/// Why a lockstep run could not be built or stepped.
+#[derive(Debug, Error)]
+pub enum LockstepError {
+    #[error("simulator: {0}")]
+    Sim(#[from] SimError),
+    #[error("simulator: {0}")]
+    SimStep(#[from] SimProcessError),
+    #[error("control node: {0}")]
+    Control(#[from] ControlNodeError),
+    #[error("{0}")]
+    Transport(#[from] TransportError),
+}
+
+/// What one physics step produced that a caller may want to keep.
+#[derive(Debug, Clone, Copy)]
+pub struct StepOutput {
+    /// The simulated instant, ns.
+    pub now_ns: u64,
+    /// The sim's ground truth, when one was due.
+    pub ground_truth: Option<GroundTruth>,
+    /// The control tick, when the control node was due.
+    pub control: Option<TickRecord>,
+}
+
+/// The three nodes on one in-process transport.
+pub struct LockstepRun {
+    sim: SimProcess<LocalTransport>,
+    control: ControlLoop<LocalTransport>,
+    planner: RouteProcess<LocalTransport>,
+    schedule: StepSchedule,
+    now_ns: u64,
+}
+
+impl LockstepRun {
+    /// The run of `route` in `world` from `start` with `config` and the sim's noise from `seed`;
+    /// the control ticks go to `recorder` if given (losslessly: the run waits for the writer).
+    pub fn new(
+        config: &Config,
+        world: &World,
+        start: StartPose,
+        seed: u64,
+        route: Route,
+        recorder: Option<TickRecorder>,
+    ) -> Result<Self, LockstepError> {
+        let transport = LocalTransport::new(&RunId::new("lockstep")?);
+        // The same construction order as the processes: each node's ports exist before the first
+        // step, so no early message is lost.
+        let sim = SimProcess::new(SimNode::new(config, world, start, seed)?, &transport)?;
+        let node = ControlNode::new(config, [start.x, start.y, start.yaw], 0.0)?;
+        let mut control = ControlLoop::new(config, node, &transport, recorder)?;
+        control.set_lossless_recording(true);
+        let planner = RouteProcess::new(config, route, &transport)?;
+        Ok(Self {
+            sim,
+            control,
+            planner,
+            schedule: StepSchedule::new(config.rt.loop_rate_hz),
+            now_ns: 0,
+        })
+    }
+
+    /// Advances the run by one physics step.
+    pub fn step(&mut self) -> Result<StepOutput, LockstepError> {
+        self.now_ns += PHYSICS_STEP_NS;
+        let now_ns = self.now_ns;
+        let ground_truth = self.sim.step(now_ns)?;
+        let control = self
+            .schedule
+            .due(MemberId::Control, now_ns)
+            .then(|| self.control.step_simulated(now_ns));
+        if self.schedule.due(MemberId::Planner, now_ns) {
+            self.planner.step(now_ns)?;
+        }
+        Ok(StepOutput {
+            now_ns,
+            ground_truth,
+            control,
+        })
+    }
+
+    /// The simulated time of the last step, ns.
+    pub fn now_ns(&self) -> u64 {
+        self.now_ns
+    }
+
+    pub fn sim(&self) -> &SimProcess<LocalTransport> {
+        &self.sim
+    }
+
+    pub fn control(&self) -> &ControlLoop<LocalTransport> {
+        &self.control
+    }
+
+    pub fn planner(&self) -> &RouteProcess<LocalTransport> {
+        &self.planner
+    }
+}
