@@ -22,6 +22,27 @@ pub fn recording_path(dir: &Path, incarnation: u32) -> PathBuf {
     }
 }
 
+/// The latest stamp the incarnations before `incarnation` recorded in `dir`, ns (0: none): in
+/// lockstep, the restarted planner does not take the steps up to it again.
+pub fn last_recorded_ns(dir: &Path, incarnation: u32) -> Result<u64, ResumeError> {
+    let mut last = 0;
+    for k in 0..incarnation {
+        let path = recording_path(dir, k);
+        let bytes = match std::fs::read(&path) {
+            Ok(bytes) => bytes,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => continue,
+            Err(source) => return Err(RecordingError::Open { path, source }.into()),
+        };
+        let newest = read_recording(&bytes)
+            .messages
+            .iter()
+            .map(|m| m.stamp_ns)
+            .max();
+        last = last.max(newest.unwrap_or(0));
+    }
+    Ok(last)
+}
+
 /// Why no resume point could be found.
 #[derive(Debug, Error)]
 pub enum ResumeError {

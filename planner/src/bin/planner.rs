@@ -1,6 +1,7 @@
 //! `planner`: the route-mode planner as a process. Follows a route file for one run over
 //! iceoryx2, stepping every 10 ms on CLOCK_MONOTONIC (`--realtime`, the default) until
-//! `--duration` or SIGINT/SIGTERM, and records what it publishes to `planner.mcap`
+//! `--duration` or SIGINT/SIGTERM, or at the simulation's clock barrier (`--lockstep`) until the
+//! run's end or a signal, and records what it publishes to `planner.mcap`
 //! (`planner.K.mcap` for incarnation K) in the run directory. Incarnation K > 0 continues the tour
 //! from the last plan its predecessors recorded there.
 //!
@@ -15,9 +16,10 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use model::config::{Config, ConfigFileKind, ConfigSources, Scenario, ScenarioSource};
 use planner::process::RouteProcess;
-use planner::resume::{recording_path, resume_point};
+use planner::resume::{last_recorded_ns, recording_path, resume_point};
 use planner::route::Route;
 use planner::route_mode::RouteOutputs;
+use publishers::lockstep::{Barrier, Member, MemberId};
 use publishers::recorder::{RecordingError, RecordingOptions, RecordingWriter, TopicId};
 use publishers::topic;
 use publishers::transport::RunId;
@@ -323,43 +325,18 @@ fn runtime(message: impl ToString) -> Failure {
     }
 }
 
-fn run(args: Args) -> Result<String, Failure> {
-    let run = RunId::new(&args.run_id).map_err(bad_input)?;
-    let config = Config::load(&config_sources(&args).map_err(bad_input)?).map_err(bad_input)?;
-    let route = Route::load(&args.route).map_err(bad_input)?;
-    if args.clock == Clock::Lockstep {
-        return Err(bad_input(
-            "--lockstep is not available yet (no clock barrier in this build); use --realtime",
-        ));
-    }
-    std::fs::create_dir_all(&args.out)
-        .map_err(|e| runtime(format!("cannot create {}: {e}", args.out.display())))?;
-    let resume = if args.incarnation > 0 {
-        resume_point(&args.out, args.incarnation, &route).map_err(runtime)?
-    } else {
-        None
-    };
-    let path = recording_path(&args.out, args.incarnation);
-    let mut recording = PlanRecording::create(&path).map_err(runtime)?;
-
-    let transport = IpcTransport::new(&run, NODE_NAME).map_err(runtime)?;
-    let mut process = RouteProcess::new(&config, route, &transport).map_err(runtime)?;
-    if let Some(resume) = resume {
-        process = process.with_resume(resume);
-    }
-    install_signal_handlers().map_err(runtime)?;
-
+/// Steps every [`PERIOD_NS`] on CLOCK_MONOTONIC, sleeping to absolute deadlines, until
+/// `duration_s` or a signal; returns the steps taken.
+fn realtime_loop(
+    duration_s: Option<f64>,
+    step: &mut impl FnMut(u64) -> Result<(), Failure>,
+) -> Result<u64, Failure> {
     let started = monotonic_ns();
-    let end = args
-        .duration_s
-        .map(|s| started.saturating_add((s * 1e9).round() as u64));
+    let end = duration_s.map(|s| started.saturating_add((s * 1e9).round() as u64));
     let mut release = started;
     let mut steps = 0u64;
     while !STOP.load(Ordering::Relaxed) && end.is_none_or(|end| release < end) {
-        process.step(release).map_err(runtime)?;
-        recording
-            .record(process.outputs())
-            .map_err(|e| runtime(format!("{}: {e}", path.display())))?;
+        step(release)?;
         steps += 1;
         // Missed releases are skipped, not made up in a burst.
         let now = monotonic_ns();
@@ -371,6 +348,58 @@ fn run(args: Args) -> Result<String, Failure> {
             sleep_until(release);
         }
     }
+    Ok(steps)
+}
+
+fn run(args: Args) -> Result<String, Failure> {
+    let run = RunId::new(&args.run_id).map_err(bad_input)?;
+    let config = Config::load(&config_sources(&args).map_err(bad_input)?).map_err(bad_input)?;
+    let route = Route::load(&args.route).map_err(bad_input)?;
+    std::fs::create_dir_all(&args.out)
+        .map_err(|e| runtime(format!("cannot create {}: {e}", args.out.display())))?;
+    let (resume, last_ns) = if args.incarnation > 0 {
+        (
+            resume_point(&args.out, args.incarnation, &route).map_err(runtime)?,
+            last_recorded_ns(&args.out, args.incarnation).map_err(runtime)?,
+        )
+    } else {
+        (None, 0)
+    };
+    let path = recording_path(&args.out, args.incarnation);
+    let mut recording = PlanRecording::create(&path).map_err(runtime)?;
+
+    let transport = IpcTransport::new(&run, NODE_NAME).map_err(runtime)?;
+    let mut process = RouteProcess::new(&config, route, &transport).map_err(runtime)?;
+    if let Some(resume) = resume {
+        process = process.with_resume(resume);
+    }
+    install_signal_handlers().map_err(runtime)?;
+
+    let mut step = |now_ns: u64| -> Result<(), Failure> {
+        process.step(now_ns).map_err(runtime)?;
+        recording
+            .record(process.outputs())
+            .map_err(|e| runtime(format!("{}: {e}", path.display())))
+    };
+    let steps = match args.clock {
+        Clock::Realtime => realtime_loop(args.duration_s, &mut step)?,
+        Clock::Lockstep => {
+            // Every other port exists by now, so the master's first step finds them connected.
+            let mut member = Member::new(&transport, MemberId::Planner, args.incarnation, last_ns)
+                .map_err(runtime)?;
+            let mut steps = 0u64;
+            loop {
+                match member.wait(&STOP).map_err(runtime)? {
+                    Barrier::Step(now_ns) => {
+                        step(now_ns)?;
+                        member.done(now_ns).map_err(runtime)?;
+                        steps += 1;
+                    }
+                    Barrier::End | Barrier::Interrupted => break steps,
+                }
+            }
+        }
+    };
 
     let plans = recording.plans;
     recording
