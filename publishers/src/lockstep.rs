@@ -94,7 +94,10 @@ pub fn process_alive(pid: u32) -> bool {
         return !std::path::Path::new("/proc/self").exists();
     };
     // The state follows the parenthesised command name, which may itself contain ')'.
-    match stat.rfind(')').and_then(|i| stat[i + 1..].trim_start().chars().next()) {
+    match stat
+        .rfind(')')
+        .and_then(|i| stat[i + 1..].trim_start().chars().next())
+    {
         Some('Z' | 'X' | 'x') => false,
         Some(_) => true,
         None => false,
@@ -122,7 +125,10 @@ fn event_service(
         .map_err(|e| fail(format!("{e:?}")))
 }
 
-fn notifier_of(transport: &IpcTransport, name: &str) -> Result<Notifier<ipc::Service>, TransportError> {
+fn notifier_of(
+    transport: &IpcTransport,
+    name: &str,
+) -> Result<Notifier<ipc::Service>, TransportError> {
     let factory = event_service(transport, name)?;
     factory
         .notifier_builder()
@@ -133,7 +139,10 @@ fn notifier_of(transport: &IpcTransport, name: &str) -> Result<Notifier<ipc::Ser
         })
 }
 
-fn listener_of(transport: &IpcTransport, name: &str) -> Result<Listener<ipc::Service>, TransportError> {
+fn listener_of(
+    transport: &IpcTransport,
+    name: &str,
+) -> Result<Listener<ipc::Service>, TransportError> {
     let factory = event_service(transport, name)?;
     factory
         .listener_builder()
@@ -144,7 +153,11 @@ fn listener_of(transport: &IpcTransport, name: &str) -> Result<Listener<ipc::Ser
         })
 }
 
-fn sleep_on(listener: &Listener<ipc::Service>, name: &str, run: &crate::transport::RunId) -> Result<(), TransportError> {
+fn sleep_on(
+    listener: &Listener<ipc::Service>,
+    name: &str,
+    run: &crate::transport::RunId,
+) -> Result<(), TransportError> {
     listener
         .timed_wait(|_| {}, WAIT_SLICE)
         .map(|_| ())
@@ -282,7 +295,11 @@ pub enum BarrierEvent {
         last_ns: u64,
     },
     /// A member's process is gone; the master goes on without it.
-    Lost { member: MemberId, pid: u32, at_ns: u64 },
+    Lost {
+        member: MemberId,
+        pid: u32,
+        at_ns: u64,
+    },
 }
 
 /// Outcome of stepping one member.
@@ -510,7 +527,9 @@ impl StepSchedule {
     /// The schedule for a control loop at `control_rate_hz`, its period rounded to whole physics
     /// steps (at least one).
     pub fn new(control_rate_hz: f64) -> Self {
-        let steps = (1e9 / control_rate_hz / PHYSICS_STEP_NS as f64).round().max(1.0) as u64;
+        let steps = (1e9 / control_rate_hz / PHYSICS_STEP_NS as f64)
+            .round()
+            .max(1.0) as u64;
         Self {
             control_period_ns: steps * PHYSICS_STEP_NS,
             planner_period_ns: Self::PLANNER_PERIOD_NS,

@@ -95,7 +95,10 @@ pub fn run(args: &Args) -> ExitCode {
 
 fn explore(scene: &Scene, world_name: &str, out: Option<&Path>) -> Result<Summary, String> {
     let run = RunId::unique("explore").map_err(|e| e.to_string())?;
-    let dir = out.map_or_else(|| PathBuf::from("runs").join(run.as_str()), Path::to_path_buf);
+    let dir = out.map_or_else(
+        || PathBuf::from("runs").join(run.as_str()),
+        Path::to_path_buf,
+    );
     std::fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     let write = |name: &str, text: &str| {
         std::fs::write(dir.join(name), text)

@@ -389,7 +389,13 @@ fn run(args: Args) -> Result<String, Failure> {
                 .map_err(runtime)?;
             let mut steps = 0u64;
             loop {
-                match member.wait(&STOP).map_err(runtime)? {
+                // A signal can end the wait as an error of the wake-up event's receive: with
+                // STOP raised that is the stop asked for, not a failure.
+                let barrier = match member.wait(&STOP) {
+                    Err(_) if STOP.load(Ordering::Relaxed) => Barrier::Interrupted,
+                    other => other.map_err(runtime)?,
+                };
+                match barrier {
                     Barrier::Step(now_ns) => {
                         step(now_ns)?;
                         member.done(now_ns).map_err(runtime)?;

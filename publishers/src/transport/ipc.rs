@@ -96,8 +96,8 @@ pub fn run_file_prefix(run: &RunId) -> String {
 /// permission checks) and two runs share no management segment.
 fn run_config(run: &RunId) -> Result<Config, String> {
     let mut config = Config::default();
-    config.global.prefix = FileName::new(run_file_prefix(run).as_bytes())
-        .map_err(|e| format!("run prefix: {e:?}"))?;
+    config.global.prefix =
+        FileName::new(run_file_prefix(run).as_bytes()).map_err(|e| format!("run prefix: {e:?}"))?;
     Ok(config)
 }
 
