@@ -43,6 +43,10 @@ impl IpcTransport {
             .signal_handling_mode(SignalHandlingMode::Disabled)
             .create::<ipc::Service>()
             .map_err(|e| fail(format!("{e:?}")))?;
+        // iceoryx2 makes some of a node's files readable by others (the `.global_mgmt` segment
+        // 0666): a run's files are the owner's only.
+        crate::transport::run_files::restrict_run_files(run)
+            .map_err(|e| fail(format!("cannot make the run's files owner-only: {e}")))?;
         Ok(IpcTransport {
             node,
             run: run.clone(),

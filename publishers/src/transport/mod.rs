@@ -9,6 +9,7 @@ mod admission;
 mod error;
 pub mod ipc;
 pub mod local;
+pub mod run_files;
 mod run_id;
 
 pub use admission::SubscriberStats;
