@@ -4,6 +4,7 @@
 
 mod cli;
 mod lockstep;
+mod supervisor;
 
 use std::process::ExitCode;
 

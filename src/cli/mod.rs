@@ -2,6 +2,7 @@
 
 mod check;
 mod explore;
+mod run;
 mod scene;
 
 use std::io::Write;
@@ -29,16 +30,18 @@ struct Cli {
 enum Command {
     Explore(explore::Args),
     Check(check::Args),
+    Run(run::Args),
 }
 
 pub fn run() -> ExitCode {
     match Cli::parse().command {
         Command::Explore(args) => explore::run(&args),
         Command::Check(args) => check::run(&args),
+        Command::Run(args) => run::run(&args),
     }
 }
 
 /// One line on stderr. A closed stderr is not worth a panic, so the write error is dropped.
-fn say(line: &dyn std::fmt::Display) {
+pub(crate) fn say(line: &dyn std::fmt::Display) {
     let _ = writeln!(std::io::stderr().lock(), "{line}");
 }

@@ -1,0 +1,220 @@
+//! `swivel run`: the deployed topology, sim-bridge, rt-core and planner as three processes over
+//! iceoryx2, under the [`supervisor`](crate::supervisor). Lockstep by default (sim-bridge steps
+//! the others through its clock barrier), wall clock with `--realtime`.
+//!
+//! Writes into the run directory `config.toml` (resolved), `route.toml`, `processes.json`,
+//! `events.log`, and whatever each process writes there (recordings, latency reports).
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use publishers::transport::RunId;
+use serde::Serialize;
+
+use super::scene::SceneArgs;
+use super::{EXIT_BAD_INPUT, EXIT_RUNTIME, say};
+use crate::supervisor::{ChildSpec, supervise};
+
+/// Run sim-bridge, rt-core and planner as processes over iceoryx2 (lockstep by default)
+#[derive(clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// Run directory; default runs/<run-id>
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Print the outcome as one JSON object on stdout
+    #[arg(long)]
+    json: bool,
+    /// Wall clock (CLOCK_MONOTONIC) instead of the simulation's lockstep barrier
+    #[arg(long)]
+    realtime: bool,
+}
+
+/// What `--json` prints.
+#[derive(Serialize)]
+struct Report {
+    run_dir: String,
+    run_id: String,
+    completed: bool,
+    exit_code: u8,
+    restarts: std::collections::BTreeMap<&'static str, u32>,
+    exit_codes: std::collections::BTreeMap<&'static str, Option<String>>,
+    duration_s: f64,
+}
+
+/// The binary `name` next to this executable.
+fn sibling(name: &str) -> Result<PathBuf, String> {
+    let exe = std::env::current_exe().map_err(|e| format!("cannot locate swivel: {e}"))?;
+    let dir = exe.parent().unwrap_or(Path::new("."));
+    let path = dir.join(name);
+    if path.is_file() {
+        Ok(path)
+    } else {
+        Err(format!(
+            "{name} not found next to swivel in {} (build it: cargo build --bin {name})",
+            dir.display()
+        ))
+    }
+}
+
+pub fn run(args: &Args) -> ExitCode {
+    let prepared = prepare(args);
+    let (run, dir, children) = match prepared {
+        Ok(p) => p,
+        Err(message) => {
+            say(&format!("swivel run: {message}"));
+            return ExitCode::from(EXIT_BAD_INPUT);
+        }
+    };
+    say(&format!(
+        "swivel run: {} ({}) -> {}",
+        run.as_str(),
+        if args.realtime {
+            "real time"
+        } else {
+            "lockstep"
+        },
+        dir.display()
+    ));
+    let outcome = match supervise(&run, &dir, children) {
+        Ok(o) => o,
+        Err(message) => {
+            say(&format!("swivel run: {message}"));
+            return ExitCode::from(EXIT_RUNTIME);
+        }
+    };
+    let restarts: u32 = outcome.children.iter().map(|c| c.restarts).sum();
+    say(&format!(
+        "swivel run: {} in {:.1} s, {restarts} restarts -> {}",
+        match outcome.exit_code {
+            0 => "completed",
+            130 => "interrupted",
+            _ => "failed",
+        },
+        outcome.wall_s,
+        dir.display()
+    ));
+    if args.json {
+        let report = Report {
+            run_dir: dir.display().to_string(),
+            run_id: run.as_str().to_owned(),
+            completed: outcome.completed,
+            exit_code: outcome.exit_code,
+            restarts: outcome
+                .children
+                .iter()
+                .map(|c| (c.name, c.restarts))
+                .collect(),
+            exit_codes: outcome
+                .children
+                .iter()
+                .map(|c| (c.name, c.last_exit.clone()))
+                .collect(),
+            duration_s: outcome.wall_s,
+        };
+        let line = serde_json::to_string(&report).unwrap_or_default();
+        let _ = writeln!(std::io::stdout().lock(), "{line}");
+    }
+    ExitCode::from(outcome.exit_code)
+}
+
+/// Checks the input, makes the run directory and writes its config and route; returns the
+/// children to start.
+fn prepare(args: &Args) -> Result<(RunId, PathBuf, Vec<ChildSpec>), String> {
+    let scene = args.scene.resolve()?;
+    let programs = [
+        sibling("sim-bridge")?,
+        sibling("rt-core")?,
+        sibling("planner")?,
+    ];
+    let run = RunId::unique("run").map_err(|e| e.to_string())?;
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("runs").join(run.as_str()));
+    create_private_dir(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    let write = |name: &str, text: &str| {
+        std::fs::write(dir.join(name), text)
+            .map_err(|e| format!("cannot write {}: {e}", dir.join(name).display()))
+    };
+    write("config.toml", &scene.config.to_toml_string())?;
+    write("route.toml", &scene.route_text)?;
+
+    let s = &args.scene;
+    let start = format!("{},{},{}", scene.start.x, scene.start.y, scene.start.yaw);
+    let common = vec![
+        "--run-id".to_owned(),
+        run.as_str().to_owned(),
+        "--out".to_owned(),
+        dir.display().to_string(),
+    ];
+    let mut tail = Vec::new();
+    for c in &s.configs {
+        tail.push("--config".to_owned());
+        tail.push(c.display().to_string());
+    }
+    tail.push("--scenario".to_owned());
+    tail.push(s.scenario.clone());
+    let clock = if args.realtime {
+        "--realtime"
+    } else {
+        "--lockstep"
+    }
+    .to_owned();
+    let route = dir.join("route.toml").display().to_string();
+    let [sim, rt, planner] = programs;
+
+    let spec = |name: &'static str, program: PathBuf, own: Vec<String>, master: bool| {
+        let (common, tail) = (common.clone(), tail.clone());
+        ChildSpec {
+            name,
+            program,
+            args: Box::new(move |k: u32| {
+                let mut a = common.clone();
+                a.push("--incarnation".to_owned());
+                a.push(k.to_string());
+                a.extend(own.iter().cloned());
+                a.extend(tail.iter().cloned());
+                a
+            }),
+            time_master: master,
+        }
+    };
+    let sim_args = vec![
+        clock.clone(),
+        "--world".to_owned(),
+        s.world.clone(),
+        "--start".to_owned(),
+        start.clone(),
+        "--seed".to_owned(),
+        s.seed.to_string(),
+        "--duration".to_owned(),
+        s.duration.to_string(),
+    ];
+    let mut rt_args = vec!["--start".to_owned(), start];
+    if !args.realtime {
+        rt_args.insert(0, "--lockstep".to_owned());
+    }
+    let planner_args = vec![clock, "--route".to_owned(), route];
+    Ok((
+        run,
+        dir.clone(),
+        vec![
+            spec("sim-bridge", sim, sim_args, true),
+            spec("rt-core", rt, rt_args, false),
+            spec("planner", planner, planner_args, false),
+        ],
+    ))
+}
+
+/// The run directory, owner-only (0700): the run's files are nobody else's business.
+fn create_private_dir(dir: &Path) -> std::io::Result<()> {
+    use std::os::unix::fs::DirBuilderExt;
+    std::fs::DirBuilder::new()
+        .recursive(true)
+        .mode(0o700)
+        .create(dir)?;
+    std::fs::set_permissions(dir, std::os::unix::fs::PermissionsExt::from_mode(0o700))
+}

@@ -1,0 +1,314 @@
+//! The supervisor of `swivel run`: starts the run's processes, restarts one that fails with a
+//! bounded exponential backoff (it resumes from the run directory as incarnation K), ends the run
+//! when the time master (sim-bridge) exits 0, stops everything on SIGINT/SIGTERM, and removes the
+//! run's shared memory afterwards.
+
+mod state;
+
+use std::os::unix::process::{CommandExt, ExitStatusExt};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use publishers::transport::RunId;
+use publishers::transport::run_files::{remove_run_files, remove_stale_runs, restrict_run_files};
+
+pub use state::ChildState;
+use state::{ProcessesFile, RunLog};
+
+/// Restarts allowed per child before the run is given up.
+pub const MAX_RESTARTS: u32 = 5;
+/// First restart delay; it doubles per restart up to [`BACKOFF_MAX`].
+const BACKOFF_FIRST: Duration = Duration::from_millis(100);
+const BACKOFF_MAX: Duration = Duration::from_secs(2);
+/// How long children get between SIGTERM and SIGKILL.
+const STOP_GRACE: Duration = Duration::from_secs(5);
+/// How often children are looked at.
+const POLL: Duration = Duration::from_millis(20);
+
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+extern "C" fn on_signal(_signal: libc::c_int) {
+    INTERRUPTED.store(true, Ordering::Relaxed);
+}
+
+/// One process of the run: its binary and its arguments for an incarnation.
+pub struct ChildSpec {
+    pub name: &'static str,
+    pub program: PathBuf,
+    /// The arguments of incarnation K (the K-th restart).
+    pub args: Box<dyn Fn(u32) -> Vec<String>>,
+    /// The run completes when this one exits 0.
+    pub time_master: bool,
+}
+
+/// How a run ended.
+#[derive(Debug)]
+pub struct Outcome {
+    /// The time master exited 0.
+    pub completed: bool,
+    /// 0 completed, 1 a child failed beyond its restarts, 2 a child refused its input, 130
+    /// interrupted.
+    pub exit_code: u8,
+    pub children: Vec<ChildState>,
+    pub wall_s: f64,
+}
+
+struct Running {
+    spec: ChildSpec,
+    state: ChildState,
+    child: Option<Child>,
+    restart_at: Option<Instant>,
+}
+
+/// Installs the SIGINT/SIGTERM handlers of the supervisor.
+fn install_signal_handlers() -> Result<(), String> {
+    for signal in [libc::SIGINT, libc::SIGTERM] {
+        // SAFETY: the handler only stores to an atomic (async-signal-safe); the sigaction is
+        // zero-initialised, then filled.
+        let rc = unsafe {
+            let mut action: libc::sigaction = std::mem::zeroed();
+            action.sa_sigaction = on_signal as *const () as libc::sighandler_t;
+            libc::sigemptyset(&mut action.sa_mask);
+            libc::sigaction(signal, &action, std::ptr::null_mut())
+        };
+        if rc != 0 {
+            return Err(format!(
+                "cannot install the handler of signal {signal}: {}",
+                std::io::Error::last_os_error()
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn describe(status: ExitStatus) -> String {
+    match (status.code(), status.signal()) {
+        (Some(code), _) => format!("code {code}"),
+        (None, Some(signal)) => format!("signal {signal}"),
+        _ => "unknown status".to_owned(),
+    }
+}
+
+fn backoff(restart: u32) -> Duration {
+    BACKOFF_FIRST
+        .saturating_mul(1 << restart.min(10))
+        .min(BACKOFF_MAX)
+}
+
+fn spawn(spec: &ChildSpec, incarnation: u32) -> std::io::Result<Child> {
+    let mut command = Command::new(&spec.program);
+    command
+        .args((spec.args)(incarnation))
+        .stdin(Stdio::null())
+        // stdout is the supervisor's --json; children's one-liners go to stderr.
+        .stdout(Stdio::null());
+    // SAFETY: umask is async-signal-safe and touches only the child's own state. Everything a
+    // child creates (recordings, reports, shared memory) is then the owner's only.
+    unsafe {
+        command.pre_exec(|| {
+            libc::umask(0o077);
+            Ok(())
+        });
+    }
+    command.spawn()
+}
+
+/// Runs `children` for run `run` in `dir` until the time master completes, a child fails beyond
+/// [`MAX_RESTARTS`], or a signal. The run directory must exist.
+pub fn supervise(run: &RunId, dir: &Path, children: Vec<ChildSpec>) -> Result<Outcome, String> {
+    let started = Instant::now();
+    let mut log = RunLog::create(dir, started)
+        .map_err(|e| format!("cannot create {}: {e}", dir.join("events.log").display()))?;
+    install_signal_handlers()?;
+    match remove_stale_runs() {
+        Ok(n) => log.event(
+            "supervisor",
+            &format!("cleaned {n} shm files of stale runs"),
+        ),
+        Err(e) => log.event("supervisor", &format!("stale-run cleanup failed: {e}")),
+    }
+    let mut running: Vec<Running> = children
+        .into_iter()
+        .map(|spec| Running {
+            state: ChildState {
+                name: spec.name,
+                pid: None,
+                started_s: None,
+                running: false,
+                restarts: 0,
+                last_exit: None,
+                restart_reasons: Vec::new(),
+            },
+            spec,
+            child: None,
+            restart_at: Some(started),
+        })
+        .collect();
+
+    let mut completed = None;
+    let exit_code = loop {
+        let mut changed = false;
+        if INTERRUPTED.load(Ordering::Relaxed) {
+            log.event("supervisor", "interrupted: stopping");
+            break 130;
+        }
+        let mut verdict = None;
+        for r in &mut running {
+            if r.restart_at.is_some_and(|at| Instant::now() >= at) {
+                r.restart_at = None;
+                match spawn(&r.spec, r.state.restarts) {
+                    Ok(child) => {
+                        r.state.pid = Some(child.id());
+                        r.state.started_s = Some(log.elapsed_s());
+                        r.state.running = true;
+                        log.event(
+                            r.spec.name,
+                            &format!(
+                                "started pid {} (incarnation {})",
+                                child.id(),
+                                r.state.restarts
+                            ),
+                        );
+                        r.child = Some(child);
+                    }
+                    Err(e) => {
+                        log.event(r.spec.name, &format!("cannot start: {e}"));
+                        verdict = Some(1);
+                    }
+                }
+                changed = true;
+            }
+            let Some(child) = r.child.as_mut() else {
+                continue;
+            };
+            let Ok(Some(status)) = child.try_wait() else {
+                continue;
+            };
+            r.child = None;
+            r.state.running = false;
+            r.state.last_exit = Some(describe(status));
+            changed = true;
+            log.event(r.spec.name, &format!("exited {}", describe(status)));
+            if status.success() {
+                if r.spec.time_master {
+                    completed = Some(true);
+                    verdict = Some(0);
+                }
+                // A member exits 0 by itself at the master's end of run.
+            } else if status.code() == Some(2) {
+                // Bad input does not get better by retrying.
+                log.event(r.spec.name, "refused its input: stopping");
+                verdict = Some(2);
+            } else if r.state.restarts >= MAX_RESTARTS {
+                log.event(
+                    r.spec.name,
+                    &format!("gave up after {MAX_RESTARTS} restarts"),
+                );
+                verdict = Some(1);
+            } else {
+                let delay = backoff(r.state.restarts);
+                r.state.restarts += 1;
+                r.state
+                    .restart_reasons
+                    .push(format!("exited {}", describe(status)));
+                log.event(
+                    r.spec.name,
+                    &format!(
+                        "restarting after {} ms (restart {})",
+                        delay.as_millis(),
+                        r.state.restarts
+                    ),
+                );
+                r.restart_at = Some(Instant::now() + delay);
+            }
+        }
+        if changed {
+            // Children create their shared memory while starting: tighten what they made.
+            let _ = restrict_run_files(run);
+            write(&log, run, None, &running);
+        }
+        if let Some(code) = verdict {
+            break code;
+        }
+        std::thread::sleep(POLL);
+    };
+
+    stop_all(&mut log, &mut running);
+    match remove_run_files(run) {
+        Ok(n) => log.event("supervisor", &format!("cleaned {n} shm files")),
+        Err(e) => log.event("supervisor", &format!("shm cleanup failed: {e}")),
+    }
+    let completed = completed.unwrap_or(false);
+    write(&log, run, Some(completed), &running);
+    Ok(Outcome {
+        completed,
+        exit_code,
+        children: running.into_iter().map(|r| r.state).collect(),
+        wall_s: log.elapsed_s(),
+    })
+}
+
+fn write(log: &RunLog, run: &RunId, completed: Option<bool>, running: &[Running]) {
+    let children: Vec<ChildState> = running.iter().map(|r| r.state.clone()).collect();
+    let file = ProcessesFile {
+        run_id: run.as_str(),
+        supervisor_pid: std::process::id(),
+        completed,
+        children: &children,
+    };
+    if let Err(e) = log.write_processes(&file) {
+        crate::cli::say(&format!("swivel run: cannot write processes.json: {e}"));
+    }
+}
+
+/// SIGTERM to every live child, up to [`STOP_GRACE`] for them to exit, SIGKILL to the rest.
+fn stop_all(log: &mut RunLog, running: &mut [Running]) {
+    for r in running.iter_mut() {
+        r.restart_at = None;
+        if let Some(child) = &r.child {
+            log.event(r.spec.name, &format!("stopping pid {}", child.id()));
+            // SAFETY: kill with a pid of our own child that has not been reaped yet.
+            unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGTERM) };
+        }
+    }
+    let deadline = Instant::now() + STOP_GRACE;
+    loop {
+        let mut left = 0;
+        for r in running.iter_mut() {
+            let Some(child) = r.child.as_mut() else {
+                continue;
+            };
+            match child.try_wait() {
+                Ok(Some(status)) => {
+                    log.event(r.spec.name, &format!("exited {}", describe(status)));
+                    r.state.last_exit = Some(describe(status));
+                    r.state.running = false;
+                    r.child = None;
+                }
+                _ => left += 1,
+            }
+        }
+        if left == 0 {
+            return;
+        }
+        if Instant::now() >= deadline {
+            break;
+        }
+        std::thread::sleep(POLL);
+    }
+    for r in running.iter_mut() {
+        if let Some(mut child) = r.child.take() {
+            log.event(
+                r.spec.name,
+                &format!("killing pid {} (SIGKILL)", child.id()),
+            );
+            let _ = child.kill();
+            if let Ok(status) = child.wait() {
+                r.state.last_exit = Some(describe(status));
+            }
+            r.state.running = false;
+        }
+    }
+}
