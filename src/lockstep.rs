@@ -33,8 +33,6 @@ pub enum LockstepError {
 /// What one physics step produced that a caller may want to keep.
 #[derive(Debug, Clone, Copy)]
 pub struct StepOutput {
-    /// The simulated instant, ns.
-    pub now_ns: u64,
     /// The sim's ground truth, when one was due.
     pub ground_truth: Option<GroundTruth>,
     /// The control tick, when the control node was due.
@@ -82,7 +80,7 @@ impl LockstepRun {
     pub fn step(&mut self) -> Result<StepOutput, LockstepError> {
         self.now_ns += PHYSICS_STEP_NS;
         let now_ns = self.now_ns;
-        let ground_truth = self.sim.step(now_ns)?;
+        let ground_truth = self.sim.step(now_ns)?.ground_truth;
         let control = self
             .schedule
             .due(MemberId::Control, now_ns)
@@ -91,15 +89,9 @@ impl LockstepRun {
             self.planner.step(now_ns)?;
         }
         Ok(StepOutput {
-            now_ns,
             ground_truth,
             control,
         })
-    }
-
-    /// The simulated time of the last step, ns.
-    pub fn now_ns(&self) -> u64 {
-        self.now_ns
     }
 
     pub fn sim(&self) -> &SimProcess<LocalTransport> {
@@ -108,9 +100,5 @@ impl LockstepRun {
 
     pub fn control(&self) -> &ControlLoop<LocalTransport> {
         &self.control
-    }
-
-    pub fn planner(&self) -> &RouteProcess<LocalTransport> {
-        &self.planner
     }
 }

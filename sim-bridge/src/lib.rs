@@ -29,7 +29,7 @@ pub mod texture;
 pub mod timing;
 
 pub use error::{SimError, StepError};
-pub use node::{NoProbe, Probe, SimCounters, SimNode, SimTick, Stage};
+pub use node::{NoProbe, Probe, SimCounters, SimNode, SimResume, SimTick, Stage};
 
 /// The physics step, ns (DESIGN §2: the simulated clock advances in 1 ms steps).
 pub const STEP_NS: u64 = 1_000_000;

@@ -21,9 +21,9 @@
 //! carries it at `sensors.ground_truth.rate_hz`.
 
 use glam::DVec2;
-use model::angle::wrap;
+use model::angle::{nearest_branch, wrap};
 use model::config::Config;
-use model::kinematics::MotorRates;
+use model::kinematics::{MotorRates, RotationOdometer};
 use model::world::{StartPose, World, swept_disc_contact};
 use publishers::Message;
 use publishers::header::Header;
@@ -115,6 +115,17 @@ pub struct SimTick<'a> {
     pub ground_truth: Option<&'a GroundTruth>,
 }
 
+/// Where a restarted simulator picks up (see [`SimNode::resume`]).
+#[derive(Debug, Clone, Copy)]
+pub struct SimResume {
+    /// The last ground truth the earlier simulator recorded.
+    pub truth: GroundTruth,
+    /// Its last wheel-encoder ticks, if recorded.
+    pub wheel_ticks: Option<[i64; 3]>,
+    /// Its last camera-joint ticks, if recorded.
+    pub joint_ticks: Option<i64>,
+}
+
 /// What the node has done and refused, since it was built.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct SimCounters {
@@ -185,6 +196,8 @@ pub struct SimNode {
     imu_camera: ImuModel,
     wheel_encoders: EncoderModel<3>,
     camera_encoder: EncoderModel<1>,
+    /// The camera-joint encoder's resolution, for resuming on the right branch.
+    joint_ticks_per_rev: u32,
     lidar: LidarModel,
     camera: CameraModel,
     clocks: Clocks,
@@ -265,6 +278,7 @@ impl SimNode {
                 &sensors.wheel_encoders,
                 rng::stream(seed, Stream::WheelEncoders),
             ),
+            joint_ticks_per_rev: sensors.camera_encoder.ticks_per_rev,
             camera_encoder: EncoderModel::new(
                 &sensors.camera_encoder,
                 rng::stream(seed, Stream::CameraEncoder),
@@ -313,6 +327,40 @@ impl SimNode {
             self.refresh_ground_truth();
         }
         self
+    }
+
+    /// The same node continuing where an earlier simulator of this run stopped (a restart after a
+    /// crash): built at `resume.truth`'s pose, it takes over that sample's clock, joint angle
+    /// (on the branch the joint encoder's ticks say), cumulative rotations and collision count,
+    /// and its encoders carry on from the last ticks reported, so the control node sees no jump.
+    /// The robot starts at rest. Only before the first step.
+    pub fn resume(mut self, resume: &SimResume) -> Self {
+        if self.step != 0 {
+            return self;
+        }
+        let truth = &resume.truth;
+        let joint_angle = match resume.joint_ticks {
+            Some(ticks) => {
+                let per_rad = f64::from(self.joint_ticks_per_rev) / std::f64::consts::TAU;
+                nearest_branch(truth.camera_angle, (ticks as f64 + 0.5) / per_rad)
+            }
+            None => truth.camera_angle,
+        };
+        self.plant.resume(
+            joint_angle,
+            RotationOdometer {
+                wheels: truth.wheel_rotation,
+                joint: truth.joint_rotation,
+            },
+        );
+        if let Some(ticks) = resume.wheel_ticks {
+            self.wheel_encoders.resume(ticks, self.plant.wheel_angles());
+        }
+        if let Some(ticks) = resume.joint_ticks {
+            self.camera_encoder.resume([ticks], [joint_angle]);
+        }
+        self.counters.collisions = truth.collisions;
+        self.starting_at(truth.header.stamp_ns)
     }
 
     /// Advances the physics by one 1 ms step to `now_ns`, which must be the previous step's time

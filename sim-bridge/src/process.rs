@@ -51,6 +51,15 @@ impl<Tr: Transport> SimPorts<Tr> {
     }
 }
 
+/// The small messages a step published that a caller may record (the big ones stay in the
+/// node).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Published {
+    pub ground_truth: Option<GroundTruth>,
+    pub wheel_encoders: Option<WheelEncoders>,
+    pub camera_encoder: Option<CameraEncoder>,
+}
+
 /// The node and its ports.
 pub struct SimProcess<Tr: Transport> {
     node: SimNode,
@@ -78,8 +87,8 @@ impl<Tr: Transport> SimProcess<Tr> {
     }
 
     /// Takes the newest command, steps the node to `now_ns` and publishes its samples; returns
-    /// the ground truth if one was due.
-    pub fn step(&mut self, now_ns: u64) -> Result<Option<GroundTruth>, SimProcessError> {
+    /// copies of the small ones.
+    pub fn step(&mut self, now_ns: u64) -> Result<Published, SimProcessError> {
         self.command = self.ports.commands.latest()?;
         let tick = self.node.step(now_ns, self.command.as_ref())?;
         let p = &mut self.ports;
@@ -101,10 +110,13 @@ impl<Tr: Transport> SimProcess<Tr> {
         if let Some(m) = tick.camera {
             p.camera.send(m)?;
         }
-        let truth = tick.ground_truth.copied();
-        if let Some(m) = &truth {
+        if let Some(m) = tick.ground_truth {
             p.ground_truth.send(m)?;
         }
-        Ok(truth)
+        Ok(Published {
+            ground_truth: tick.ground_truth.copied(),
+            wheel_encoders: tick.wheel_encoders.copied(),
+            camera_encoder: tick.camera_encoder.copied(),
+        })
     }
 }

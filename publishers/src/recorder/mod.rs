@@ -20,6 +20,7 @@ mod error;
 mod frame;
 mod producer;
 mod reader;
+mod resume;
 mod records;
 mod sink;
 mod thread;
@@ -28,6 +29,7 @@ mod writer;
 
 pub use error::RecordingError;
 pub use producer::RecorderProducer;
+pub use resume::{earlier_incarnations, incarnation_file, last_recorded};
 pub use reader::{RecordedMessage, Recording, RecordingEnd, read_recording};
 pub use thread::{Recorder, RecorderHandle, RecorderStats};
 pub use writer::{DEFAULT_CHUNK_SIZE, RecordingOptions, RecordingWriter, TopicId};

@@ -11,6 +11,10 @@ use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use model::config::{Config, ConfigFileKind, ConfigSources, Scenario, ScenarioSource};
+use publishers::lockstep::{Barrier, Member, MemberId};
+use publishers::msg::state::State;
+use publishers::recorder::{earlier_incarnations, incarnation_file, last_recorded};
+use publishers::topic;
 use publishers::transport::RunId;
 use publishers::transport::ipc::IpcTransport;
 use rt_core::executive::{
@@ -21,13 +25,15 @@ use rt_core::node::ControlNode;
 const EXIT_BAD_INPUT: u8 = 2;
 const EXIT_RUNTIME: u8 = 1;
 
-/// The recording's file name in the run directory.
-const RECORDING: &str = "control.mcap";
+/// The recording's file stem in the run directory: `control.mcap`, `control.K.mcap` after
+/// restarts.
+const RECORDING_STEM: &str = "control";
 /// The iceoryx2 node name of this process.
 const NODE_NAME: &str = "swivel-rt";
 
 const USAGE: &str = "usage: rt-core --run-id ID [--scenario NAME] [--config FILE ...] \
-                     [--start X,Y,YAW] [--duration S] [--out DIR] [--no-record]";
+                     [--start X,Y,YAW] [--duration S] [--out DIR] [--no-record] [--lockstep] \
+                     [--incarnation K]";
 
 const HELP: &str = "\
 Runs swivel's control node in its real-time loop over iceoryx2 for one run.
@@ -41,6 +47,13 @@ Runs swivel's control node in its real-time loop over iceoryx2 for one run.
   --duration S       run this long, s (default: until SIGINT or SIGTERM)
   --out DIR          where latency.json, control-*.hgrm and control.mcap go (default run-ID)
   --no-record        write no control.mcap
+  --lockstep         be stepped by sim-bridge through the clock barrier (simulated time) instead
+                     of running the real-time loop; ends when the sim ends the run, then writes
+                     control.json (ticks and the fingerprint of every output) instead of the
+                     latency reports
+  --incarnation K    the launcher's restart count: K > 0 resumes from the last state recorded by
+                     the earlier incarnations in --out (a fresh estimate there), and names this
+                     incarnation's files control.K.* so the earlier ones are kept
 
 Exit status: 0 done, 2 bad arguments or configuration, 1 runtime failure.";
 
@@ -59,6 +72,8 @@ struct Args {
     duration_s: Option<f64>,
     out: Option<PathBuf>,
     record: bool,
+    lockstep: bool,
+    incarnation: u32,
 }
 
 enum Parsed {
@@ -74,6 +89,8 @@ fn parse(mut argv: impl Iterator<Item = String>) -> Result<Parsed, String> {
     let mut duration_s = None;
     let mut out = None;
     let mut record = true;
+    let mut lockstep = false;
+    let mut incarnation = 0;
     let mut pending: Option<String> = None;
     while let Some(arg) = pending.take().or_else(|| argv.next()) {
         let mut value = |name: &str| {
@@ -116,6 +133,13 @@ fn parse(mut argv: impl Iterator<Item = String>) -> Result<Parsed, String> {
             }
             "--out" => out = Some(PathBuf::from(value("--out")?)),
             "--no-record" => record = false,
+            "--lockstep" => lockstep = true,
+            "--incarnation" => {
+                let v = value("--incarnation")?;
+                incarnation = v
+                    .parse()
+                    .map_err(|_| format!("--incarnation {v:?} is not a non-negative integer"))?;
+            }
             other => return Err(format!("unexpected argument {other:?}; {USAGE}")),
         }
     }
@@ -128,6 +152,8 @@ fn parse(mut argv: impl Iterator<Item = String>) -> Result<Parsed, String> {
         duration_s,
         out,
         record,
+        lockstep,
+        incarnation,
     }))
 }
 
@@ -219,18 +245,22 @@ fn run(args: Args) -> Result<String, Failure> {
     let run = RunId::new(&args.run_id).map_err(bad_input)?;
     let sources = config_sources(&args).map_err(bad_input)?;
     let config = Config::load(&sources).map_err(bad_input)?;
-    let node = ControlNode::new(&config, args.start, 0.0).map_err(bad_input)?;
     let out = args
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("run-{}", run.as_str())));
     std::fs::create_dir_all(&out)
         .map_err(|e| runtime(format!("cannot create {}: {e}", out.display())))?;
+    // A restart starts a fresh estimate where the last recorded one was.
+    let earlier = earlier_incarnations(&out, RECORDING_STEM, args.incarnation);
+    let resumed: Option<State> = last_recorded(&earlier, topic::STATE.name);
+    let (pose, camera_angle) = resumed.map_or((args.start, 0.0), |s| (s.robot_pose, s.camera_angle));
+    let node = ControlNode::new(&config, pose, camera_angle).map_err(bad_input)?;
+    let recording = incarnation_file(&out, RECORDING_STEM, args.incarnation);
 
     // The recorder's thread starts before the loop thread turns SCHED_FIFO, so it stays normal.
     let (recorder, recorder_handle) = if args.record {
-        let (r, h) =
-            TickRecorder::start(&out.join(RECORDING), DEFAULT_RING_BYTES).map_err(runtime)?;
+        let (r, h) = TickRecorder::start(&recording, DEFAULT_RING_BYTES).map_err(runtime)?;
         (Some(r), Some(h))
     } else {
         (None, None)
@@ -238,6 +268,15 @@ fn run(args: Args) -> Result<String, Failure> {
     let transport = IpcTransport::new(&run, NODE_NAME).map_err(runtime)?;
     let mut control = ControlLoop::new(&config, node, &transport, recorder).map_err(runtime)?;
     install_signal_handlers().map_err(runtime)?;
+    if let Some(s) = &resumed {
+        eprintln!(
+            "rt-core: incarnation {}: fresh estimate at the last recorded pose ({:.3}, {:.3}, {:.3})",
+            args.incarnation, s.robot_pose[0], s.robot_pose[1], s.robot_pose[2]
+        );
+    }
+    if args.lockstep {
+        return run_lockstep(&args, &run, &out, control, &transport, recorder_handle, &recording);
+    }
 
     let limit = RunLimit {
         duration_ns: args.duration_s.map(|s| (s * 1e9).round() as u64),
@@ -247,7 +286,7 @@ fn run(args: Args) -> Result<String, Failure> {
 
     if let Some(h) = recorder_handle {
         h.finish()
-            .map_err(|e| runtime(format!("{}: {e}", out.join(RECORDING).display())))?;
+            .map_err(|e| runtime(format!("{}: {e}", recording.display())))?;
     }
     let latency = LatencyReport::new(control.settings(), &report, control.latency());
     write_reports(&out, &latency, control.latency()).map_err(|e| {
@@ -260,6 +299,63 @@ fn run(args: Args) -> Result<String, Failure> {
         "rt-core {}: {} -> {}",
         run.as_str(),
         latency.summary_line(),
+        out.display()
+    ))
+}
+
+/// The lockstep member: one control tick per barrier step, at the step's simulated time.
+fn run_lockstep(
+    args: &Args,
+    run: &RunId,
+    out: &std::path::Path,
+    mut control: ControlLoop<IpcTransport>,
+    transport: &IpcTransport,
+    recorder_handle: Option<publishers::recorder::RecorderHandle>,
+    recording: &std::path::Path,
+) -> Result<String, Failure> {
+    control.set_lossless_recording(true);
+    let mut member =
+        Member::new(transport, MemberId::Control, args.incarnation, 0).map_err(runtime)?;
+    let (mut first_ns, mut last_ns) = (None, 0);
+    loop {
+        match member.wait(&STOP).map_err(runtime)? {
+            Barrier::Step(now_ns) => {
+                control.step_simulated(now_ns);
+                member.done(now_ns).map_err(runtime)?;
+                first_ns.get_or_insert(now_ns);
+                last_ns = now_ns;
+            }
+            Barrier::End | Barrier::Interrupted => break,
+        }
+    }
+    if let Some(h) = recorder_handle {
+        h.finish()
+            .map_err(|e| runtime(format!("{}: {e}", recording.display())))?;
+    }
+    let hash = control.output_hash();
+    let report = serde_json::json!({
+        "executive": "multi-process lockstep",
+        "run_id": run.as_str(),
+        "incarnation": args.incarnation,
+        "ticks": hash.ticks(),
+        "output_hash": hash.hex(),
+        "first_tick_ns": first_ns.unwrap_or(0),
+        "last_tick_ns": last_ns,
+        "recorder_dropped": control.recorder_dropped(),
+    });
+    let name = if args.incarnation == 0 {
+        "control.json".to_owned()
+    } else {
+        format!("control.{}.json", args.incarnation)
+    };
+    let path = out.join(name);
+    std::fs::write(&path, format!("{report:#}\n"))
+        .map_err(|e| runtime(format!("cannot write {}: {e}", path.display())))?;
+    Ok(format!(
+        "rt-core {}: lockstep, {} ticks, output hash {} -> {}",
+        run.as_str(),
+        hash.ticks(),
+        hash.hex(),
         out.display()
     ))
 }

@@ -3,33 +3,65 @@
 //! command at each step.
 //!
 //! ```text
-//! sim-bridge --run-id ID [--world NAME|PATH.yaml] [--start X,Y,YAW] [--seed N] [--duration S]
-//!            [--realtime] [--config FILE]... [--scenario NAME] [--tum FILE]
+//! sim-bridge --run-id ID [--out DIR] [--incarnation K] [--lockstep | --realtime]
+//!            [--world NAME|PATH.yaml] [--start X,Y,YAW] [--seed N] [--duration S]
+//!            [--config FILE]... [--scenario NAME] [--tum FILE]
 //! ```
 //!
-//! Without `--realtime` it runs as fast as it can; with it, step n waits for n ms of wall clock
-//! since the start. Stamps are simulated time from 0 either way. It exits 0 after `--duration`
-//! simulated seconds (600 by default). `--config` loads a section file (`sensors.toml`, …) or a
-//! scenario file (a run's resolved `config.toml`) over the compiled-in defaults; `--tum` writes
-//! the camera's ground-truth trajectory there at the end. Bad arguments, configuration, world or
-//! start: one line on stderr, exit 2; a transport failure: one line, exit 1.
+//! Clocks (DESIGN §2):
+//! - `--lockstep`: the time master of the multi-process lockstep run. Simulated time from 0; at
+//!   each instant it publishes the sensors, then steps rt-core and the planner through the clock
+//!   barrier ([`publishers::lockstep`]) when they are due, in that order. It waits for both to say
+//!   hello before the first step. A member whose process dies is dropped from the steps and the
+//!   sim paces itself at wall-clock rate until every member is back (so the motor watchdog, the
+//!   stale-input timeouts and the restart all happen within simulated seconds that match wall
+//!   seconds); a restarted member is stepped again from the next instant it is due.
+//! - `--realtime`: step n at n ms after the start on `CLOCK_MONOTONIC`, stamped with that clock, as
+//!   rt-core and the planner stamp theirs.
+//! - neither: free-running, as fast as it can, simulated time from 0, nobody stepped.
+//!
+//! It exits 0 once simulated time reaches `--duration` s (600 by default; a restarted sim still
+//! ends at that instant). `--out DIR` records the ground truth, the encoders and the commands
+//! taken to `DIR/sim.mcap` (`sim.K.mcap` for incarnation K). `--incarnation K` (K > 0, the
+//! launcher's restart count) resumes from the earlier incarnations' recordings: the last recorded
+//! pose, camera angle, rotations and encoder ticks, at rest, at that instant (lockstep: at the
+//! latest instant a member has already stepped, so nobody's clock goes back). `--tum` writes the
+//! camera's ground-truth trajectory at the end. Bad arguments, configuration, world or start: one
+//! line on stderr, exit 2; a transport or recording failure: one line, exit 1. SIGINT/SIGTERM end
+//! the run cleanly (recording finished), exit 0.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use model::config::{Config, ConfigFileKind, ConfigSources, Scenario, ScenarioSource};
 use model::world::{StartPose, World, parse_start};
+use publishers::lockstep::{BarrierEvent, Master, MemberId, StepOutcome, StepSchedule};
+use publishers::msg::encoders::{CameraEncoder, WheelEncoders};
 use publishers::msg::ground_truth::GroundTruth;
+use publishers::recorder::{
+    Recorder, RecorderHandle, RecorderProducer, RecordingOptions, RecordingWriter, TopicId,
+    earlier_incarnations, incarnation_file, last_recorded,
+};
 use publishers::topic;
+use publishers::transport::RunId;
 use publishers::transport::ipc::IpcTransport;
-use publishers::transport::{Publisher, RunId, Subscriber, Transport, TransportError};
 use sim_bridge::ground_truth::{TumFrame, write_tum};
-use sim_bridge::{STEP_NS, SimNode};
+use sim_bridge::process::SimProcess;
+use sim_bridge::{STEP_NS, SimNode, SimResume};
 
-const USAGE: &str = "usage: sim-bridge --run-id ID [--world NAME|PATH.yaml] [--start X,Y,YAW] \
-                     [--seed N] [--duration S] [--realtime] [--config FILE]... [--scenario NAME] \
-                     [--tum FILE]";
+const USAGE: &str = "usage: sim-bridge --run-id ID [--out DIR] [--incarnation K] \
+                     [--lockstep | --realtime] [--world NAME|PATH.yaml] [--start X,Y,YAW] \
+                     [--seed N] [--duration S] [--config FILE]... [--scenario NAME] [--tum FILE]";
+
+/// How the sim keeps time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Clock {
+    Free,
+    Realtime,
+    Lockstep,
+}
 
 struct Options {
     run_id: RunId,
@@ -37,7 +69,9 @@ struct Options {
     start: Option<StartPose>,
     seed: u64,
     duration_s: f64,
-    realtime: bool,
+    clock: Clock,
+    out: Option<PathBuf>,
+    incarnation: u32,
     configs: Vec<PathBuf>,
     scenario: Option<Scenario>,
     tum: Option<PathBuf>,
@@ -51,17 +85,32 @@ fn main() -> ExitCode {
     }
     let setup = parse(&args).and_then(|options| {
         let (config, world, start) = load(&options)?;
-        let node = SimNode::new(&config, &world, start, options.seed).map_err(|e| e.to_string())?;
-        Ok((options, node))
+        let resume = resume_point(&options);
+        let start = resume.map_or(start, |r| StartPose {
+            x: r.truth.pose[0],
+            y: r.truth.pose[1],
+            yaw: r.truth.pose[2],
+        });
+        let mut node =
+            SimNode::new(&config, &world, start, options.seed).map_err(|e| e.to_string())?;
+        if let Some(r) = &resume {
+            node = node.resume(r);
+        }
+        let rate = config.rt.loop_rate_hz;
+        Ok((options, node, rate))
     });
-    let (options, node) = match setup {
+    let (options, node, control_rate_hz) = match setup {
         Ok(ready) => ready,
         Err(message) => {
             eprintln!("sim-bridge: {message}");
             return ExitCode::from(2);
         }
     };
-    match run(&options, node) {
+    if let Err(message) = install_signal_handlers() {
+        eprintln!("sim-bridge: {message}");
+        return ExitCode::from(1);
+    }
+    match run(&options, node, control_rate_hz) {
         Ok(()) => ExitCode::SUCCESS,
         Err(message) => {
             eprintln!("sim-bridge: {message}");
@@ -78,7 +127,9 @@ fn parse(args: &[String]) -> Result<Options, String> {
         start: None,
         seed: 1,
         duration_s: 600.0,
-        realtime: false,
+        clock: Clock::Free,
+        out: None,
+        incarnation: 0,
         configs: Vec::new(),
         scenario: None,
         tum: None,
@@ -107,7 +158,24 @@ fn parse(args: &[String]) -> Result<Options, String> {
                     .filter(|d| d.is_finite() && *d > 0.0 && *d <= 1e7)
                     .ok_or_else(|| format!("--duration expects seconds in (0, 1e7], got {v:?}"))?;
             }
-            "--realtime" => options.realtime = true,
+            "--realtime" | "--lockstep" => {
+                let clock = if flag == "--realtime" {
+                    Clock::Realtime
+                } else {
+                    Clock::Lockstep
+                };
+                if options.clock != Clock::Free && options.clock != clock {
+                    return Err("--realtime and --lockstep exclude each other".into());
+                }
+                options.clock = clock;
+            }
+            "--out" => options.out = Some(PathBuf::from(value()?)),
+            "--incarnation" => {
+                let v = value()?;
+                options.incarnation = v
+                    .parse()
+                    .map_err(|_| format!("--incarnation expects a non-negative integer, got {v:?}"))?;
+            }
             "--config" => options.configs.push(PathBuf::from(value()?)),
             "--scenario" => {
                 let v = value()?;
@@ -142,71 +210,299 @@ fn load(options: &Options) -> Result<(Config, World, StartPose), String> {
     Ok((config, world, start))
 }
 
-fn run(options: &Options, mut node: SimNode) -> Result<(), String> {
-    let fail = |e: TransportError| e.to_string();
-    let transport = IpcTransport::new(&options.run_id, "swivel-sim").map_err(fail)?;
-    let mut imu_base = transport.publisher(topic::IMU_BASE).map_err(fail)?;
-    let mut imu_camera = transport.publisher(topic::IMU_CAMERA).map_err(fail)?;
-    let mut wheels = transport.publisher(topic::ENCODERS_WHEELS).map_err(fail)?;
-    let mut joint = transport.publisher(topic::ENCODERS_CAMERA).map_err(fail)?;
-    let mut scan = transport.publisher(topic::SCAN).map_err(fail)?;
-    let mut camera = transport.publisher(topic::CAMERA).map_err(fail)?;
-    let mut ground_truth = transport.publisher(topic::GROUND_TRUTH).map_err(fail)?;
-    let mut commands = transport.subscriber(topic::CMD_MOTORS).map_err(fail)?;
 
-    let steps = (options.duration_s * 1000.0).round() as u64;
+static STOP: AtomicBool = AtomicBool::new(false);
+
+extern "C" fn request_stop(_signal: libc::c_int) {
+    STOP.store(true, Ordering::Relaxed);
+}
+
+fn install_signal_handlers() -> Result<(), String> {
+    for signal in [libc::SIGINT, libc::SIGTERM] {
+        // SAFETY: the handler only stores to an atomic (async-signal-safe); the sigaction is
+        // zero-initialised, then filled.
+        let rc = unsafe {
+            let mut action: libc::sigaction = std::mem::zeroed();
+            action.sa_sigaction = request_stop as *const () as libc::sighandler_t;
+            libc::sigemptyset(&mut action.sa_mask);
+            libc::sigaction(signal, &action, std::ptr::null_mut())
+        };
+        if rc != 0 {
+            return Err(format!(
+                "cannot install the handler of signal {signal}: {}",
+                std::io::Error::last_os_error()
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The recording's file stem in the run directory.
+const RECORDING_STEM: &str = "sim";
+/// A small chunk, so a killed sim loses little of its trajectory (and a restart resumes close to
+/// where it stopped).
+const RECORDING_CHUNK_BYTES: u64 = 16 * 1024;
+const RING_BYTES: usize = 1 << 20;
+/// How long a first start waits for rt-core and the planner to say hello.
+const GATHER_FIRST: Duration = Duration::from_secs(60);
+/// How long a restarted sim waits before it carries on with whoever is there.
+const GATHER_RESTART: Duration = Duration::from_secs(3);
+
+/// Where a restarted sim resumes: the last ground truth and encoder ticks its earlier
+/// incarnations recorded.
+fn resume_point(options: &Options) -> Option<SimResume> {
+    let dir = options.out.as_ref().filter(|_| options.incarnation > 0)?;
+    let paths = earlier_incarnations(dir, RECORDING_STEM, options.incarnation);
+    let truth: GroundTruth = last_recorded(&paths, topic::GROUND_TRUTH.name)?;
+    let wheels: Option<WheelEncoders> = last_recorded(&paths, topic::ENCODERS_WHEELS.name);
+    let joint: Option<CameraEncoder> = last_recorded(&paths, topic::ENCODERS_CAMERA.name);
+    Some(SimResume {
+        truth,
+        wheel_ticks: wheels.map(|m| m.ticks),
+        joint_ticks: joint.map(|m| m.ticks),
+    })
+}
+
+/// The sim's recording: what it published that a restart or the evaluation needs.
+struct SimRecording {
+    producer: RecorderProducer,
+    handle: RecorderHandle,
+    truth: TopicId,
+    wheels: TopicId,
+    joint: TopicId,
+    commands: TopicId,
+    path: PathBuf,
+}
+
+impl SimRecording {
+    fn start(dir: &std::path::Path, incarnation: u32, lossless: bool) -> Result<Self, String> {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+        let path = incarnation_file(dir, RECORDING_STEM, incarnation);
+        let fail = |e: publishers::recorder::RecordingError| format!("{}: {e}", path.display());
+        let file = std::fs::File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let mut writer = RecordingWriter::with_options(
+            std::io::BufWriter::new(file),
+            RecordingOptions {
+                chunk_size: RECORDING_CHUNK_BYTES,
+            },
+        )
+        .map_err(fail)?;
+        let truth = writer.add_message_topic(&topic::GROUND_TRUTH).map_err(fail)?;
+        let wheels = writer.add_message_topic(&topic::ENCODERS_WHEELS).map_err(fail)?;
+        let joint = writer.add_message_topic(&topic::ENCODERS_CAMERA).map_err(fail)?;
+        let commands = writer.add_message_topic(&topic::CMD_MOTORS).map_err(fail)?;
+        let (mut producer, handle) = Recorder::spawn(writer, RING_BYTES).map_err(fail)?;
+        producer.set_lossless(lossless);
+        Ok(Self {
+            producer,
+            handle,
+            truth,
+            wheels,
+            joint,
+            commands,
+            path,
+        })
+    }
+
+    fn finish(self) -> Result<(), String> {
+        self.handle
+            .finish()
+            .map(|_| ())
+            .map_err(|e| format!("{}: {e}", self.path.display()))
+    }
+}
+
+/// CLOCK_MONOTONIC, ns: the clock every process of a real-time run stamps with.
+fn monotonic_ns() -> u64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid timespec to write; CLOCK_MONOTONIC exists on every Linux.
+    unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
+    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
+}
+
+/// Sleeps until CLOCK_MONOTONIC reaches `deadline_ns` (absolute, so lateness never accumulates).
+fn sleep_until_ns(deadline_ns: u64) {
+    let ts = libc::timespec {
+        tv_sec: (deadline_ns / 1_000_000_000) as libc::time_t,
+        tv_nsec: (deadline_ns % 1_000_000_000) as libc::c_long,
+    };
+    // SAFETY: `ts` is valid; the remainder may be null with TIMER_ABSTIME. EINTR (a signal) just
+    // ends this sleep early: the loop then checks the stop flag and sleeps again.
+    unsafe {
+        libc::clock_nanosleep(
+            libc::CLOCK_MONOTONIC,
+            libc::TIMER_ABSTIME,
+            &ts,
+            std::ptr::null_mut(),
+        )
+    };
+}
+
+fn log_events(master: &mut Master) {
+    for event in master.take_events() {
+        match event {
+            BarrierEvent::Joined {
+                member,
+                pid,
+                incarnation,
+                last_ns,
+            } => eprintln!(
+                "sim-bridge: lockstep: {} joined (pid {pid}, incarnation {incarnation}, last step \
+                 {:.3} s)",
+                member.process_name(),
+                last_ns as f64 * 1e-9
+            ),
+            BarrierEvent::Lost { member, pid, at_ns } => eprintln!(
+                "sim-bridge: lockstep: {} (pid {pid}) is gone at {:.3} s simulated; stepping \
+                 without it at wall-clock pace until it is back",
+                member.process_name(),
+                at_ns as f64 * 1e-9
+            ),
+        }
+    }
+}
+
+fn run(options: &Options, node: SimNode, control_rate_hz: f64) -> Result<(), String> {
+    let fail = |e: publishers::transport::TransportError| e.to_string();
+    let transport = IpcTransport::new(&options.run_id, "swivel-sim").map_err(fail)?;
+    let mut recording = match &options.out {
+        Some(dir) => Some(SimRecording::start(
+            dir,
+            options.incarnation,
+            options.clock == Clock::Lockstep,
+        )?),
+        None => None,
+    };
+    let mut master = match options.clock {
+        Clock::Lockstep => Some(Master::new(&transport, options.incarnation).map_err(fail)?),
+        _ => None,
+    };
+    let schedule = StepSchedule::new(control_rate_hz);
+    let end_ns = (options.duration_s * 1e9).round() as u64;
+
+    // Where the clock starts: 0, or where an earlier incarnation (or a member) got to.
+    let mut node = node;
+    let mut now_ns = node.now_ns();
+    let mut mono_offset_ns = 0;
+    match options.clock {
+        Clock::Lockstep => {
+            let master = master.as_mut().expect("lockstep has a master");
+            let timeout = if options.incarnation == 0 {
+                GATHER_FIRST
+            } else {
+                GATHER_RESTART
+            };
+            let Some(latest) = master.gather(timeout, &STOP).map_err(fail)? else {
+                return finish(options, recording, &[], &node, Instant::now());
+            };
+            log_events(master);
+            if options.incarnation == 0 && !master.all_present() {
+                return Err(format!(
+                    "lockstep: rt-core and the planner did not both say hello within {} s",
+                    timeout.as_secs()
+                ));
+            }
+            let resume_ns = schedule.align_up(now_ns.max(latest));
+            node = node.starting_at(resume_ns);
+            now_ns = resume_ns;
+        }
+        Clock::Realtime => {
+            // Stamps are CLOCK_MONOTONIC; the run's duration counts from this start.
+            let start = monotonic_ns() / STEP_NS * STEP_NS;
+            mono_offset_ns = start;
+            node = node.starting_at(start);
+            now_ns = start;
+        }
+        Clock::Free => {}
+    }
+    let mut sim = SimProcess::new(node, &transport).map_err(fail)?;
+
     let mut trajectory: Vec<GroundTruth> = Vec::new();
     let started = Instant::now();
-    for n in 1..=steps {
-        if options.realtime {
-            let deadline = started + Duration::from_millis(n);
-            let now = Instant::now();
-            if deadline > now {
-                std::thread::sleep(deadline - now);
+    // Lockstep pacing while a member is missing: (wall instant, simulated ns) when it began.
+    let mut degraded: Option<(Instant, u64)> = None;
+    while now_ns - mono_offset_ns < end_ns && !STOP.load(Ordering::Relaxed) {
+        now_ns += STEP_NS;
+        if options.clock == Clock::Realtime {
+            sleep_until_ns(now_ns);
+        }
+        if let Some(master) = &mut master {
+            master.poll_joins().map_err(fail)?;
+            log_events(master);
+        }
+        let published = sim.step(now_ns).map_err(|e| e.to_string())?;
+        if let Some(r) = &mut recording {
+            if let Some(m) = &published.ground_truth {
+                r.producer.push_message(r.truth, m);
+            }
+            if let Some(m) = &published.wheel_encoders {
+                r.producer.push_message(r.wheels, m);
+            }
+            if let Some(m) = &published.camera_encoder {
+                r.producer.push_message(r.joint, m);
+            }
+            if let Some(m) = sim.last_command() {
+                r.producer.push_message(r.commands, m);
             }
         }
-        let command = commands.latest().map_err(fail)?;
-        let tick = node
-            .step(n * STEP_NS, command.as_ref())
-            .map_err(|e| e.to_string())?;
-        if let Some(m) = tick.imu_base {
-            imu_base.send(m).map_err(fail)?;
+        if let Some(m) = &published.ground_truth
+            && options.tum.is_some()
+        {
+            trajectory.push(*m);
         }
-        if let Some(m) = tick.imu_camera {
-            imu_camera.send(m).map_err(fail)?;
-        }
-        if let Some(m) = tick.wheel_encoders {
-            wheels.send(m).map_err(fail)?;
-        }
-        if let Some(m) = tick.camera_encoder {
-            joint.send(m).map_err(fail)?;
-        }
-        if let Some(m) = tick.scan {
-            scan.send(m).map_err(fail)?;
-        }
-        if let Some(m) = tick.camera {
-            camera.send(m).map_err(fail)?;
-        }
-        if let Some(m) = tick.ground_truth {
-            ground_truth.send(m).map_err(fail)?;
-            if options.tum.is_some() {
-                trajectory.push(*m);
+        if let Some(master) = &mut master {
+            for member in MemberId::ALL {
+                if schedule.due(member, now_ns)
+                    && master.step(member, now_ns, &STOP).map_err(fail)? == StepOutcome::Interrupted
+                {
+                    break;
+                }
+            }
+            log_events(master);
+            if master.all_present() {
+                degraded = None;
+            } else {
+                let (since, at_ns) = *degraded.get_or_insert((Instant::now(), now_ns));
+                let ahead = Duration::from_nanos(now_ns - at_ns).saturating_sub(since.elapsed());
+                if !ahead.is_zero() {
+                    std::thread::sleep(ahead);
+                }
             }
         }
+    }
+    if let Some(master) = &mut master {
+        master.end(now_ns).map_err(fail)?;
+    }
+    finish(options, recording, &trajectory, sim.node(), started)
+}
+
+fn finish(
+    options: &Options,
+    recording: Option<SimRecording>,
+    trajectory: &[GroundTruth],
+    node: &SimNode,
+    started: Instant,
+) -> Result<(), String> {
+    if let Some(r) = recording {
+        r.finish()?;
     }
     if let Some(path) = &options.tum {
         let write = || -> std::io::Result<()> {
             let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
-            write_tum(&mut out, &trajectory, TumFrame::Camera)?;
+            write_tum(&mut out, trajectory, TumFrame::Camera)?;
             std::io::Write::flush(&mut out)
         };
         write().map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
     }
     let c = node.counters();
     eprintln!(
-        "sim-bridge: {} s simulated in {:.2} s; {} commands taken, {} rejected, {} watchdog stops, \
-         {} collisions",
-        options.duration_s,
+        "sim-bridge: {:.3} s simulated in {:.2} s; {} commands taken, {} rejected, {} watchdog \
+         stops, {} collisions",
+        node.now_ns().saturating_sub(node.start_ns()) as f64 * 1e-9,
         started.elapsed().as_secs_f64(),
         c.commands_accepted,
         c.commands_invalid + c.commands_over_limit,

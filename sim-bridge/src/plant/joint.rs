@@ -57,6 +57,11 @@ impl CameraJoint {
         self.angle
     }
 
+    /// Puts the joint at rest at `angle` (unwrapped), as a resumed simulator starts.
+    pub fn set_angle(&mut self, angle: f64) {
+        self.angle = angle;
+    }
+
     /// Joint rate relative to the base, rad/s.
     pub fn rate(&self) -> f64 {
         self.rate

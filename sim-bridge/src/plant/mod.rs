@@ -241,6 +241,12 @@ impl Plant {
         self.wheel_angles
     }
 
+    /// Resumes an earlier simulator's joint angle (unwrapped) and cumulative rotations, at rest.
+    pub fn resume(&mut self, joint_angle: f64, odometer: RotationOdometer) {
+        self.joint.set_angle(joint_angle);
+        self.odometer = odometer;
+    }
+
     pub fn joint(&self) -> &CameraJoint {
         &self.joint
     }

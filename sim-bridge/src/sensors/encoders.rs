@@ -37,6 +37,16 @@ impl<const N: usize> EncoderModel<N> {
         }
     }
 
+    /// Continues from the `ticks` an earlier simulator last reported, with the true angles now
+    /// `true_angles`: the measured angle is put in the middle of the ticks' quantum, so the next
+    /// samples carry on from them instead of jumping back to zero.
+    pub fn resume(&mut self, ticks: [i64; N], true_angles: [f64; N]) {
+        for i in 0..N {
+            self.measured[i] = (ticks[i] as f64 + 0.5) / self.ticks_per_rad;
+            self.last_true[i] = true_angles[i];
+        }
+    }
+
     /// Ticks for the true cumulative angles `angles` (rad), and the sample's sequence number.
     pub fn sample(&mut self, angles: [f64; N]) -> ([i64; N], u64) {
         let mut ticks = [0; N];

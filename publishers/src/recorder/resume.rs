@@ -1,0 +1,39 @@
+//! Where a restarted process picks up: the recordings its earlier incarnations left in the run
+//! directory (`<stem>.mcap`, then `<stem>.1.mcap`, `<stem>.2.mcap`, …) and the last message of a
+//! topic in them, read up to each file's last intact chunk (a killed process leaves no footer).
+
+use std::path::{Path, PathBuf};
+
+use crate::message::Message;
+use crate::recorder::Recording;
+
+/// The recording file of incarnation `incarnation` (0: the first start) of process `stem`.
+pub fn incarnation_file(dir: &Path, stem: &str, incarnation: u32) -> PathBuf {
+    if incarnation == 0 {
+        dir.join(format!("{stem}.mcap"))
+    } else {
+        dir.join(format!("{stem}.{incarnation}.mcap"))
+    }
+}
+
+/// The recordings of the incarnations before `incarnation` that exist, oldest first.
+pub fn earlier_incarnations(dir: &Path, stem: &str, incarnation: u32) -> Vec<PathBuf> {
+    (0..incarnation)
+        .map(|k| incarnation_file(dir, stem, k))
+        .filter(|p| p.is_file())
+        .collect()
+}
+
+/// The last message recorded on `topic` in `paths` (later files win); files that cannot be read
+/// are skipped, and a payload of the wrong size is not taken.
+pub fn last_recorded<T: Message>(paths: &[PathBuf], topic: &str) -> Option<T> {
+    paths.iter().rev().find_map(|path| {
+        let recording = Recording::open(path).ok()?;
+        recording
+            .messages
+            .iter()
+            .rev()
+            .find(|m| m.topic == topic && m.payload.len() == std::mem::size_of::<T>())
+            .map(|m| bytemuck::pod_read_unaligned::<T>(&m.payload))
+    })
+}
