@@ -7,7 +7,8 @@
 //! pinning, timer slack), [`schedule`] (releases, skipping), [`miss_policy`] (hold, safe stop),
 //! [`latency`] (the histograms), [`inbox`] and [`ports`] (bounded, non-blocking drain),
 //! [`tick_record`] and [`recording`] (the recorder ring), [`hook`] (tests and fault injection),
-//! [`control_loop`] (the tick), [`report`] and [`hgrm`] (the outputs).
+//! [`control_loop`] (the tick), [`rt_alloc`] (the RT thread's allocation pool), [`report`] and
+//! [`hgrm`] (the outputs).
 
 pub mod clock;
 pub mod control_loop;
@@ -20,6 +21,7 @@ pub mod ports;
 pub mod privileges;
 pub mod recording;
 pub mod report;
+pub mod rt_alloc;
 pub mod schedule;
 pub mod tick_record;
 
@@ -30,5 +32,9 @@ pub use miss_policy::{MissPolicy, Mode};
 pub use privileges::{Grants, Privilege, RtSetup};
 pub use recording::{DEFAULT_RING_BYTES, RecorderTopics, TickRecorder};
 pub use report::{LATENCY_JSON, LatencyReport, hgrm_file_name, write_reports};
+pub use rt_alloc::{
+    RtAllocCounts, RtAllocError, RtAllocator, RtArenaGuard, arm_current_thread,
+    current_thread_counts, system_allocations_on_rt_thread,
+};
 pub use schedule::Schedule;
 pub use tick_record::TickRecord;
