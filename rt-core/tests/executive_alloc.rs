@@ -1,22 +1,27 @@
-//! Heap allocations per tick of the real executive after warm-up, counted by a global allocator on
-//! the loop thread: 300 ticks at 100 Hz, over the in-process transport and over iceoryx2 (the
+//! Calls into the system allocator per tick of the real executive after warm-up, counted on the
+//! loop thread under the executive's real global allocator (`RtAllocator`, as the `rt-core` binary
+//! installs it): 300 ticks at 100 Hz, over the in-process transport and over iceoryx2 (the
 //! deployed one), closed loop through an exact plant that the tick hook feeds (sensors, plan,
 //! obstacles, headings, fixes), recording into the recorder ring. The hook's own work (the
 //! stand-in sim and planner) is not counted; everything else the loop thread does is: sleep,
 //! drain, estimate, NMPC, publish, connection updates, recorder pushes, book-keeping.
 //!
-//! After 50 warm-up ticks a tick may allocate only
-//! - inside Clarabel: exactly `CLARABEL_ALLOCATIONS_PER_SOLVE` per QP started (it rebuilds its
-//!   timer tree per `solve()`);
-//! - over iceoryx2, inside iceoryx2 0.10: exactly one per message published
+//! The system allocator sits under `RtAllocator` behind a counter of its own, so the count does
+//! not trust the pool's accounting. After `WARM_UP_TICKS` a tick must make no call to it (no
+//! allocation, reallocation or free), and its pool must have served exactly what the dependencies
+//! still allocate:
+//! - inside Clarabel: `CLARABEL_ALLOCATIONS_PER_SOLVE` per QP started (it rebuilds its timer map
+//!   per `solve()`, 404 B);
+//! - over iceoryx2, inside iceoryx2 0.10: one per message published
 //!   ([`IOX2_ALLOCATIONS_PER_SEND`]: `Publisher::loan_uninit` puts each loaned sample's shared
-//!   state in a fresh reference-counted box, `ArcSyncPolicy::new`; every typed send goes through
-//!   it). The in-process transport allocates nothing.
+//!   state in a fresh reference-counted box, 48 B; every typed send goes through it). The
+//!   in-process transport allocates nothing.
 //!
-//! What else allocates, and is not counted because it is not on the loop thread: the recorder's
-//! writer thread (the MCAP writer's buffers). On the loop thread nothing else does, except failure
-//! paths (a transport error carries a `String`), which these runs do not take (their error
-//! counters are checked to be zero).
+//! So the test fails if the pool stops serving them (the system count rises) or if the accounting
+//! breaks (the pool count or the run report disagrees). What else allocates, and is not counted
+//! because it is not on the loop thread: the recorder's writer thread (the MCAP writer's buffers).
+//! On the loop thread nothing else does, except failure paths (a transport error carries a
+//! `String`), which these runs do not take (their error counters are checked to be zero).
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -30,27 +35,30 @@ use publishers::transport::ipc::IpcTransport;
 use publishers::transport::local::LocalTransport;
 use publishers::transport::{RunId, Transport};
 use rt_core::executive::{
-    ControlLoop, DEFAULT_RING_BYTES, RunLimit, TickHook, TickRecord, TickRecorder, TickStart,
+    ControlLoop, DEFAULT_RING_BYTES, RtAllocCounts, RtAllocator, RunLimit, TickHook, TickRecord,
+    TickRecorder, TickStart, WARM_UP_TICKS, current_thread_counts,
 };
 use rt_core::nmpc::CLARABEL_ALLOCATIONS_PER_SOLVE;
 use rt_core::node::ControlNode;
 
-struct Counting;
+/// The system allocator, counting the calls made into it on a counting thread.
+struct CountingSystem;
 
 thread_local! {
-    /// Set on a loop thread while it runs: only its allocations count, in its own counter (the
-    /// tests run side by side, and the recorder's writer thread allocates as it likes).
+    /// Set on a loop thread while it runs, outside its hook: only its calls count, in its own
+    /// counter (the tests run side by side, and the recorder's writer thread allocates as it
+    /// likes).
     static COUNTING: Cell<bool> = const { Cell::new(false) };
-    static ALLOCS: Cell<u64> = const { Cell::new(0) };
+    static SYSTEM_CALLS: Cell<u64> = const { Cell::new(0) };
 }
 
 fn count() {
     if COUNTING.try_with(Cell::get).unwrap_or(false) {
-        let _ = ALLOCS.try_with(|a| a.set(a.get() + 1));
+        let _ = SYSTEM_CALLS.try_with(|a| a.set(a.get() + 1));
     }
 }
 
-unsafe impl GlobalAlloc for Counting {
+unsafe impl GlobalAlloc for CountingSystem {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         count();
         unsafe { System.alloc(layout) }
@@ -67,47 +75,77 @@ unsafe impl GlobalAlloc for Counting {
     }
 
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        count();
         unsafe { System.dealloc(ptr, layout) }
     }
 }
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: RtAllocator<CountingSystem> = RtAllocator::new(CountingSystem);
 
 /// Heap allocations iceoryx2 0.10 makes per message sent (see the module comment).
 const IOX2_ALLOCATIONS_PER_SEND: u64 = 1;
 
 const TICKS: usize = 300;
-const WARM_UP: usize = 50;
+const WARM_UP: usize = WARM_UP_TICKS as usize;
 
-/// Per tick: allocations since the previous tick ended, QPs started, messages sent.
+/// One tick, from the end of the previous one.
+struct Tick {
+    /// Calls into the system allocator, by the counter under `RtAllocator`.
+    system_calls: u64,
+    /// What `RtAllocator` counted for the loop (not its hook).
+    pool: RtAllocCounts,
+    qps: u32,
+    sent: u32,
+}
+
 struct Counted<Tr: Transport> {
     driver: Driver<Tr>,
-    last: u64,
-    per_tick: Vec<(u64, u32, u32)>,
+    last_calls: u64,
+    last_pool: RtAllocCounts,
+    /// What `RtAllocator` counted inside this hook's calls.
+    in_hook: RtAllocCounts,
+    per_tick: Vec<Tick>,
+}
+
+fn arena() -> RtAllocCounts {
+    current_thread_counts().expect("the loop armed no arena on its thread")
+}
+
+impl<Tr: Transport> Counted<Tr> {
+    /// Runs `call` uncounted.
+    fn aside(&mut self, call: impl FnOnce(&mut Driver<Tr>)) {
+        COUNTING.with(|c| c.set(false));
+        let before = arena();
+        call(&mut self.driver);
+        self.in_hook = self.in_hook.plus(&arena().since(&before));
+        COUNTING.with(|c| c.set(true));
+    }
 }
 
 impl<Tr: Transport> TickHook for Counted<Tr> {
     fn before_drain(&mut self, tick: &TickStart) {
-        COUNTING.with(|c| c.set(false));
-        self.driver.before_drain(tick);
-        COUNTING.with(|c| c.set(true));
+        self.aside(|d| d.before_drain(tick));
     }
 
     fn after_tick(&mut self, record: &TickRecord) {
         COUNTING.with(|c| c.set(false));
-        let now = ALLOCS.with(Cell::get);
-        self.per_tick
-            .push((now - self.last, record.sqp_iterations, record.sent));
-        self.last = now;
-        self.driver.after_tick(record);
-        COUNTING.with(|c| c.set(true));
+        let calls = SYSTEM_CALLS.with(Cell::get);
+        let pool = arena().since(&self.in_hook);
+        self.per_tick.push(Tick {
+            system_calls: calls - self.last_calls,
+            pool: pool.since(&self.last_pool),
+            qps: record.sqp_iterations,
+            sent: record.sent,
+        });
+        (self.last_calls, self.last_pool) = (calls, pool);
+        self.aside(|d| d.after_tick(record));
     }
 }
 
-/// Runs the loop on `transport` and checks every tick after warm-up: allocations = Clarabel's per
-/// QP started + `per_send` per message published.
-fn assert_only_solver_and_transport_allocate<Tr: Transport>(
+/// Runs the loop on `transport` and checks every tick after warm-up: no call into the system
+/// allocator, and pool allocations = Clarabel's per QP started + `per_send` per message published.
+fn assert_no_system_allocator_call_after_warm_up<Tr: Transport>(
     transport: &Tr,
     label: &str,
     per_send: u64,
@@ -121,7 +159,9 @@ fn assert_only_solver_and_transport_allocate<Tr: Transport>(
     let feed = PlantFeed::new(&config, transport);
     let mut hook = Counted {
         driver: Driver::new(Some(feed), TICKS),
-        last: 0,
+        last_calls: 0,
+        last_pool: RtAllocCounts::default(),
+        in_hook: RtAllocCounts::default(),
         per_tick: Vec::with_capacity(TICKS),
     };
     COUNTING.with(|c| c.set(true));
@@ -160,7 +200,7 @@ fn assert_only_solver_and_transport_allocate<Tr: Transport>(
         stats.written
     );
     let after = &hook.per_tick[WARM_UP..];
-    let solving = after.iter().filter(|(_, qps, _)| *qps > 0).count();
+    let solving = after.iter().filter(|t| t.qps > 0).count();
     assert!(
         solving > after.len() * 4 / 5,
         "{label}: the NMPC ran on only {solving} of {} ticks: the closed loop is not moving",
@@ -174,27 +214,46 @@ fn assert_only_solver_and_transport_allocate<Tr: Transport>(
         moving > after.len() / 2,
         "{label}: the robot was commanded on only {moving} ticks"
     );
-    for (i, &(allocs, qps, sent)) in after.iter().enumerate() {
+    for (i, t) in after.iter().enumerate() {
+        let tick = WARM_UP + i;
         assert!(
-            sent >= 3,
-            "{label}: tick {}: only {sent} messages sent",
-            WARM_UP + i
+            t.sent >= 3,
+            "{label}: tick {tick}: only {} messages sent",
+            t.sent
         );
-        let allowed = u64::from(qps) * CLARABEL_ALLOCATIONS_PER_SOLVE + u64::from(sent) * per_send;
         assert_eq!(
-            allocs,
-            allowed,
-            "{label}: tick {}: {allocs} allocations with {qps} QPs started (Clarabel makes \
-             {CLARABEL_ALLOCATIONS_PER_SOLVE} each) and {sent} messages sent ({per_send} each)",
-            WARM_UP + i
+            t.system_calls, 0,
+            "{label}: tick {tick}: {} calls into the system allocator",
+            t.system_calls
+        );
+        assert_eq!(
+            (t.pool.system_allocations, t.pool.system_frees),
+            (0, 0),
+            "{label}: tick {tick}: RtAllocator counted system calls that the system did not see"
+        );
+        let expected =
+            u64::from(t.qps) * CLARABEL_ALLOCATIONS_PER_SOLVE + u64::from(t.sent) * per_send;
+        assert_eq!(
+            t.pool.pool_allocations, expected,
+            "{label}: tick {tick}: {} pool allocations with {} QPs started (Clarabel makes \
+             {CLARABEL_ALLOCATIONS_PER_SOLVE} each) and {} messages sent ({per_send} each)",
+            t.pool.pool_allocations, t.qps, t.sent
         );
     }
-    let total: u64 = after.iter().map(|(a, ..)| a).sum();
-    let sends: u64 = after.iter().map(|&(_, _, s)| u64::from(s)).sum();
+    let total = after
+        .iter()
+        .fold(RtAllocCounts::default(), |sum, t| sum.plus(&t.pool));
+    assert_eq!(
+        report.allocations_after_warm_up,
+        Some(total),
+        "{label}: the run report disagrees with the ticks"
+    );
+    let sends: u64 = after.iter().map(|t| u64::from(t.sent)).sum();
     eprintln!(
-        "{label}: {} ticks after warm-up: {total} allocations = Clarabel's + {} for {sends} \
-         sends; NMPC on {solving} ticks; {} deadline misses; {}",
+        "{label}: {} ticks after warm-up: 0 system allocator calls; {} pool allocations = \
+         Clarabel's + {} for {sends} sends; NMPC on {solving} ticks; {} deadline misses; {}",
         after.len(),
+        total.pool_allocations,
         sends * per_send,
         c.deadline_misses,
         report.grants.describe()
@@ -202,14 +261,18 @@ fn assert_only_solver_and_transport_allocate<Tr: Transport>(
 }
 
 #[test]
-fn in_process_a_tick_allocates_only_inside_clarabel_after_warm_up() {
+fn in_process_a_tick_calls_no_system_allocator_after_warm_up() {
     let transport = LocalTransport::new(&RunId::new("alloc").unwrap());
-    assert_only_solver_and_transport_allocate(&transport, "in-process", 0);
+    assert_no_system_allocator_call_after_warm_up(&transport, "in-process", 0);
 }
 
 #[test]
-fn over_iceoryx2_a_tick_allocates_only_inside_clarabel_and_iceoryx2_s_loan() {
+fn over_iceoryx2_a_tick_calls_no_system_allocator_and_the_pool_serves_each_loan() {
     let run = RunId::unique("alloc").unwrap();
     let transport = IpcTransport::new(&run, "swivel-alloc-test").unwrap();
-    assert_only_solver_and_transport_allocate(&transport, "iceoryx2", IOX2_ALLOCATIONS_PER_SEND);
+    assert_no_system_allocator_call_after_warm_up(
+        &transport,
+        "iceoryx2",
+        IOX2_ALLOCATIONS_PER_SEND,
+    );
 }

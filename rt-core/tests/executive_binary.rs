@@ -62,6 +62,12 @@ fn a_short_run_over_ipc_exits_0_with_reports_and_a_recording() {
     );
     assert_eq!(json["best_effort"], !warnings.is_empty());
     assert_eq!(json["histograms"]["tick"]["count"].as_u64().unwrap(), ticks);
+    // The binary's global allocator served the loop thread from its pool (null otherwise); a run
+    // this short ends within warm-up, so nothing is counted after it.
+    let allocations = &json["allocations_after_warm_up"];
+    for key in ["pool_allocations", "system_allocations", "system_frees"] {
+        assert_eq!(allocations[key].as_u64(), Some(0), "{key}: {json}");
+    }
     assert!(dir.join("control-wake.hgrm").exists());
 
     let rec = read_recording(&std::fs::read(dir.join("control.mcap")).unwrap());

@@ -22,7 +22,7 @@ const HISTOGRAM_FIELDS: [&str; 8] = [
     "count", "p50_us", "p90_us", "p99_us", "p99_9_us", "max_us", "mean_us", "hgrm",
 ];
 
-const TOP_LEVEL_FIELDS: [&str; 20] = [
+const TOP_LEVEL_FIELDS: [&str; 21] = [
     "node",
     "loop_rate_hz",
     "period_us",
@@ -41,6 +41,7 @@ const TOP_LEVEL_FIELDS: [&str; 20] = [
     "errors",
     "transport",
     "recorder_dropped",
+    "allocations_after_warm_up",
     "future_stamps",
     "histograms",
 ];

@@ -6,6 +6,7 @@
 //! Exit status (DESIGN §9): 0 done, 2 bad arguments or configuration, 1 runtime failure; every
 //! error is one line on stderr.
 
+use std::alloc::System;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -14,9 +15,16 @@ use model::config::{Config, ConfigFileKind, ConfigSources, Scenario, ScenarioSou
 use publishers::transport::RunId;
 use publishers::transport::ipc::IpcTransport;
 use rt_core::executive::{
-    ControlLoop, DEFAULT_RING_BYTES, LatencyReport, NoHook, RunLimit, TickRecorder, write_reports,
+    ControlLoop, DEFAULT_RING_BYTES, LatencyReport, NoHook, RtAllocator, RunLimit, TickRecorder,
+    write_reports,
 };
 use rt_core::node::ControlNode;
+
+/// The loop thread's small allocations (iceoryx2's per-send block, Clarabel's per-solve map) come
+/// from its preallocated pool, so that a tick never calls the system allocator; every other
+/// thread allocates from the system as usual.
+#[global_allocator]
+static GLOBAL: RtAllocator<System> = RtAllocator::new(System);
 
 const EXIT_BAD_INPUT: u8 = 2;
 const EXIT_RUNTIME: u8 = 1;

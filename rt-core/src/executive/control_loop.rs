@@ -4,11 +4,15 @@
 //! and diagnostics, push the tick's inputs, outputs and record into the recorder ring, then
 //! account the deadline and skip every release already past.
 //!
-//! After warm-up a tick allocates nothing on this thread except inside its dependencies, as
-//! tests/executive_alloc.rs counts exactly: Clarabel, `CLARABEL_ALLOCATIONS_PER_SOLVE` per QP
-//! started; and over iceoryx2 0.10 one small block per message sent (its `loan_uninit` boxes each
-//! sample's shared state), none in process. Failure paths (a transport error carries a message)
-//! are the only other source.
+//! After warm-up ([`WARM_UP_TICKS`]) a tick makes no call into the system allocator on this
+//! thread, over iceoryx2 as in process. Its dependencies still allocate per tick: Clarabel
+//! `CLARABEL_ALLOCATIONS_PER_SOLVE` per QP started (it rebuilds its timer map), and iceoryx2 0.10
+//! one small block per message sent (its `loan_uninit` boxes each sample's shared state); the run
+//! arms an [`rt_alloc`](super::rt_alloc) arena for its thread, which serves these from a
+//! preallocated pool when the process's global allocator is an
+//! [`RtAllocator`](super::rt_alloc::RtAllocator) (the `rt-core` binary's is). The [`RunReport`]
+//! counts both after warm-up, and tests/executive_alloc.rs checks them tick by tick. Failure paths
+//! (a transport error carries a message) are the only other source.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -24,6 +28,7 @@ use super::miss_policy::{MissPolicy, Mode};
 use super::ports::{ControlPorts, TransportCounters};
 use super::privileges::{Grants, RtSetup};
 use super::recording::TickRecorder;
+use super::rt_alloc::{self, RtAllocCounts, RtArenaGuard};
 use super::schedule::Schedule;
 use super::tick_record::TickRecord;
 use crate::nmpc::{SolveBudget, WallDeadline};
@@ -32,6 +37,16 @@ use crate::node::ControlNode;
 /// Stack the loop touches before its first tick, so that its pages are mapped (and locked, after
 /// `mlockall`) before they are needed.
 const STACK_PREFAULT_BYTES: usize = 256 * 1024;
+
+/// Ticks after which a run is warm: from then on it must not call the system allocator (caches
+/// filled, connections made, every buffer sized).
+pub const WARM_UP_TICKS: u64 = 50;
+
+/// The loop thread's allocation pool, bytes, an equal share per size class
+/// ([`rt_alloc::SIZE_CLASSES`]): 1024 blocks of 64 B, 128 of 512 B, 16 of 4 KiB. A tick holds
+/// about six blocks at once (four sends, two QPs); the rest is headroom for warm-up and for
+/// blocks kept between ticks.
+pub const RT_ARENA_BYTES: usize = 192 * 1024;
 
 /// The loop's settings, from the `rt` and `nmpc` sections.
 #[derive(Debug, Clone, PartialEq)]
@@ -112,6 +127,11 @@ pub struct RunReport {
     pub t0_ns: u64,
     /// End of the last tick.
     pub end_ns: u64,
+    /// The loop thread's own allocations (not the hook's) after [`WARM_UP_TICKS`]: from its pool
+    /// and from the system allocator (zeros for a shorter run). `None` when no pool served the
+    /// thread: the global allocator is not an [`RtAllocator`](super::rt_alloc::RtAllocator), or
+    /// the thread already had an arena, or none could be mapped.
+    pub allocations_after_warm_up: Option<RtAllocCounts>,
 }
 
 /// The control node, its ports and the loop's book-keeping.
@@ -173,7 +193,13 @@ impl<Tr: Transport> ControlLoop<Tr> {
         hook: &mut H,
     ) -> RunReport {
         let setup = RtSetup::acquire(&self.settings.rt);
+        // After mlockall, so that the arena is locked too; it faults its pages in as it is built.
+        let arena = rt_alloc::arm_current_thread(RT_ARENA_BYTES)
+            .ok()
+            .filter(|_| rt_alloc::global_allocator_serves_this_thread());
+        let mut meter = AllocMeter::new(arena.as_ref());
         prefault_stack();
+        let ticks_before = self.counters.ticks;
         let start_ns = clock::now_ns();
         let mut schedule =
             Schedule::new(start_ns + self.settings.period_ns, self.settings.period_ns);
@@ -208,7 +234,7 @@ impl<Tr: Transport> ControlLoop<Tr> {
                 release_ns,
                 wake_ns,
             };
-            hook.before_drain(&start);
+            meter.hook(|| hook.before_drain(&start));
             let mut record = self.tick(&start);
             end_ns = clock::now_ns();
             let advance = schedule.after_tick(end_ns);
@@ -220,9 +246,14 @@ impl<Tr: Transport> ControlLoop<Tr> {
             if let Some(r) = &mut self.recorder {
                 r.push_tick(&record);
             }
-            hook.after_tick(&record);
+            if self.counters.ticks - ticks_before == WARM_UP_TICKS {
+                meter.warm();
+            }
+            meter.hook(|| hook.after_tick(&record));
             skipped_before = advance.skipped;
         }
+        let allocations_after_warm_up = meter.after_warm_up();
+        drop(arena);
         let report = RunReport {
             grants: setup.grants().clone(),
             counters: self.counters,
@@ -230,6 +261,7 @@ impl<Tr: Transport> ControlLoop<Tr> {
             recorder_dropped: self.recorder.as_ref().map_or(0, TickRecorder::dropped),
             t0_ns: schedule.release_ns(0),
             end_ns,
+            allocations_after_warm_up,
         };
         drop(setup);
         report
@@ -322,6 +354,50 @@ impl<Tr: Transport> ControlLoop<Tr> {
         self.book.estimation.saturating_record(record.estimation_ns);
         self.book.nmpc.saturating_record(record.nmpc_ns);
         self.book.tick.saturating_record(record.total_ns);
+    }
+}
+
+/// Counts the loop thread's allocations less those its hook makes.
+struct AllocMeter<'a> {
+    arena: Option<&'a RtArenaGuard>,
+    /// Made inside hook calls.
+    hooks: RtAllocCounts,
+    /// The loop's own at the end of warm-up.
+    warm: Option<RtAllocCounts>,
+}
+
+impl<'a> AllocMeter<'a> {
+    fn new(arena: Option<&'a RtArenaGuard>) -> Self {
+        Self {
+            arena,
+            hooks: RtAllocCounts::default(),
+            warm: None,
+        }
+    }
+
+    fn own(&self) -> RtAllocCounts {
+        self.arena
+            .map_or_else(RtAllocCounts::default, RtArenaGuard::counts)
+            .since(&self.hooks)
+    }
+
+    fn hook(&mut self, call: impl FnOnce()) {
+        let Some(arena) = self.arena else {
+            return call();
+        };
+        let before = arena.counts();
+        call();
+        self.hooks = self.hooks.plus(&arena.counts().since(&before));
+    }
+
+    fn warm(&mut self) {
+        self.warm = Some(self.own());
+    }
+
+    fn after_warm_up(&self) -> Option<RtAllocCounts> {
+        let own = self.own();
+        self.arena
+            .map(|_| own.since(self.warm.as_ref().unwrap_or(&own)))
     }
 }
 

@@ -25,7 +25,9 @@ pub mod rt_alloc;
 pub mod schedule;
 pub mod tick_record;
 
-pub use control_loop::{ControlLoop, LoopCounters, LoopSettings, RunLimit, RunReport};
+pub use control_loop::{
+    ControlLoop, LoopCounters, LoopSettings, RT_ARENA_BYTES, RunLimit, RunReport, WARM_UP_TICKS,
+};
 pub use hook::{NoHook, TickHook, TickStart};
 pub use latency::{INPUTS, Input, LatencyBook};
 pub use miss_policy::{MissPolicy, Mode};

@@ -1,6 +1,6 @@
 //! The run's latency reports, written after the loop: `latency.json` (per histogram count, p50,
 //! p90, p99, p99.9, max and mean in µs; the miss, skip, hold and safe-stop counts; the
-//! privileges and the best-effort flag) and one `.hgrm` percentile file per histogram.
+//! privileges and the best-effort flag; the loop thread's allocations after warm-up) and one `.hgrm` percentile file per histogram.
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -15,6 +15,7 @@ use super::hgrm;
 use super::latency::{INPUTS, LatencyBook};
 use super::ports::TransportCounters;
 use super::privileges::Grants;
+use super::rt_alloc::RtAllocCounts;
 
 /// The JSON report's file name.
 pub const LATENCY_JSON: &str = "latency.json";
@@ -109,6 +110,11 @@ pub struct LatencyReport {
     pub transport: TransportSummary,
     /// Recorded messages lost to a full recorder ring.
     pub recorder_dropped: u64,
+    /// The loop thread's allocations after warm-up: `pool_allocations` (served by its
+    /// preallocated pool), `system_allocations` and `system_frees` (calls into the system
+    /// allocator, which a real-time tick must not make: 0 is right). `null` when no pool served
+    /// the thread (the process's global allocator is not the executive's `RtAllocator`).
+    pub allocations_after_warm_up: Option<RtAllocCounts>,
     /// Messages per input stamped later than their receipt (not in the age histograms).
     pub future_stamps: BTreeMap<&'static str, u64>,
     /// `wake`, `estimation`, `nmpc`, `tick` and `age/<topic>` per input, in µs.
@@ -142,6 +148,7 @@ impl LatencyReport {
             },
             transport: run.transport.into(),
             recorder_dropped: run.recorder_dropped,
+            allocations_after_warm_up: run.allocations_after_warm_up,
             future_stamps: INPUTS
                 .iter()
                 .map(|&i| (i.topic(), book.future_stamps[i as usize]))
