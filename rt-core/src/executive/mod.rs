@@ -7,7 +7,8 @@
 //! pinning, timer slack), [`schedule`] (releases, skipping), [`miss_policy`] (hold, safe stop),
 //! [`latency`] (the histograms), [`inbox`] and [`ports`] (bounded, non-blocking drain),
 //! [`tick_record`] and [`recording`] (the recorder ring), [`hook`] (tests and fault injection),
-//! [`control_loop`] (the tick), [`report`] and [`hgrm`] (the outputs).
+//! [`control_loop`] (the tick), [`rt_alloc`] (the RT thread's allocation pool), [`report`] and
+//! [`hgrm`] (the outputs).
 
 pub mod clock;
 pub mod control_loop;
@@ -21,10 +22,13 @@ pub mod ports;
 pub mod privileges;
 pub mod recording;
 pub mod report;
+pub mod rt_alloc;
 pub mod schedule;
 pub mod tick_record;
 
-pub use control_loop::{ControlLoop, LoopCounters, LoopSettings, RunLimit, RunReport};
+pub use control_loop::{
+    ControlLoop, LoopCounters, LoopSettings, RT_ARENA_BYTES, RunLimit, RunReport, WARM_UP_TICKS,
+};
 pub use hook::{NoHook, TickHook, TickStart};
 pub use latency::{INPUTS, Input, LatencyBook};
 pub use miss_policy::{MissPolicy, Mode};
@@ -32,5 +36,9 @@ pub use output_hash::OutputHash;
 pub use privileges::{Grants, Privilege, RtSetup};
 pub use recording::{DEFAULT_RING_BYTES, RecorderTopics, TickRecorder};
 pub use report::{LATENCY_JSON, LatencyReport, hgrm_file_name, write_reports};
+pub use rt_alloc::{
+    RtAllocCounts, RtAllocError, RtAllocator, RtArenaGuard, arm_current_thread,
+    current_thread_counts, system_allocations_on_rt_thread,
+};
 pub use schedule::Schedule;
 pub use tick_record::TickRecord;
