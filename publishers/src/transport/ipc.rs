@@ -43,6 +43,10 @@ impl IpcTransport {
             .signal_handling_mode(SignalHandlingMode::Disabled)
             .create::<ipc::Service>()
             .map_err(|e| fail(format!("{e:?}")))?;
+        // iceoryx2 makes some of a node's files readable by others (the `.global_mgmt` segment
+        // 0666): a run's files are the owner's only.
+        crate::transport::run_files::restrict_run_files(run)
+            .map_err(|e| fail(format!("cannot make the run's files owner-only: {e}")))?;
         Ok(IpcTransport {
             node,
             run: run.clone(),
@@ -96,8 +100,8 @@ pub fn run_file_prefix(run: &RunId) -> String {
 /// permission checks) and two runs share no management segment.
 fn run_config(run: &RunId) -> Result<Config, String> {
     let mut config = Config::default();
-    config.global.prefix = FileName::new(run_file_prefix(run).as_bytes())
-        .map_err(|e| format!("run prefix: {e:?}"))?;
+    config.global.prefix =
+        FileName::new(run_file_prefix(run).as_bytes()).map_err(|e| format!("run prefix: {e:?}"))?;
     Ok(config)
 }
 
