@@ -123,6 +123,9 @@ pub fn run(args: &Args) -> ExitCode {
 /// Checks the input, makes the run directory and writes its config and route; returns the
 /// children to start.
 fn prepare(args: &Args) -> Result<(RunId, PathBuf, Vec<ChildSpec>), String> {
+    // Every file of the run (the supervisor's and, inherited, the children's) is owner-only.
+    // SAFETY: umask only changes this process's file-creation mask.
+    unsafe { libc::umask(0o077) };
     let scene = args.scene.resolve()?;
     let programs = [
         sibling("sim-bridge")?,
