@@ -1,0 +1,138 @@
+//! Helpers for tests that start `swivel run` with the real binaries: finding (or building) them,
+//! reading `processes.json`, signalling children, and listing a run's shared-memory files.
+#![allow(dead_code)] // each test file uses a part
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// Generous bound for waits on processes (not a timing assertion: only a hang fails it).
+pub const PATIENCE: Duration = Duration::from_secs(120);
+
+/// `target/<profile>/`, where cargo puts every workspace binary.
+pub fn bin_dir() -> PathBuf {
+    let exe = std::env::current_exe().expect("test executable path");
+    let deps = exe.parent().expect("deps dir");
+    deps.parent().expect("profile dir").to_path_buf()
+}
+
+/// The path of binary `name` of package `package`, built if missing.
+pub fn binary(package: &str, name: &str) -> PathBuf {
+    let path = bin_dir().join(name);
+    if !path.is_file() {
+        let status = Command::new(env!("CARGO"))
+            .args(["build", "-p", package, "--bin", name])
+            .status()
+            .expect("run cargo build");
+        assert!(
+            status.success() && path.is_file(),
+            "{name} is missing in {} and could not be built; run `cargo build --workspace --bins`",
+            bin_dir().display()
+        );
+    }
+    path
+}
+
+/// Makes sure all four binaries exist; returns swivel's path.
+pub fn swivel() -> PathBuf {
+    binary("sim-bridge", "sim-bridge");
+    binary("rt-core", "rt-core");
+    binary("planner", "planner");
+    PathBuf::from(env!("CARGO_BIN_EXE_swivel"))
+}
+
+/// A fresh run directory path under the system's temporary directory (not created).
+pub fn run_dir(label: &str) -> PathBuf {
+    let base = std::env::temp_dir().join(format!("swivel-test-{label}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    std::fs::create_dir_all(&base).unwrap();
+    base.join("run")
+}
+
+/// Starts `swivel run ARGS --out DIR` with stdout piped.
+pub fn start_run(dir: &Path, args: &[&str]) -> Child {
+    Command::new(swivel())
+        .arg("run")
+        .args(args)
+        .arg("--out")
+        .arg(dir)
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("start swivel run")
+}
+
+/// `processes.json` of the run in `dir`, once it exists.
+pub fn processes(dir: &Path) -> Option<serde_json::Value> {
+    let text = std::fs::read_to_string(dir.join("processes.json")).ok()?;
+    serde_json::from_str(&text).ok()
+}
+
+/// The child `name` of `processes.json`.
+pub fn child<'a>(p: &'a serde_json::Value, name: &str) -> &'a serde_json::Value {
+    p["children"]
+        .as_array()
+        .and_then(|c| c.iter().find(|c| c["name"] == name))
+        .unwrap_or_else(|| panic!("no {name} in processes.json: {p}"))
+}
+
+/// Waits until `ready(processes.json)` holds.
+pub fn wait_for(
+    dir: &Path,
+    what: &str,
+    ready: impl Fn(&serde_json::Value) -> bool,
+) -> serde_json::Value {
+    let start = Instant::now();
+    loop {
+        if let Some(p) = processes(dir)
+            && ready(&p)
+        {
+            return p;
+        }
+        assert!(
+            start.elapsed() < PATIENCE,
+            "never saw {what} in {}",
+            dir.display()
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+/// Waits until all three children are running.
+pub fn wait_all_running(dir: &Path) -> serde_json::Value {
+    wait_for(dir, "three running children", |p| {
+        p["children"].as_array().is_some_and(|c| {
+            c.len() == 3 && c.iter().all(|c| c["running"] == true && c["pid"].is_u64())
+        })
+    })
+}
+
+/// Waits for `child` to exit, at most [`PATIENCE`]; its exit code (None: killed by a signal).
+pub fn wait_exit(child: &mut Child) -> Option<i32> {
+    let start = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            return status.code();
+        }
+        if start.elapsed() > PATIENCE {
+            let _ = child.kill();
+            panic!("swivel run did not exit");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+pub fn signal(pid: u64, signal: libc::c_int) {
+    // SAFETY: kill with a plain pid and signal number.
+    unsafe { libc::kill(pid as libc::pid_t, signal) };
+}
+
+/// Every shared-memory and iceoryx2 file of run `run_id` still on the machine.
+pub fn shm_files(run_id: &str) -> Vec<PathBuf> {
+    let run = publishers::transport::RunId::new(run_id).unwrap();
+    publishers::transport::run_files::run_files(&run).unwrap()
+}
+
+/// Whether process `pid` still runs (a zombie counts as gone).
+pub fn alive(pid: u64) -> bool {
+    publishers::lockstep::process_alive(pid as u32)
+}

@@ -1,0 +1,166 @@
+//! `swivel run` with the real binaries in real time: bad input, a completed run and its files,
+//! Ctrl-C, a killed planner restarted and resuming, two runs side by side, and owner-only files.
+
+mod common;
+
+use std::os::unix::fs::PermissionsExt;
+use std::process::Command;
+
+use common::*;
+use publishers::Message;
+use publishers::msg::plan::Plan;
+
+#[test]
+fn bad_input_is_one_line_and_exit_2() {
+    for args in [
+        &["run", "--route", "/nonexistent"][..],
+        &["run", "--world", "no_such_world"][..],
+    ] {
+        let out = Command::new(swivel()).args(args).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(stderr.lines().count(), 1, "{args:?}: {stderr}");
+        assert!(stderr.starts_with("swivel run: "), "{stderr}");
+    }
+}
+
+#[test]
+fn a_realtime_run_completes_and_leaves_no_shared_memory() {
+    let dir = run_dir("complete");
+    let mut run = start_run(&dir, &["--realtime", "--duration", "3", "--json"]);
+    assert_eq!(wait_exit(&mut run), Some(0));
+    let p = processes(&dir).expect("processes.json");
+    assert_eq!(p["completed"], true);
+    for name in ["sim-bridge", "rt-core", "planner"] {
+        let c = child(&p, name);
+        assert!(c["pid"].is_u64(), "{name}: {c}");
+        assert_eq!(c["restarts"], 0);
+        let started = format!("{name}: started pid {}", c["pid"]);
+        let events = std::fs::read_to_string(dir.join("events.log")).unwrap();
+        assert!(events.contains(&started), "{events}");
+    }
+    for f in ["planner.mcap", "control.mcap", "config.toml", "route.toml"] {
+        assert!(dir.join(f).is_file(), "{f} missing");
+    }
+    let json: serde_json::Value = {
+        let mut s = String::new();
+        std::io::Read::read_to_string(run.stdout.as_mut().unwrap(), &mut s).unwrap();
+        serde_json::from_str(s.trim()).expect("one JSON object on stdout")
+    };
+    assert_eq!(json["completed"], true);
+    let id = p["run_id"].as_str().unwrap();
+    assert_eq!(shm_files(id), Vec::<std::path::PathBuf>::new());
+}
+
+#[test]
+fn sigint_stops_everything_with_exit_130() {
+    let dir = run_dir("sigint");
+    let mut run = start_run(&dir, &["--realtime", "--duration", "60"]);
+    let p = wait_all_running(&dir);
+    signal(u64::from(run.id()), libc::SIGINT);
+    assert_eq!(wait_exit(&mut run), Some(130));
+    for name in ["sim-bridge", "rt-core", "planner"] {
+        let pid = child(&p, name)["pid"].as_u64().unwrap();
+        assert!(!alive(pid), "{name} ({pid}) still runs");
+    }
+    assert_eq!(
+        shm_files(p["run_id"].as_str().unwrap()),
+        Vec::<std::path::PathBuf>::new()
+    );
+}
+
+#[test]
+fn a_killed_planner_is_restarted_and_resumes_the_tour() {
+    let dir = run_dir("restart");
+    let mut run = start_run(&dir, &["--realtime", "--duration", "8"]);
+    let p = wait_all_running(&dir);
+    // Plan 1 is durable once its chunk is closed; wait for it before the kill.
+    let first = dir.join("planner.mcap");
+    let start = std::time::Instant::now();
+    while plans(&first).is_empty() {
+        assert!(start.elapsed() < PATIENCE, "planner recorded no plan");
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let pid = child(&p, "planner")["pid"].as_u64().unwrap();
+    signal(pid, libc::SIGKILL);
+    let p = wait_for(&dir, "the planner restarted", |p| {
+        child(p, "planner")["restarts"] == 1 && child(p, "planner")["running"] == true
+    });
+    assert_eq!(wait_exit(&mut run), Some(0));
+    assert_eq!(
+        child(&p, "planner")["restart_reasons"][0],
+        "exited signal 9"
+    );
+    let events = std::fs::read_to_string(dir.join("events.log")).unwrap();
+    assert!(events.contains("planner: exited signal 9"), "{events}");
+    assert!(
+        events.contains("planner: restarting after 100 ms"),
+        "{events}"
+    );
+    let resumed = plans(&dir.join("planner.1.mcap"));
+    assert!(
+        resumed.first().is_some_and(|p| p.plan_id > 1),
+        "the restarted planner began with plan ids {:?}",
+        resumed.iter().map(|p| p.plan_id).collect::<Vec<_>>()
+    );
+}
+
+fn plans(path: &std::path::Path) -> Vec<Plan> {
+    let Ok(bytes) = std::fs::read(path) else {
+        return Vec::new();
+    };
+    publishers::recorder::read_recording(&bytes)
+        .messages
+        .iter()
+        .filter(|m| m.type_name == Plan::TYPE_NAME)
+        .filter_map(|m| bytemuck::try_pod_read_unaligned(&m.payload).ok())
+        .collect()
+}
+
+#[test]
+fn two_runs_at_once_complete_with_disjoint_shared_memory() {
+    let dirs = [run_dir("twin-a"), run_dir("twin-b")];
+    let mut runs: Vec<_> = dirs
+        .iter()
+        .map(|d| start_run(d, &["--realtime", "--duration", "3"]))
+        .collect();
+    let ps: Vec<_> = dirs.iter().map(|d| wait_all_running(d)).collect();
+    let files: Vec<Vec<_>> = ps
+        .iter()
+        .map(|p| shm_files(p["run_id"].as_str().unwrap()))
+        .collect();
+    assert_ne!(ps[0]["run_id"], ps[1]["run_id"]);
+    assert!(!files[0].is_empty() && !files[1].is_empty());
+    assert!(files[0].iter().all(|f| !files[1].contains(f)));
+    for r in &mut runs {
+        assert_eq!(wait_exit(r), Some(0));
+    }
+}
+
+#[test]
+fn every_file_of_a_run_is_owner_only() {
+    let dir = run_dir("modes");
+    let mut run = start_run(&dir, &["--realtime", "--duration", "4"]);
+    let p = wait_all_running(&dir);
+    // Let every process create its services before looking.
+    std::thread::sleep(std::time::Duration::from_secs(1));
+    let files = shm_files(p["run_id"].as_str().unwrap());
+    assert!(
+        files
+            .iter()
+            .any(|f| f.to_string_lossy().ends_with(".global_mgmt"))
+    );
+    let mut run_dir_files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    run_dir_files.push(dir.clone());
+    for f in files.iter().chain(&run_dir_files) {
+        let Ok(meta) = std::fs::symlink_metadata(f) else {
+            continue; // removed meanwhile
+        };
+        let mode = meta.permissions().mode() & 0o777;
+        assert_eq!(mode & 0o077, 0, "{} has mode {mode:o}", f.display());
+    }
+    assert_eq!(wait_exit(&mut run), Some(0));
+}
