@@ -22,7 +22,7 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use iceoryx2::port::listener::Listener;
+use iceoryx2::port::listener::{Listener, ListenerWaitError};
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::prelude::*;
 
@@ -153,18 +153,20 @@ fn listener_of(
         })
 }
 
+/// Sleeps on `listener` for at most one wait slice. A signal interrupting the wait is not a
+/// failure: the caller looks at its stop flag next.
 fn sleep_on(
     listener: &Listener<ipc::Service>,
     name: &str,
     run: &crate::transport::RunId,
 ) -> Result<(), TransportError> {
-    listener
-        .timed_wait(|_| {}, WAIT_SLICE)
-        .map(|_| ())
-        .map_err(|e| TransportError::Receive {
+    match listener.timed_wait(|_| {}, WAIT_SLICE) {
+        Ok(_) | Err(ListenerWaitError::InterruptSignal) => Ok(()),
+        Err(e) => Err(TransportError::Receive {
             service: run.service_name(name),
             reason: format!("{e:?}"),
-        })
+        }),
+    }
 }
 
 fn wake(notifier: &Notifier<ipc::Service>) {
@@ -542,7 +544,7 @@ impl StepSchedule {
             MemberId::Control => self.control_period_ns,
             MemberId::Planner => self.planner_period_ns,
         };
-        now_ns % period == 0
+        now_ns.is_multiple_of(period)
     }
 
     /// The first instant at or after `t_ns` at which every member is due: where a restarted

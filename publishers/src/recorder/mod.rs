@@ -20,8 +20,8 @@ mod error;
 mod frame;
 mod producer;
 mod reader;
-mod resume;
 mod records;
+mod resume;
 mod sink;
 mod thread;
 mod typed;
@@ -29,8 +29,8 @@ mod writer;
 
 pub use error::RecordingError;
 pub use producer::RecorderProducer;
-pub use resume::{earlier_incarnations, incarnation_file, last_recorded};
 pub use reader::{RecordedMessage, Recording, RecordingEnd, read_recording};
+pub use resume::{earlier_incarnations, incarnation_file, last_recorded};
 pub use thread::{Recorder, RecorderHandle, RecorderStats};
 pub use writer::{DEFAULT_CHUNK_SIZE, RecordingOptions, RecordingWriter, TopicId};
 

@@ -262,7 +262,8 @@ fn run(args: Args) -> Result<String, Failure> {
     // A restart starts a fresh estimate where the last recorded one was.
     let earlier = earlier_incarnations(&out, RECORDING_STEM, args.incarnation);
     let resumed: Option<State> = last_recorded(&earlier, topic::STATE.name);
-    let (pose, camera_angle) = resumed.map_or((args.start, 0.0), |s| (s.robot_pose, s.camera_angle));
+    let (pose, camera_angle) =
+        resumed.map_or((args.start, 0.0), |s| (s.robot_pose, s.camera_angle));
     let node = ControlNode::new(&config, pose, camera_angle).map_err(bad_input)?;
     let recording = incarnation_file(&out, RECORDING_STEM, args.incarnation);
 
@@ -283,7 +284,15 @@ fn run(args: Args) -> Result<String, Failure> {
         );
     }
     if args.lockstep {
-        return run_lockstep(&args, &run, &out, control, &transport, recorder_handle, &recording);
+        return run_lockstep(
+            &args,
+            &run,
+            &out,
+            control,
+            &transport,
+            recorder_handle,
+            &recording,
+        );
     }
 
     let limit = RunLimit {
@@ -325,16 +334,12 @@ fn run_lockstep(
     let mut member =
         Member::new(transport, MemberId::Control, args.incarnation, 0).map_err(runtime)?;
     let (mut first_ns, mut last_ns) = (None, 0);
-    loop {
-        match member.wait(&STOP).map_err(runtime)? {
-            Barrier::Step(now_ns) => {
-                control.step_simulated(now_ns);
-                member.done(now_ns).map_err(runtime)?;
-                first_ns.get_or_insert(now_ns);
-                last_ns = now_ns;
-            }
-            Barrier::End | Barrier::Interrupted => break,
-        }
+    // Barrier::End or Barrier::Interrupted end the run.
+    while let Barrier::Step(now_ns) = member.wait(&STOP).map_err(runtime)? {
+        control.step_simulated(now_ns);
+        member.done(now_ns).map_err(runtime)?;
+        first_ns.get_or_insert(now_ns);
+        last_ns = now_ns;
     }
     if let Some(h) = recorder_handle {
         h.finish()

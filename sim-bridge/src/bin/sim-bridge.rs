@@ -172,9 +172,9 @@ fn parse(args: &[String]) -> Result<Options, String> {
             "--out" => options.out = Some(PathBuf::from(value()?)),
             "--incarnation" => {
                 let v = value()?;
-                options.incarnation = v
-                    .parse()
-                    .map_err(|_| format!("--incarnation expects a non-negative integer, got {v:?}"))?;
+                options.incarnation = v.parse().map_err(|_| {
+                    format!("--incarnation expects a non-negative integer, got {v:?}")
+                })?;
             }
             "--config" => options.configs.push(PathBuf::from(value()?)),
             "--scenario" => {
@@ -209,7 +209,6 @@ fn load(options: &Options) -> Result<(Config, World, StartPose), String> {
     let start = world.start_pose(options.start).map_err(|e| e.to_string())?;
     Ok((config, world, start))
 }
-
 
 static STOP: AtomicBool = AtomicBool::new(false);
 
@@ -288,9 +287,15 @@ impl SimRecording {
             },
         )
         .map_err(fail)?;
-        let truth = writer.add_message_topic(&topic::GROUND_TRUTH).map_err(fail)?;
-        let wheels = writer.add_message_topic(&topic::ENCODERS_WHEELS).map_err(fail)?;
-        let joint = writer.add_message_topic(&topic::ENCODERS_CAMERA).map_err(fail)?;
+        let truth = writer
+            .add_message_topic(&topic::GROUND_TRUTH)
+            .map_err(fail)?;
+        let wheels = writer
+            .add_message_topic(&topic::ENCODERS_WHEELS)
+            .map_err(fail)?;
+        let joint = writer
+            .add_message_topic(&topic::ENCODERS_CAMERA)
+            .map_err(fail)?;
         let commands = writer.add_message_topic(&topic::CMD_MOTORS).map_err(fail)?;
         let (mut producer, handle) = Recorder::spawn(writer, RING_BYTES).map_err(fail)?;
         producer.set_lossless(lossless);
