@@ -13,8 +13,9 @@
 //! counted) if [`Message::validate`] fails (NaN, ±∞, beyond the message's physical range) or if a
 //! wheel rate exceeds `robot.wheel_rate_limit`; a command whose header equals the last accepted
 //! one's is a repeat, not a new command. The plant keeps applying the last accepted command until
-//! `robot.motor_watchdog` has passed since it was received; then the wheels and the joint are
-//! commanded to zero (counted once per stop) until a new valid command arrives.
+//! `robot.motor_watchdog` has passed since it was received; then the wheels and the joint brake to
+//! a dead stop and stay commanded to zero (counted once per stop) until a new valid command
+//! arrives.
 //!
 //! # Ground truth
 //! [`SimNode::ground_truth`] is the true state after the last step; the `ground_truth` topic
@@ -550,6 +551,9 @@ impl SimNode {
                 if !state.stopped {
                     state.stopped = true;
                     self.counters.watchdog_stops += 1;
+                    // A motor driver's watchdog brakes: the wheels and the joint stop dead
+                    // rather than coast down under their speed controllers.
+                    self.plant.brake();
                 }
                 zero_rates()
             }

@@ -30,6 +30,10 @@ pub struct Args {
     /// Wall clock (CLOCK_MONOTONIC) instead of the simulation's lockstep barrier
     #[arg(long)]
     realtime: bool,
+    /// Delay before a crashed child's first restart, ms (doubles per restart, at most 2 s);
+    /// longer delays make fault drills show the stale-input and watchdog stops
+    #[arg(long, value_name = "MS", default_value_t = 100)]
+    restart_delay_ms: u64,
 }
 
 /// What `--json` prints.
@@ -78,7 +82,12 @@ pub fn run(args: &Args) -> ExitCode {
         },
         dir.display()
     ));
-    let outcome = match supervise(&run, &dir, children) {
+    let outcome = match supervise(
+        &run,
+        &dir,
+        children,
+        std::time::Duration::from_millis(args.restart_delay_ms),
+    ) {
         Ok(o) => o,
         Err(message) => {
             say(&format!("swivel run: {message}"));

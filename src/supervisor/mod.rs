@@ -19,8 +19,6 @@ use state::{ProcessesFile, RunLog};
 
 /// Restarts allowed per child before the run is given up.
 pub const MAX_RESTARTS: u32 = 5;
-/// First restart delay; it doubles per restart up to [`BACKOFF_MAX`].
-const BACKOFF_FIRST: Duration = Duration::from_millis(100);
 const BACKOFF_MAX: Duration = Duration::from_secs(2);
 /// How long children get between SIGTERM and SIGKILL.
 const STOP_GRACE: Duration = Duration::from_secs(5);
@@ -91,10 +89,8 @@ fn describe(status: ExitStatus) -> String {
     }
 }
 
-fn backoff(restart: u32) -> Duration {
-    BACKOFF_FIRST
-        .saturating_mul(1 << restart.min(10))
-        .min(BACKOFF_MAX)
+fn backoff(first: Duration, restart: u32) -> Duration {
+    first.saturating_mul(1 << restart.min(10)).min(BACKOFF_MAX)
 }
 
 fn spawn(spec: &ChildSpec, incarnation: u32) -> std::io::Result<Child> {
@@ -117,7 +113,14 @@ fn spawn(spec: &ChildSpec, incarnation: u32) -> std::io::Result<Child> {
 
 /// Runs `children` for run `run` in `dir` until the time master completes, a child fails beyond
 /// [`MAX_RESTARTS`], or a signal. The run directory must exist.
-pub fn supervise(run: &RunId, dir: &Path, children: Vec<ChildSpec>) -> Result<Outcome, String> {
+/// `first_backoff` is the delay before a child's first restart (doubling per restart, at most
+/// [`BACKOFF_MAX`]).
+pub fn supervise(
+    run: &RunId,
+    dir: &Path,
+    children: Vec<ChildSpec>,
+    first_backoff: Duration,
+) -> Result<Outcome, String> {
     let started = Instant::now();
     let mut log = RunLog::create(dir, started)
         .map_err(|e| format!("cannot create {}: {e}", dir.join("events.log").display()))?;
@@ -208,7 +211,7 @@ pub fn supervise(run: &RunId, dir: &Path, children: Vec<ChildSpec>) -> Result<Ou
                 );
                 verdict = Some(1);
             } else {
-                let delay = backoff(r.state.restarts);
+                let delay = backoff(first_backoff, r.state.restarts);
                 r.state.restarts += 1;
                 r.state
                     .restart_reasons

@@ -430,6 +430,7 @@ fn run(options: &Options, node: SimNode, control_rate_hz: f64) -> Result<(), Str
     let started = Instant::now();
     // Lockstep pacing while a member is missing: (wall instant, simulated ns) when it began.
     let mut degraded: Option<(Instant, u64)> = None;
+    let mut last_complete = (Instant::now(), now_ns);
     while now_ns - mono_offset_ns < end_ns && !STOP.load(Ordering::Relaxed) {
         now_ns += STEP_NS;
         if options.clock == Clock::Realtime {
@@ -470,8 +471,11 @@ fn run(options: &Options, node: SimNode, control_rate_hz: f64) -> Result<(), Str
             log_events(master);
             if master.all_present() {
                 degraded = None;
+                last_complete = (Instant::now(), now_ns);
             } else {
-                let (since, at_ns) = *degraded.get_or_insert((Instant::now(), now_ns));
+                // Paced from the last instant every member answered, so the time it took to
+                // notice the loss counts as simulated time too.
+                let (since, at_ns) = *degraded.get_or_insert(last_complete);
                 let ahead = Duration::from_nanos(now_ns - at_ns).saturating_sub(since.elapsed());
                 if !ahead.is_zero() {
                     std::thread::sleep(ahead);

@@ -57,6 +57,14 @@ impl CameraJoint {
         self.angle
     }
 
+    /// Stops the joint dead where it is.
+    pub fn brake(&mut self) {
+        self.rate = 0.0;
+        self.integral = 0.0;
+        self.previous_error = 0.0;
+        self.waiting = None;
+    }
+
     /// Puts the joint at rest at `angle` (unwrapped), as a resumed simulator starts.
     pub fn set_angle(&mut self, angle: f64) {
         self.angle = angle;

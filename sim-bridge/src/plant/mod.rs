@@ -241,6 +241,13 @@ impl Plant {
         self.wheel_angles
     }
 
+    /// Stops the wheels and the joint dead (the motor watchdog's brake).
+    pub fn brake(&mut self) {
+        self.motors.stop();
+        self.joint.brake();
+        self.twist = [0.0; 3];
+    }
+
     /// Resumes an earlier simulator's joint angle (unwrapped) and cumulative rotations, at rest.
     pub fn resume(&mut self, joint_angle: f64, odometer: RotationOdometer) {
         self.joint.set_angle(joint_angle);

@@ -1,0 +1,257 @@
+//! `swivel run` in multi-process lockstep (the default), with the real binaries: its control outputs
+//! are bit-identical to the in-process lockstep run (`swivel explore`) of the same seed and config,
+//! the robot reaches the route's waypoints, and a kill -9 of each process is survived (the robot
+//! stops, the process is restarted, the run completes).
+
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::Duration;
+
+use common::{child, run_dir, start_run, swivel, wait_all_running, wait_exit};
+use publishers::msg::control::MotorCommand;
+use publishers::msg::ground_truth::GroundTruth;
+use publishers::msg::plan::Obstacles;
+use publishers::recorder::{Recording, incarnation_file};
+
+const ROUTE: &str = "configs/routes/apartment_tour.toml";
+
+/// Every message of `topic` in the recordings `<stem>.mcap`, `<stem>.1.mcap`, … of `dir`, in order.
+fn recorded<T: bytemuck::Pod>(dir: &Path, stem: &str, topic: &str) -> Vec<T> {
+    let mut out = Vec::new();
+    for k in 0..10 {
+        let path = incarnation_file(dir, stem, k);
+        let Ok(recording) = Recording::open(&path) else {
+            continue;
+        };
+        out.extend(
+            recording
+                .messages
+                .iter()
+                .filter(|m| m.topic == topic)
+                .map(|m| bytemuck::pod_read_unaligned::<T>(&m.payload)),
+        );
+    }
+    out
+}
+
+fn json_file(path: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap()
+}
+
+fn speed(g: &GroundTruth) -> f64 {
+    g.twist[0].hypot(g.twist[1]) + g.twist[2].abs() * 0.17
+}
+
+#[test]
+fn lockstep_run_is_bit_identical_to_in_process_and_reaches_waypoints() {
+    let explore_dir = run_dir("identity-explore");
+    let out = Command::new(swivel())
+        .args([
+            "explore",
+            "--duration",
+            "30",
+            "--route",
+            ROUTE,
+            "--json",
+            "--out",
+        ])
+        .arg(&explore_dir)
+        .stderr(Stdio::null())
+        .output()
+        .expect("run swivel explore");
+    assert!(out.status.success(), "swivel explore failed");
+    let explore: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+
+    let dir = run_dir("identity-run");
+    let mut run = start_run(&dir, &["--duration", "30", "--route", ROUTE]);
+    assert_eq!(wait_exit(&mut run), Some(0), "swivel run failed");
+    let control = json_file(&dir.join("control.json"));
+    assert_eq!(control["executive"], "multi-process lockstep");
+    assert_eq!(control["ticks"], 3000);
+    assert_eq!(explore["control_ticks"], 3000);
+    assert_eq!(
+        control["output_hash"], explore["control_hash"],
+        "the three-process lockstep run's control outputs differ from the in-process run's"
+    );
+
+    // The robot really drove the route: the true trajectory passes the first waypoints.
+    let truth: Vec<GroundTruth> = recorded(&dir, "sim", "ground_truth");
+    assert_eq!(truth.len(), 3000, "one ground truth per 10 ms");
+    let route = planner::route::Route::load(Path::new(ROUTE)).unwrap();
+    let visited = route
+        .waypoints
+        .iter()
+        .take_while(|w| {
+            truth
+                .iter()
+                .any(|g| (g.pose[0] - w.position[0]).hypot(g.pose[1] - w.position[1]) < 0.25)
+        })
+        .count();
+    assert!(
+        visited >= 3,
+        "only the first {visited} route waypoints were reached in 30 s"
+    );
+    assert!(explore["waypoints_visited"].as_u64().unwrap() >= 3);
+}
+
+/// Starts a 40 s lockstep run, kills `name` with SIGKILL once the run is a few seconds in, and
+/// waits for the run to complete; returns the run directory. While a member is gone the sim runs
+/// at wall-clock pace, so the 1 s restart delay is about 1 s of simulated time.
+fn run_and_kill(name: &str) -> std::path::PathBuf {
+    let dir = run_dir(&format!("kill-{name}"));
+    // A 1 s restart delay: long enough for the stale-input and watchdog stops to show.
+    let mut run = start_run(
+        &dir,
+        &[
+            "--duration",
+            "40",
+            "--route",
+            ROUTE,
+            "--restart-delay-ms",
+            "1000",
+        ],
+    );
+    let p = wait_all_running(&dir);
+    // Let the run get going: the sim has recorded a few seconds of ground truth.
+    let start = std::time::Instant::now();
+    while recorded::<GroundTruth>(&dir, "sim", "ground_truth").len() < 300 {
+        assert!(
+            start.elapsed() < common::PATIENCE,
+            "the run does not advance"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let pid = child(&p, name)["pid"].as_u64().unwrap();
+    common::signal(pid, libc::SIGKILL);
+    assert_eq!(wait_exit(&mut run), Some(0), "the run did not complete");
+    let p = common::processes(&dir).unwrap();
+    assert_eq!(
+        child(&p, name)["restarts"],
+        1,
+        "{name} was not restarted once"
+    );
+    for other in ["sim-bridge", "rt-core", "planner"] {
+        if other != name {
+            assert_eq!(child(&p, other)["restarts"], 0, "{other} restarted too");
+        }
+    }
+    let events = std::fs::read_to_string(dir.join("events.log")).unwrap();
+    assert!(
+        events.contains(&format!("{name}: exited signal 9")),
+        "{events}"
+    );
+    dir
+}
+
+/// The first ground truth at or after `t_ns`.
+fn truth_at(truth: &[GroundTruth], t_ns: u64) -> &GroundTruth {
+    truth
+        .iter()
+        .find(|g| g.header.stamp_ns >= t_ns)
+        .expect("ground truth after the instant")
+}
+
+#[test]
+fn rt_core_killed_in_lockstep_the_watchdog_stops_the_robot_and_the_restart_drives_on() {
+    let dir = run_and_kill("rt-core");
+    let commands: Vec<MotorCommand> = recorded(&dir, "sim", "cmd/motors");
+    // The restarted rt-core numbers its commands from 0 again.
+    let restart = commands
+        .windows(2)
+        .position(|w| w[1].header.seq < w[0].header.seq)
+        .expect("commands of a restarted rt-core");
+    let last_old = commands[restart].header.stamp_ns;
+    let first_new = commands[restart + 1].header.stamp_ns;
+    let truth: Vec<GroundTruth> = recorded(&dir, "sim", "ground_truth");
+    let stopped = truth_at(&truth, last_old + 110_000_000);
+    assert!(
+        stopped.header.stamp_ns < first_new,
+        "rt-core was back within 110 ms of simulated time: no gap to test"
+    );
+    assert!(
+        speed(stopped) < 1e-9,
+        "robot still moving 110 ms after the last command: {:?}",
+        stopped.twist
+    );
+    // ... and it drives again under the restarted controller.
+    assert!(
+        truth
+            .iter()
+            .filter(
+                |g| g.header.stamp_ns > first_new && g.header.stamp_ns < first_new + 5_000_000_000
+            )
+            .any(|g| speed(g) > 0.01),
+        "did not move again within 5 s of the restart"
+    );
+    assert!(dir.join("control.1.json").is_file());
+}
+
+#[test]
+fn planner_killed_in_lockstep_the_robot_holds_then_resumes() {
+    let dir = run_and_kill("planner");
+    // The obstacles rt-core consumed (its recording is complete): a gap where the planner was gone.
+    let obstacles: Vec<Obstacles> = recorded(&dir, "control", "obstacles");
+    let gap = obstacles
+        .windows(2)
+        .find(|w| w[1].header.stamp_ns - w[0].header.stamp_ns > 600_000_000)
+        .expect("a gap in the obstacle stream longer than the 0.5 s stale timeout");
+    let (last_old, first_new) = (gap[0].header.stamp_ns, gap[1].header.stamp_ns);
+    let truth: Vec<GroundTruth> = recorded(&dir, "sim", "ground_truth");
+    // Stale after 0.5 s (rt.stale.obstacles), zero command, wheels stopped within 100 ms.
+    let held = truth_at(&truth, last_old + 600_000_000);
+    assert!(held.header.stamp_ns < first_new);
+    assert!(
+        speed(held) < 1e-3,
+        "robot moving 0.1 s after the planner's inputs went stale: {:?}",
+        held.twist
+    );
+    let later: Vec<&GroundTruth> = truth
+        .iter()
+        .filter(|g| g.header.stamp_ns > first_new)
+        .collect();
+    assert!(later.iter().any(|g| speed(g) > 0.01), "never moved again");
+    // The restarted planner continued the tour with a new plan id, not plan 1.
+    let plans: Vec<publishers::msg::plan::Plan> = recorded(&dir, "control", "plan");
+    let after: Vec<_> = plans
+        .iter()
+        .filter(|p| p.header.stamp_ns >= first_new)
+        .collect();
+    assert!(after.first().is_some_and(|p| p.plan_id > 1));
+}
+
+#[test]
+fn sim_killed_in_lockstep_resumes_where_it_stopped_at_rest() {
+    let dir = run_and_kill("sim-bridge");
+    let first: Vec<GroundTruth> = recorded(&incarnation_dir(&dir, 0), "sim", "ground_truth");
+    let second: Vec<GroundTruth> = recorded(&incarnation_dir(&dir, 1), "sim", "ground_truth");
+    let (last, resumed) = (first.last().unwrap(), second.first().unwrap());
+    assert!(
+        resumed.header.stamp_ns > last.header.stamp_ns,
+        "the restarted sim's clock went back"
+    );
+    let moved = (resumed.pose[0] - last.pose[0]).hypot(resumed.pose[1] - last.pose[1]);
+    assert!(
+        moved < 0.02,
+        "resumed {moved} m from the last recorded pose"
+    );
+    // At rest at the resume instant; one sample later it may have begun to accelerate.
+    assert!(speed(resumed) < 0.05, "resumed moving: {:?}", resumed.twist);
+    assert!(second.iter().any(|g| speed(g) > 0.01), "never moved again");
+    let end = second.last().unwrap().header.stamp_ns;
+    assert_eq!(end, 40_000_000_000, "the run ends at its duration");
+}
+
+/// A view of `dir` holding only incarnation `k`'s sim recording, for [`recorded`].
+fn incarnation_dir(dir: &Path, k: u32) -> std::path::PathBuf {
+    let view = dir.join(format!("sim-incarnation-{k}"));
+    std::fs::create_dir_all(&view).unwrap();
+    std::fs::copy(
+        incarnation_file(dir, "sim", k),
+        incarnation_file(&view, "sim", 0),
+    )
+    .unwrap();
+    view
+}
