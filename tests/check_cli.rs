@@ -307,7 +307,7 @@ fn checking_stops_at_the_first_failure() {
 }
 
 #[test]
-fn help_lists_check_as_the_only_subcommand() {
+fn help_lists_the_subcommands_in_design_order() {
     let output = swivel(&[Path::new("--help")]);
     assert!(output.status.success());
     let help = String::from_utf8_lossy(&output.stdout);
@@ -318,7 +318,7 @@ fn help_lists_check_as_the_only_subcommand() {
         .take_while(|line| !line.is_empty())
         .filter_map(|line| line.split_whitespace().next())
         .collect();
-    assert_eq!(commands, ["check", "help"], "{help}");
+    assert_eq!(commands, ["explore", "run", "check", "help"], "{help}");
 }
 
 #[test]

@@ -99,6 +99,7 @@ fn a_short_run_publishes_and_exits_0() {
     let mut gt = transport.subscriber(topic::GROUND_TRUTH).unwrap();
     let mut scan = transport.subscriber(topic::SCAN).unwrap();
     let tum = std::env::temp_dir().join(format!("{run}.tum"));
+    let before_ns = monotonic_ns();
     let mut child = Command::new(env!("CARGO_BIN_EXE_sim-bridge"))
         .args([
             "--run-id",
@@ -130,23 +131,37 @@ fn a_short_run_publishes_and_exits_0() {
         }
         std::thread::sleep(std::time::Duration::from_millis(1));
     };
+    let after_ns = monotonic_ns();
     let output = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&output.stderr);
     assert_eq!(status.code(), Some(0), "{err}");
-    assert!(err.starts_with("sim-bridge: 0.3 s simulated"), "{err}");
-    // Ground truth at 100 Hz, in order, from 10 ms on (a few may be read after the exit, or lost).
+    assert!(err.starts_with("sim-bridge: 0.300 s simulated"), "{err}");
+    // Ground truth at 100 Hz, in order, stamped on CLOCK_MONOTONIC within the child's lifetime
+    // (the clock every process of a real-time run shares); a few may be read after the exit.
     assert!(stamps.len() >= 20, "{stamps:?}");
     assert!(
         stamps.windows(2).all(|w| w[1] == w[0] + 10_000_000),
         "{stamps:?}"
     );
-    assert!(stamps[0] >= 10_000_000 && *stamps.last().unwrap() <= 300_000_000);
+    assert!(
+        stamps[0] >= before_ns && *stamps.last().unwrap() <= after_ns,
+        "{before_ns} {stamps:?} {after_ns}"
+    );
     assert!(scans >= 1);
     let lines = std::fs::read_to_string(&tum).unwrap();
     assert_eq!(lines.lines().count(), 30);
-    assert!(
-        lines.starts_with("0.010000000 2.000000000 8.000000000 0 0 0 "),
-        "{lines}"
-    );
+    let first: Vec<&str> = lines.lines().next().unwrap().split(' ').collect();
+    assert_eq!(first[1..4], ["2.000000000", "8.000000000", "0"], "{lines}");
     std::fs::remove_file(&tum).ok();
+}
+
+/// CLOCK_MONOTONIC, ns.
+fn monotonic_ns() -> u64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid timespec to write.
+    unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
+    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
 }

@@ -29,15 +29,15 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     Explore(explore::Args),
-    Check(check::Args),
     Run(run::Args),
+    Check(check::Args),
 }
 
 pub fn run() -> ExitCode {
     match Cli::parse().command {
         Command::Explore(args) => explore::run(&args),
-        Command::Check(args) => check::run(&args),
         Command::Run(args) => run::run(&args),
+        Command::Check(args) => check::run(&args),
     }
 }
 
