@@ -255,3 +255,52 @@ fn incarnation_dir(dir: &Path, k: u32) -> std::path::PathBuf {
     .unwrap();
     view
 }
+
+/// The control hash of `swivel explore` (in-process lockstep) for `seed`, `duration_s`.
+fn explore_hash(seed: &str, duration_s: &str) -> String {
+    let dir = run_dir(&format!("alone-{seed}"));
+    let out = Command::new(swivel())
+        .args([
+            "explore",
+            "--duration",
+            duration_s,
+            "--route",
+            ROUTE,
+            "--seed",
+            seed,
+        ])
+        .args(["--json", "--out"])
+        .arg(&dir)
+        .stderr(Stdio::null())
+        .output()
+        .expect("run swivel explore");
+    assert!(out.status.success(), "swivel explore failed");
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    summary["control_hash"].as_str().unwrap().to_owned()
+}
+
+#[test]
+fn two_lockstep_runs_at_once_give_what_each_gives_alone() {
+    let (dir_a, dir_b) = (run_dir("together-1"), run_dir("together-2"));
+    let args = |seed| ["--duration", "10", "--route", ROUTE, "--seed", seed];
+    let mut a = start_run(&dir_a, &args("1"));
+    let mut b = start_run(&dir_b, &args("2"));
+    assert_eq!(wait_exit(&mut a), Some(0));
+    assert_eq!(wait_exit(&mut b), Some(0));
+    let hash = |dir: &Path| json_file(&dir.join("control.json"))["output_hash"].clone();
+    let (alone_a, alone_b) = (explore_hash("1", "10"), explore_hash("2", "10"));
+    assert_ne!(
+        alone_a, alone_b,
+        "the seed changes nothing: the comparison proves nothing"
+    );
+    assert_eq!(
+        hash(&dir_a),
+        alone_a.as_str(),
+        "run 1 differs when run next to run 2"
+    );
+    assert_eq!(
+        hash(&dir_b),
+        alone_b.as_str(),
+        "run 2 differs when run next to run 1"
+    );
+}

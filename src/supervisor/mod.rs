@@ -98,8 +98,10 @@ fn spawn(spec: &ChildSpec, incarnation: u32) -> std::io::Result<Child> {
     command
         .args((spec.args)(incarnation))
         .stdin(Stdio::null())
-        // stdout is the supervisor's --json; children's one-liners go to stderr.
-        .stdout(Stdio::null());
+        // stdout is the supervisor's --json; children's one-liners go to stderr, which the
+        // supervisor copies into events.log.
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped());
     // SAFETY: umask is async-signal-safe and touches only the child's own state. Everything a
     // child creates (recordings, reports, shared memory) is then the owner's only.
     unsafe {
@@ -162,7 +164,10 @@ pub fn supervise(
             if r.restart_at.is_some_and(|at| Instant::now() >= at) {
                 r.restart_at = None;
                 match spawn(&r.spec, r.state.restarts) {
-                    Ok(child) => {
+                    Ok(mut child) => {
+                        if let Some(stderr) = child.stderr.take() {
+                            log.pump(r.spec.name, stderr);
+                        }
                         r.state.pid = Some(child.id());
                         r.state.started_s = Some(log.elapsed_s());
                         r.state.running = true;

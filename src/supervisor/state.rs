@@ -2,11 +2,21 @@
 //! every change, so a reader never sees half a file) and `events.log` (one line per event).
 
 use std::fs::File;
-use std::io::Write;
+use std::io::{BufRead, BufReader, Read, Write};
 use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use serde::Serialize;
+
+/// Appends one line to `events.log`. A full disk (or a poisoned lock) must not stop the
+/// supervision of a run: the line is lost, not the run.
+fn append(events: &Mutex<File>, line: &str) {
+    if let Ok(mut f) = events.lock() {
+        let _ = writeln!(f, "{line}");
+        let _ = f.flush();
+    }
+}
 
 /// One child as `processes.json` lists it.
 #[derive(Debug, Clone, Serialize)]
@@ -37,7 +47,8 @@ pub struct ProcessesFile<'a> {
 /// The run directory's `processes.json` and `events.log`.
 pub struct RunLog {
     dir: PathBuf,
-    events: File,
+    /// Shared with the threads that copy the children's stderr into it.
+    events: Arc<Mutex<File>>,
     started: Instant,
 }
 
@@ -45,9 +56,34 @@ impl RunLog {
     pub fn create(dir: &Path, started: Instant) -> std::io::Result<Self> {
         Ok(Self {
             dir: dir.to_path_buf(),
-            events: File::create(dir.join("events.log"))?,
+            events: Arc::new(Mutex::new(File::create(dir.join("events.log"))?)),
             started,
         })
+    }
+
+    /// Copies each line a child writes on `stderr` to the supervisor's stderr and into
+    /// `events.log` under `process`, on a thread of its own that ends when the child closes it: the
+    /// children say what they recover (a member rejoining the lockstep barrier, a fresh estimate
+    /// after a restart), and that belongs in the run's log.
+    pub fn pump(&self, process: &'static str, stderr: impl Read + Send + 'static) {
+        let (events, started) = (Arc::clone(&self.events), self.started);
+        let spawned = std::thread::Builder::new()
+            .name(format!("log-{process}"))
+            .spawn(move || {
+                for line in BufReader::new(stderr).lines() {
+                    let Ok(line) = line else { break };
+                    let _ = writeln!(std::io::stderr().lock(), "{line}");
+                    let stamped =
+                        format!("{:9.3} {process}| {line}", started.elapsed().as_secs_f64());
+                    append(&events, &stamped);
+                }
+            });
+        if spawned.is_err() {
+            append(
+                &self.events,
+                &format!("{:9.3} {process}: cannot copy its stderr", self.elapsed_s()),
+            );
+        }
     }
 
     /// Seconds since the supervisor started.
@@ -58,9 +94,7 @@ impl RunLog {
     /// Appends `time process: what` to `events.log` (and says it on stderr).
     pub fn event(&mut self, process: &str, what: &str) {
         let line = format!("{:9.3} {process}: {what}", self.elapsed_s());
-        // A full disk must not stop the supervision of a run: the line is lost, not the run.
-        let _ = writeln!(self.events, "{line}");
-        let _ = self.events.flush();
+        append(&self.events, &line);
     }
 
     /// Rewrites `processes.json` through a temporary file and a rename.
