@@ -46,6 +46,9 @@ struct Report {
     restarts: std::collections::BTreeMap<&'static str, u32>,
     exit_codes: std::collections::BTreeMap<&'static str, Option<String>>,
     duration_s: f64,
+    /// Lockstep only, and only meaningful without restarts: rt-core's fingerprint of every
+    /// command, state and status it published (`control.json`), comparable with `swivel explore`'s.
+    control_hash: Option<String>,
 }
 
 /// The binary `name` next to this executable.
@@ -122,6 +125,10 @@ pub fn run(args: &Args) -> ExitCode {
                 .map(|c| (c.name, c.last_exit.clone()))
                 .collect(),
             duration_s: outcome.wall_s,
+            control_hash: std::fs::read_to_string(dir.join("control.json"))
+                .ok()
+                .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+                .and_then(|v| v["output_hash"].as_str().map(str::to_owned)),
         };
         let line = serde_json::to_string(&report).unwrap_or_default();
         let _ = writeln!(std::io::stdout().lock(), "{line}");
