@@ -4,7 +4,9 @@
 //! [`route`] and [`route_mode`] are the route mode: a pure planner that follows a user-given list
 //! of waypoints for repeatable runs; [`process`] puts it on a transport, [`resume`] finds where a
 //! restarted planner process continues.
+//! [`icp`] is the scan matcher that feeds `odom/icp`.
 
+pub mod icp;
 pub mod process;
 pub mod resume;
 pub mod route;
