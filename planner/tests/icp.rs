@@ -10,6 +10,32 @@ use rand_distr::{Distribution, Normal};
 
 type Segment = [[f64; 2]; 2];
 
+/// Counts heap allocations per thread, so a test can show that `align` makes none.
+struct CountingAlloc;
+
+thread_local! {
+    static ALLOCATIONS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+// SAFETY: forwards to the system allocator; the counter is a const-initialised thread local,
+// which does not allocate.
+unsafe impl std::alloc::GlobalAlloc for CountingAlloc {
+    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        unsafe { std::alloc::System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
+        unsafe { std::alloc::System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: CountingAlloc = CountingAlloc;
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(|c| c.get())
+}
+
 /// An irregular room with a box, a slanted cabinet and a pillar.
 fn room() -> Vec<Segment> {
     let mut s = vec![];
@@ -121,11 +147,12 @@ fn icp_recovers_known_motions_in_a_room() {
         let err = truth.inverse().compose(&res.transform);
         let (et, er) = (err.x.hypot(err.y), err.theta.abs());
         eprintln!(
-            "motion {k}: error {:.2} mm {:.4}°, {} iterations, inliers {:.2}, σθ {:.2e}",
+            "motion {k}: error {:.2} mm {:.4}°, {} iterations, inliers {:.2}, eigen ratio {:.3}, σθ {:.2e}",
             et * 1e3,
             er.to_degrees(),
             res.iterations,
             res.inlier_ratio,
+            res.eigen_ratio,
             res.covariance[(2, 2)].sqrt()
         );
         worst_t = worst_t.max(et);
@@ -288,4 +315,22 @@ fn icp_covariance_shrinks_with_more_points_and_less_noise() {
     eprintln!("trace: σ 0.01 {base:.3e}, σ 0.002 {quiet:.3e}, ¼ points {sparse:.3e}");
     assert!(quiet < base / 4.0, "less noise: {quiet} vs {base}");
     assert!(sparse > base * 2.0, "fewer points: {sparse} vs {base}");
+}
+
+#[test]
+fn icp_align_and_to_odometry_do_not_allocate() {
+    let icp = Icp::default();
+    let world = room();
+    let truth = Se2::new(0.1, 0.05, 0.1);
+    let reference = points(&world, START, 0.01, 31);
+    let current = points(&world, START.compose(&truth), 0.01, 32);
+    let before = allocations();
+    let res = icp.align(&reference, &current, prior_of(truth, 0));
+    let odo = to_odometry(&res, 0.1, 7);
+    let after = allocations();
+    assert!(odo.is_some());
+    assert_eq!(after - before, 0, "align + to_odometry allocated");
+    // The counter does see allocations.
+    let v = std::hint::black_box(vec![1u8; 16]);
+    assert!(allocations() > after && v.len() == 16);
 }
