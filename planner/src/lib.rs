@@ -4,7 +4,10 @@
 //! [`route`] and [`route_mode`] are the route mode: a pure planner that follows a user-given list
 //! of waypoints for repeatable runs; [`process`] puts it on a transport, [`resume`] finds where a
 //! restarted planner process continues.
+//!
+//! [`graph`] is the SLAM back end's SE(2) pose graph with loop-closure rejection.
 
+pub mod graph;
 pub mod process;
 pub mod resume;
 pub mod route;
