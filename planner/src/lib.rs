@@ -4,7 +4,12 @@
 //! [`route`] and [`route_mode`] are the route mode: a pure planner that follows a user-given list
 //! of waypoints for repeatable runs; [`process`] puts it on a transport, [`resume`] finds where a
 //! restarted planner process continues.
+//!
+//! [`mapping`] turns depth rays into the occupancy grid and costmap; [`explore`] finds frontiers,
+//! plans paths and waypoints on the costmap and picks camera heading windows.
 
+pub mod explore;
+pub mod mapping;
 pub mod process;
 pub mod resume;
 pub mod route;
