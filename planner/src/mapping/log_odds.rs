@@ -162,7 +162,7 @@ impl LogOddsGrid {
                 name,
                 "finite with max > min",
                 hi - lo,
-                n.is_finite() && n >= 1.0 && n < 1e9,
+                (1.0..1e9).contains(&n),
             )
             .map(|_| n as usize)
         };
