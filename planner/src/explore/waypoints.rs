@@ -5,8 +5,9 @@
 //!
 //! The end of the path is always the last waypoint (the robot must reach the frontier); the
 //! "last point closer than 0.25 m" that the reference drops is the regular sample just before
-//! it. When the count comes out even, the midpoint of the last leg is inserted: no leg gets longer
-//! than the spacing, where dropping a point would leave a leg of up to 1.25 m.
+//! it, so the final leg is up to spacing + 0.25 m. When the count comes out even, the midpoint of
+//! the last leg is inserted: no leg gets longer than 0.75 m, where dropping a point to make the
+//! count odd would leave a final leg of up to 1.25 m.
 
 use super::error::{ExploreError, check};
 
