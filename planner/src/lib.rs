@@ -4,11 +4,16 @@
 //! [`route`] and [`route_mode`] are the route mode: a pure planner that follows a user-given list
 //! of waypoints for repeatable runs; [`process`] puts it on a transport, [`resume`] finds where a
 //! restarted planner process continues.
-//! [`icp`] is the scan matcher that feeds `odom/icp`; [`graph`] is the SLAM back end's SE(2) pose
-//! graph with loop-closure rejection.
+//!
+//! The SLAM and exploration parts, not yet joined into a node: [`icp`] is the scan matcher that
+//! feeds `odom/icp`; [`graph`] is the SE(2) pose graph with loop-closure rejection; [`mapping`]
+//! turns depth rays into the occupancy grid and costmap; [`explore`] finds frontiers, plans paths
+//! and waypoints on the costmap and picks camera heading windows.
 
+pub mod explore;
 pub mod graph;
 pub mod icp;
+pub mod mapping;
 pub mod process;
 pub mod resume;
 pub mod route;
