@@ -1,0 +1,79 @@
+//! The odometry edge between consecutive keyframes, from the control node's `state`.
+//!
+//! The camera pose SLAM uses is [x, y, θ + γ] either way; what differs between the paper's
+//! scenarios is the uncertainty the edge carries (paper §III-D, DESIGN §6):
+//! - `Merged` (x_sum): the merged pose covariance, whose yaw variance is the robot's plus the
+//!   camera's;
+//! - `RobotWithExactCamera` (`_NC`): the robot pose covariance, γ taken as exact.
+//!
+//! The control node publishes absolute (odometry-frame) covariances. The edge's covariance is the
+//! growth between the two keyframes, Σ_k − Σ_{k−1}, with its translation block rotated into the
+//! earlier keyframe's camera frame (the frame of the relative measurement). This is exact for a
+//! dead-reckoning estimate whose covariance only accumulates, which is what an odometry chain is;
+//! when a loop-closure fix shrank the covariance in between, the difference is not positive and is
+//! floored per axis ([`VARIANCE_FLOOR`]): our choice, as RTAB-Map's link covariance for an
+//! external odometry is not specified in the reference.
+
+use nalgebra::Matrix3;
+use publishers::msg::state::{SlamSource, State};
+
+use crate::graph::{Edge, EdgeKind, GraphError, Pose2};
+
+/// Smallest variance an odometry edge claims on each axis (m², m², rad²): 1 mm and 1 mrad.
+pub const VARIANCE_FLOOR: [f64; 3] = [1e-6, 1e-6, 1e-6];
+
+/// A keyframe's camera pose and its absolute covariance, as `state` gives them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OdometrySample {
+    pub camera: Pose2,
+    /// Row-major 3×3 (x, y, heading) in the odometry frame.
+    pub covariance: [f64; 9],
+}
+
+impl OdometrySample {
+    /// The camera pose and covariance of `state`, by its `slam_source`; `None` for an unknown
+    /// source.
+    pub fn from_state(state: &State) -> Option<Self> {
+        let [x, y, theta] = state.robot_pose;
+        let heading = model::angle::wrap(theta + state.camera_angle);
+        let covariance = match SlamSource::from_wire(state.slam_source)? {
+            SlamSource::Merged => state.merged_pose_cov,
+            SlamSource::RobotWithExactCamera => state.robot_pose_cov,
+        };
+        Some(Self {
+            camera: Pose2::new(x, y, heading),
+            covariance,
+        })
+    }
+}
+
+/// The odometry edge from keyframe node `from` (sample `a`) to node `to` (sample `b`).
+pub fn odometry_edge(
+    from: u32,
+    to: u32,
+    a: &OdometrySample,
+    b: &OdometrySample,
+) -> Result<Edge, GraphError> {
+    let measurement = a.camera.between(&b.camera);
+    let growth = Matrix3::from_row_slice(&b.covariance) - Matrix3::from_row_slice(&a.covariance);
+    let (s, c) = a.camera.theta.sin_cos();
+    // Rotation of world vectors into the earlier camera frame, heading unchanged.
+    let r = Matrix3::new(c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0);
+    let mut cov = r * growth * r.transpose();
+    cov = (cov + cov.transpose()) * 0.5;
+    for (i, floor) in VARIANCE_FLOOR.iter().enumerate() {
+        if !(cov[(i, i)] >= *floor) {
+            cov[(i, i)] = *floor;
+        }
+    }
+    // Keep it positive definite: shrink the cross terms of a floored or tiny axis.
+    for i in 0..3 {
+        for j in 0..3 {
+            if i != j {
+                let bound = 0.99 * (cov[(i, i)] * cov[(j, j)]).sqrt();
+                cov[(i, j)] = cov[(i, j)].clamp(-bound, bound);
+            }
+        }
+    }
+    Edge::from_covariance(EdgeKind::Odometry, from, to, measurement, cov)
+}
