@@ -62,7 +62,8 @@ pub fn odometry_edge(
     let mut cov = r * growth * r.transpose();
     cov = (cov + cov.transpose()) * 0.5;
     for (i, floor) in VARIANCE_FLOOR.iter().enumerate() {
-        if !(cov[(i, i)] >= *floor) {
+        // NaN included: anything not at least the floor becomes the floor.
+        if cov[(i, i)].is_nan() || cov[(i, i)] < *floor {
             cov[(i, i)] = *floor;
         }
     }
