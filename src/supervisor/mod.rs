@@ -102,11 +102,14 @@ fn spawn(spec: &ChildSpec, incarnation: u32) -> std::io::Result<Child> {
         // supervisor copies into events.log.
         .stdout(Stdio::null())
         .stderr(Stdio::piped());
-    // SAFETY: umask is async-signal-safe and touches only the child's own state. Everything a
-    // child creates (recordings, reports, shared memory) is then the owner's only.
+    // SAFETY: umask and prctl are async-signal-safe and touch only the child's own state.
+    // Everything a child creates (recordings, reports, shared memory) is then the owner's only.
     unsafe {
         command.pre_exec(|| {
             libc::umask(0o077);
+            // If the supervisor itself dies (kill -9), its children stop too instead of running
+            // on unsupervised (a real-time rt-core has no end of its own).
+            libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM);
             Ok(())
         });
     }
