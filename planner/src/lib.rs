@@ -8,7 +8,8 @@
 //! The SLAM and exploration parts, not yet joined into a node: [`icp`] is the scan matcher that
 //! feeds `odom/icp`; [`graph`] is the SE(2) pose graph with loop-closure rejection; [`mapping`]
 //! turns depth rays into the occupancy grid and costmap; [`explore`] finds frontiers, plans paths
-//! and waypoints on the costmap and picks camera heading windows.
+//! and waypoints on the costmap and picks camera heading windows; [`utility`] scores headings and
+//! paths by map information and picks level-3 headings from mapped features.
 
 pub mod explore;
 pub mod graph;
@@ -18,3 +19,4 @@ pub mod process;
 pub mod resume;
 pub mod route;
 pub mod route_mode;
+pub mod utility;
