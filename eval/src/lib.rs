@@ -1,2 +1,20 @@
 //! swivel's evaluation: the paper's metrics (BAC, ATE, loops/m, wheel rotation/m, entropy), time
 //! bucketing, tables and plots (DESIGN §7).
+//!
+//! Every metric follows the paper's own code as summarised in the reference
+//! (`slam-and-metrics.md` §3, `original-implementation.md` §7.3); each module says which section.
+
+pub mod ate;
+pub mod bac;
+pub mod explored;
+pub mod frame;
+pub mod loops;
+pub mod metrics;
+pub mod tum;
+
+pub use ate::{AteError, AteStats, Association, associate, ate};
+pub use bac::{Bac, BacError, bac};
+pub use explored::{Explored, ExploredError, explored};
+pub use loops::{LoopsError, loops_per_metre, path_length_m};
+pub use metrics::RunMetrics;
+pub use tum::{TumError, TumPose, parse_tum, read_tum, to_tum_string, write_tum};
