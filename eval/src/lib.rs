@@ -12,7 +12,7 @@ pub mod loops;
 pub mod metrics;
 pub mod tum;
 
-pub use ate::{AteError, AteStats, Association, associate, ate};
+pub use ate::{Association, AteError, AteStats, associate, ate};
 pub use bac::{Bac, BacError, bac};
 pub use explored::{Explored, ExploredError, explored};
 pub use loops::{LoopsError, loops_per_metre, path_length_m};
