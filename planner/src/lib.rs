@@ -8,11 +8,13 @@
 //! The SLAM and exploration parts, not yet joined into a node: [`icp`] is the scan matcher that
 //! feeds `odom/icp`; [`graph`] is the SE(2) pose graph with loop-closure rejection; [`mapping`]
 //! turns depth rays into the occupancy grid and costmap; [`explore`] finds frontiers, plans paths
-//! and waypoints on the costmap and picks camera heading windows.
+//! and waypoints on the costmap and picks camera heading windows; [`loops`] detects appearance-based
+//! loop closures and verifies them geometrically.
 
 pub mod explore;
 pub mod graph;
 pub mod icp;
+pub mod loops;
 pub mod mapping;
 pub mod process;
 pub mod resume;
