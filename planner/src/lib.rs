@@ -16,6 +16,7 @@
 pub mod explore;
 pub mod graph;
 pub mod icp;
+pub mod loops;
 pub mod mapping;
 pub mod process;
 pub mod resume;
