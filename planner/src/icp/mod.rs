@@ -19,5 +19,5 @@ mod settings;
 pub use align::{Icp, IcpResult, IcpStatus};
 pub use odometry::to_odometry;
 pub use points::{MAX_POINTS, ScanPoints};
-pub use se2::{Se2, wrap_angle};
+pub use se2::Se2;
 pub use settings::{IcpSettings, IcpSettingsError};

@@ -1,6 +1,6 @@
 //! Planar rigid transforms (SE(2)): the motion prior and the result of scan matching.
 
-use std::f64::consts::PI;
+use model::angle::wrap;
 
 /// A rigid transform of the plane: rotate by `theta`, then translate by (`x`, `y`).
 ///
@@ -34,7 +34,7 @@ impl Se2 {
         Self {
             x,
             y,
-            theta: wrap_angle(theta),
+            theta: wrap(theta),
         }
     }
 
@@ -86,15 +86,6 @@ impl Se2 {
     }
 }
 
-/// An angle wrapped to (−π, π].
-pub fn wrap_angle(a: f64) -> f64 {
-    if a > -PI && a <= PI {
-        return a;
-    }
-    let w = a.rem_euclid(2.0 * PI);
-    if w > PI { w - 2.0 * PI } else { w }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -115,12 +106,5 @@ mod tests {
         assert!((vx - v).abs() < 1e-12 && vy.abs() < 1e-12 && (om - w).abs() < 1e-15);
         let [vx, vy, om] = Se2::new(0.1, -0.2, 0.0).log();
         assert_eq!([vx, vy, om], [0.1, -0.2, 0.0]);
-    }
-
-    #[test]
-    fn icp_se2_wrap_angle() {
-        assert_eq!(wrap_angle(PI), PI);
-        assert!((wrap_angle(-PI) - PI).abs() < 1e-15);
-        assert!((wrap_angle(3.0 * PI / 2.0) + PI / 2.0).abs() < 1e-12);
     }
 }
