@@ -11,6 +11,7 @@ pub mod header;
 pub mod lockstep;
 pub mod message;
 pub mod msg;
+pub mod process;
 pub mod recorder;
 pub mod topic;
 pub mod transport;

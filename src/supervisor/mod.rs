@@ -8,7 +8,6 @@ mod state;
 use std::os::unix::process::{CommandExt, ExitStatusExt};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use publishers::transport::RunId;
@@ -24,12 +23,6 @@ const BACKOFF_MAX: Duration = Duration::from_secs(2);
 const STOP_GRACE: Duration = Duration::from_secs(5);
 /// How often children are looked at.
 const POLL: Duration = Duration::from_millis(20);
-
-static INTERRUPTED: AtomicBool = AtomicBool::new(false);
-
-extern "C" fn on_signal(_signal: libc::c_int) {
-    INTERRUPTED.store(true, Ordering::Relaxed);
-}
 
 /// One process of the run: its binary and its arguments for an incarnation.
 pub struct ChildSpec {
@@ -58,27 +51,6 @@ struct Running {
     state: ChildState,
     child: Option<Child>,
     restart_at: Option<Instant>,
-}
-
-/// Installs the SIGINT/SIGTERM handlers of the supervisor.
-fn install_signal_handlers() -> Result<(), String> {
-    for signal in [libc::SIGINT, libc::SIGTERM] {
-        // SAFETY: the handler only stores to an atomic (async-signal-safe); the sigaction is
-        // zero-initialised, then filled.
-        let rc = unsafe {
-            let mut action: libc::sigaction = std::mem::zeroed();
-            action.sa_sigaction = on_signal as *const () as libc::sighandler_t;
-            libc::sigemptyset(&mut action.sa_mask);
-            libc::sigaction(signal, &action, std::ptr::null_mut())
-        };
-        if rc != 0 {
-            return Err(format!(
-                "cannot install the handler of signal {signal}: {}",
-                std::io::Error::last_os_error()
-            ));
-        }
-    }
-    Ok(())
 }
 
 fn describe(status: ExitStatus) -> String {
@@ -129,7 +101,7 @@ pub fn supervise(
     let started = Instant::now();
     let mut log = RunLog::create(dir, started)
         .map_err(|e| format!("cannot create {}: {e}", dir.join("events.log").display()))?;
-    install_signal_handlers()?;
+    publishers::process::install_stop_handlers()?;
     match remove_stale_runs() {
         Ok(n) => log.event(
             "supervisor",
@@ -158,7 +130,7 @@ pub fn supervise(
     let mut completed = None;
     let exit_code = loop {
         let mut changed = false;
-        if INTERRUPTED.load(Ordering::Relaxed) {
+        if publishers::process::stop_requested() {
             log.event("supervisor", "interrupted: stopping");
             break 130;
         }

@@ -12,7 +12,6 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use model::config::{Config, ConfigFileKind, ConfigSources, Scenario, ScenarioSource};
 use planner::process::RouteProcess;
@@ -54,12 +53,6 @@ Runs swivel's route-mode planner over iceoryx2 for one run.
   --scenario NAME    a scenario of the paper's Table I (a, a_nc, hh, hh_nc, oc, oc_nc, y0, y0_nc)
 
 Exit status: 0 done, 2 bad arguments, configuration or route, 1 runtime failure.";
-
-static STOP: AtomicBool = AtomicBool::new(false);
-
-extern "C" fn request_stop(_signal: libc::c_int) {
-    STOP.store(true, Ordering::Relaxed);
-}
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Clock {
@@ -198,55 +191,6 @@ fn config_sources(args: &Args) -> Result<ConfigSources, String> {
     Ok(sources)
 }
 
-fn install_signal_handlers() -> Result<(), String> {
-    for signal in [libc::SIGINT, libc::SIGTERM] {
-        // SAFETY: the handler only stores to an atomic, which is async-signal-safe; the sigaction
-        // is zero-initialised and then filled. No SA_RESTART, so a sleep ends at the signal.
-        let rc = unsafe {
-            let mut action: libc::sigaction = std::mem::zeroed();
-            action.sa_sigaction = request_stop as *const () as libc::sighandler_t;
-            libc::sigemptyset(&mut action.sa_mask);
-            libc::sigaction(signal, &action, std::ptr::null_mut())
-        };
-        if rc != 0 {
-            return Err(format!(
-                "cannot install the handler of signal {signal}: {}",
-                std::io::Error::last_os_error()
-            ));
-        }
-    }
-    Ok(())
-}
-
-/// CLOCK_MONOTONIC, ns: the clock every process of a real-time run shares.
-fn monotonic_ns() -> u64 {
-    let mut ts = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: `ts` is a valid, writable timespec; CLOCK_MONOTONIC always exists on Linux.
-    unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
-    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
-}
-
-/// Sleeps until CLOCK_MONOTONIC reaches `deadline_ns`, or a signal arrives.
-fn sleep_until(deadline_ns: u64) {
-    let ts = libc::timespec {
-        tv_sec: (deadline_ns / 1_000_000_000) as libc::time_t,
-        tv_nsec: (deadline_ns % 1_000_000_000) as libc::c_long,
-    };
-    // SAFETY: `ts` is a valid timespec; the remaining-time pointer may be null with TIMER_ABSTIME.
-    // An EINTR return is fine: the loop checks STOP and the clock again.
-    unsafe {
-        libc::clock_nanosleep(
-            libc::CLOCK_MONOTONIC,
-            libc::TIMER_ABSTIME,
-            &ts,
-            std::ptr::null_mut(),
-        )
-    };
-}
-
 /// The planner's recording: everything it publishes, written in the loop (the planner is not
 /// real-time) and flushed every step, so that a crash loses at most the open chunk.
 struct PlanRecording {
@@ -331,21 +275,23 @@ fn realtime_loop(
     duration_s: Option<f64>,
     step: &mut impl FnMut(u64) -> Result<(), Failure>,
 ) -> Result<u64, Failure> {
-    let started = monotonic_ns();
+    let started = publishers::process::monotonic_ns();
     let end = duration_s.map(|s| started.saturating_add((s * 1e9).round() as u64));
     let mut release = started;
     let mut steps = 0u64;
-    while !STOP.load(Ordering::Relaxed) && end.is_none_or(|end| release < end) {
+    while !publishers::process::stop_requested() && end.is_none_or(|end| release < end) {
         step(release)?;
         steps += 1;
         // Missed releases are skipped, not made up in a burst.
-        let now = monotonic_ns();
+        let now = publishers::process::monotonic_ns();
         release += PERIOD_NS;
         if release <= now {
             release += (now - release) / PERIOD_NS * PERIOD_NS + PERIOD_NS;
         }
-        while !STOP.load(Ordering::Relaxed) && monotonic_ns() < release {
-            sleep_until(release);
+        while !publishers::process::stop_requested()
+            && publishers::process::monotonic_ns() < release
+        {
+            let _ = publishers::process::sleep_until_ns(release);
         }
     }
     Ok(steps)
@@ -373,7 +319,7 @@ fn run(args: Args) -> Result<String, Failure> {
     if let Some(resume) = resume {
         process = process.with_resume(resume);
     }
-    install_signal_handlers().map_err(runtime)?;
+    publishers::process::install_stop_handlers().map_err(runtime)?;
 
     let mut step = |now_ns: u64| -> Result<(), Failure> {
         process.step(now_ns).map_err(runtime)?;
@@ -391,8 +337,8 @@ fn run(args: Args) -> Result<String, Failure> {
             loop {
                 // A signal can end the wait as an error of the wake-up event's receive: with
                 // STOP raised that is the stop asked for, not a failure.
-                let barrier = match member.wait(&STOP) {
-                    Err(_) if STOP.load(Ordering::Relaxed) => Barrier::Interrupted,
+                let barrier = match member.wait(publishers::process::stop_flag()) {
+                    Err(_) if publishers::process::stop_requested() => Barrier::Interrupted,
                     other => other.map_err(runtime)?,
                 };
                 match barrier {

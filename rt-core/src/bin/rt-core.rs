@@ -9,7 +9,6 @@
 use std::alloc::System;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use model::config::{Config, ConfigFileKind, ConfigSources, Scenario, ScenarioSource};
 use publishers::lockstep::{Barrier, Member, MemberId};
@@ -64,12 +63,6 @@ Runs swivel's control node in its real-time loop over iceoryx2 for one run.
                      incarnation's files control.K.* so the earlier ones are kept
 
 Exit status: 0 done, 2 bad arguments or configuration, 1 runtime failure.";
-
-static STOP: AtomicBool = AtomicBool::new(false);
-
-extern "C" fn request_stop(_signal: libc::c_int) {
-    STOP.store(true, Ordering::Relaxed);
-}
 
 /// The parsed command line.
 struct Args {
@@ -209,26 +202,6 @@ fn config_sources(args: &Args) -> Result<ConfigSources, String> {
     Ok(sources)
 }
 
-fn install_signal_handlers() -> Result<(), String> {
-    for signal in [libc::SIGINT, libc::SIGTERM] {
-        // SAFETY: the handler only stores to an atomic, which is async-signal-safe; the sigaction
-        // is zero-initialised and then filled.
-        let rc = unsafe {
-            let mut action: libc::sigaction = std::mem::zeroed();
-            action.sa_sigaction = request_stop as *const () as libc::sighandler_t;
-            libc::sigemptyset(&mut action.sa_mask);
-            libc::sigaction(signal, &action, std::ptr::null_mut())
-        };
-        if rc != 0 {
-            return Err(format!(
-                "cannot install the handler of signal {signal}: {}",
-                std::io::Error::last_os_error()
-            ));
-        }
-    }
-    Ok(())
-}
-
 /// A failure and its exit status.
 struct Failure {
     code: u8,
@@ -276,7 +249,7 @@ fn run(args: Args) -> Result<String, Failure> {
     };
     let transport = IpcTransport::new(&run, NODE_NAME).map_err(runtime)?;
     let mut control = ControlLoop::new(&config, node, &transport, recorder).map_err(runtime)?;
-    install_signal_handlers().map_err(runtime)?;
+    publishers::process::install_stop_handlers().map_err(runtime)?;
     if let Some(s) = &resumed {
         eprintln!(
             "rt-core: incarnation {}: fresh estimate at the last recorded pose ({:.3}, {:.3}, {:.3})",
@@ -299,7 +272,7 @@ fn run(args: Args) -> Result<String, Failure> {
         duration_ns: args.duration_s.map(|s| (s * 1e9).round() as u64),
         max_ticks: None,
     };
-    let report = control.run(limit, &STOP, &mut NoHook);
+    let report = control.run(limit, publishers::process::stop_flag(), &mut NoHook);
 
     if let Some(h) = recorder_handle {
         h.finish()
@@ -335,7 +308,10 @@ fn run_lockstep(
         Member::new(transport, MemberId::Control, args.incarnation, 0).map_err(runtime)?;
     let (mut first_ns, mut last_ns) = (None, 0);
     // Barrier::End or Barrier::Interrupted end the run.
-    while let Barrier::Step(now_ns) = member.wait(&STOP).map_err(runtime)? {
+    while let Barrier::Step(now_ns) = member
+        .wait(publishers::process::stop_flag())
+        .map_err(runtime)?
+    {
         control.step_simulated(now_ns);
         member.done(now_ns).map_err(runtime)?;
         first_ns.get_or_insert(now_ns);

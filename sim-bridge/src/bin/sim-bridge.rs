@@ -32,7 +32,6 @@
 
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use model::config::{Config, ConfigFileKind, ConfigSources, Scenario, ScenarioSource};
@@ -106,7 +105,7 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    if let Err(message) = install_signal_handlers() {
+    if let Err(message) = publishers::process::install_stop_handlers() {
         eprintln!("sim-bridge: {message}");
         return ExitCode::from(1);
     }
@@ -210,32 +209,6 @@ fn load(options: &Options) -> Result<(Config, World, StartPose), String> {
     Ok((config, world, start))
 }
 
-static STOP: AtomicBool = AtomicBool::new(false);
-
-extern "C" fn request_stop(_signal: libc::c_int) {
-    STOP.store(true, Ordering::Relaxed);
-}
-
-fn install_signal_handlers() -> Result<(), String> {
-    for signal in [libc::SIGINT, libc::SIGTERM] {
-        // SAFETY: the handler only stores to an atomic (async-signal-safe); the sigaction is
-        // zero-initialised, then filled.
-        let rc = unsafe {
-            let mut action: libc::sigaction = std::mem::zeroed();
-            action.sa_sigaction = request_stop as *const () as libc::sighandler_t;
-            libc::sigemptyset(&mut action.sa_mask);
-            libc::sigaction(signal, &action, std::ptr::null_mut())
-        };
-        if rc != 0 {
-            return Err(format!(
-                "cannot install the handler of signal {signal}: {}",
-                std::io::Error::last_os_error()
-            ));
-        }
-    }
-    Ok(())
-}
-
 /// The recording's file stem in the run directory.
 const RECORDING_STEM: &str = "sim";
 /// A small chunk, so a killed sim loses little of its trajectory (and a restart resumes close to
@@ -318,35 +291,6 @@ impl SimRecording {
     }
 }
 
-/// CLOCK_MONOTONIC, ns: the clock every process of a real-time run stamps with.
-fn monotonic_ns() -> u64 {
-    let mut ts = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: `ts` is a valid timespec to write; CLOCK_MONOTONIC exists on every Linux.
-    unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
-    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
-}
-
-/// Sleeps until CLOCK_MONOTONIC reaches `deadline_ns` (absolute, so lateness never accumulates).
-fn sleep_until_ns(deadline_ns: u64) {
-    let ts = libc::timespec {
-        tv_sec: (deadline_ns / 1_000_000_000) as libc::time_t,
-        tv_nsec: (deadline_ns % 1_000_000_000) as libc::c_long,
-    };
-    // SAFETY: `ts` is valid; the remainder may be null with TIMER_ABSTIME. EINTR (a signal) just
-    // ends this sleep early: the loop then checks the stop flag and sleeps again.
-    unsafe {
-        libc::clock_nanosleep(
-            libc::CLOCK_MONOTONIC,
-            libc::TIMER_ABSTIME,
-            &ts,
-            std::ptr::null_mut(),
-        )
-    };
-}
-
 fn log_events(master: &mut Master) {
     for event in master.take_events() {
         match event {
@@ -401,7 +345,10 @@ fn run(options: &Options, node: SimNode, control_rate_hz: f64) -> Result<(), Str
             } else {
                 GATHER_RESTART
             };
-            let Some(latest) = master.gather(timeout, &STOP).map_err(fail)? else {
+            let Some(latest) = master
+                .gather(timeout, publishers::process::stop_flag())
+                .map_err(fail)?
+            else {
                 return finish(options, recording, &[], &node, Instant::now());
             };
             log_events(master);
@@ -417,7 +364,7 @@ fn run(options: &Options, node: SimNode, control_rate_hz: f64) -> Result<(), Str
         }
         Clock::Realtime => {
             // Stamps are CLOCK_MONOTONIC; the run's duration counts from this start.
-            let start = monotonic_ns() / STEP_NS * STEP_NS;
+            let start = publishers::process::monotonic_ns() / STEP_NS * STEP_NS;
             mono_offset_ns = start;
             node = node.starting_at(start);
             now_ns = start;
@@ -431,10 +378,11 @@ fn run(options: &Options, node: SimNode, control_rate_hz: f64) -> Result<(), Str
     // Lockstep pacing while a member is missing: (wall instant, simulated ns) when it began.
     let mut degraded: Option<(Instant, u64)> = None;
     let mut last_complete = (Instant::now(), now_ns);
-    while now_ns - mono_offset_ns < end_ns && !STOP.load(Ordering::Relaxed) {
+    while now_ns - mono_offset_ns < end_ns && !publishers::process::stop_requested() {
         now_ns += STEP_NS;
         if options.clock == Clock::Realtime {
-            sleep_until_ns(now_ns);
+            // A signal ends the sleep early; the loop then sees the stop flag.
+            let _ = publishers::process::sleep_until_ns(now_ns);
         }
         if let Some(master) = &mut master {
             master.poll_joins().map_err(fail)?;
@@ -463,7 +411,10 @@ fn run(options: &Options, node: SimNode, control_rate_hz: f64) -> Result<(), Str
         if let Some(master) = &mut master {
             for member in MemberId::ALL {
                 if schedule.due(member, now_ns)
-                    && master.step(member, now_ns, &STOP).map_err(fail)? == StepOutcome::Interrupted
+                    && master
+                        .step(member, now_ns, publishers::process::stop_flag())
+                        .map_err(fail)?
+                        == StepOutcome::Interrupted
                 {
                     break;
                 }

@@ -1,0 +1,79 @@
+//! What every swivel process shares besides the wire: the clock of a real-time run
+//! (`CLOCK_MONOTONIC`, which every message of such a run is stamped with, and absolute sleeps on
+//! it) and one stop flag raised by SIGINT and SIGTERM.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+static STOP: AtomicBool = AtomicBool::new(false);
+
+extern "C" fn request_stop(_signal: libc::c_int) {
+    STOP.store(true, Ordering::Relaxed);
+}
+
+/// The process's stop flag: raised by SIGINT or SIGTERM once [`install_stop_handlers`] ran.
+pub fn stop_flag() -> &'static AtomicBool {
+    &STOP
+}
+
+/// Whether a stop was asked for.
+pub fn stop_requested() -> bool {
+    STOP.load(Ordering::Relaxed)
+}
+
+/// Makes SIGINT and SIGTERM raise [`stop_flag`] instead of killing the process, so it can finish
+/// its recordings. Without `SA_RESTART`: a sleep or a wait in progress returns early (EINTR), and
+/// its loop looks at the flag.
+pub fn install_stop_handlers() -> Result<(), String> {
+    for signal in [libc::SIGINT, libc::SIGTERM] {
+        // SAFETY: the handler only stores to an atomic, which is async-signal-safe; the sigaction
+        // is zero-initialised and then filled.
+        let rc = unsafe {
+            let mut action: libc::sigaction = std::mem::zeroed();
+            action.sa_sigaction = request_stop as *const () as libc::sighandler_t;
+            libc::sigemptyset(&mut action.sa_mask);
+            libc::sigaction(signal, &action, std::ptr::null_mut())
+        };
+        if rc != 0 {
+            return Err(format!(
+                "cannot install the handler of signal {signal}: {}",
+                std::io::Error::last_os_error()
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Now on `CLOCK_MONOTONIC`, ns. `CLOCK_MONOTONIC` is slewed by NTP but never jumps, so an
+/// input's age is a plain difference of stamps.
+pub fn monotonic_ns() -> u64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid timespec to write; CLOCK_MONOTONIC exists on every Linux.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
+    debug_assert_eq!(rc, 0, "clock_gettime(CLOCK_MONOTONIC) cannot fail");
+    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
+}
+
+/// Sleeps until `CLOCK_MONOTONIC` reaches `deadline_ns` (`clock_nanosleep` with `TIMER_ABSTIME`,
+/// so a late wake-up never shifts a schedule); returns at once if it already has. A signal ends
+/// the sleep early with `Err(EINTR)`; any other failure gives its error number (there is none for
+/// a valid deadline).
+pub fn sleep_until_ns(deadline_ns: u64) -> Result<(), i32> {
+    let ts = libc::timespec {
+        tv_sec: (deadline_ns / 1_000_000_000) as libc::time_t,
+        tv_nsec: (deadline_ns % 1_000_000_000) as libc::c_long,
+    };
+    // SAFETY: `ts` is a valid timespec; the remainder pointer may be null with TIMER_ABSTIME.
+    // It returns the error number rather than setting errno.
+    let rc = unsafe {
+        libc::clock_nanosleep(
+            libc::CLOCK_MONOTONIC,
+            libc::TIMER_ABSTIME,
+            &ts,
+            std::ptr::null_mut(),
+        )
+    };
+    if rc == 0 { Ok(()) } else { Err(rc) }
+}
