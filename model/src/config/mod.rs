@@ -38,7 +38,7 @@ pub use rt::RtConfig;
 pub use scenario::Scenario;
 pub use section::Section;
 pub use sensors::SensorsConfig;
-pub use sources::{ConfigSources, ScenarioSource};
+pub use sources::{ConfigSources, ScenarioSource, SourcesError};
 
 /// A resolved, validated configuration.
 #[derive(Debug, Clone, PartialEq)]

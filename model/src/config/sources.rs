@@ -2,7 +2,22 @@
 
 use std::path::{Path, PathBuf};
 
-use super::{Scenario, Section};
+use thiserror::Error;
+
+use super::{ConfigFileKind, Scenario, Section};
+
+/// A command line that names its configuration wrongly.
+#[derive(Debug, Error)]
+pub enum SourcesError {
+    #[error("--scenario {name:?} is not one of {known}")]
+    UnknownScenario { name: String, known: String },
+    #[error("{}: a second {section} section file; give each section once", path.display())]
+    SectionTwice { path: PathBuf, section: Section },
+    #[error("{}: a scenario is already given; give one scenario (file or --scenario)", path.display())]
+    ScenarioTwice { path: PathBuf },
+    #[error(transparent)]
+    Kind(#[from] super::ConfigError),
+}
 
 /// Where to load each part of a [`Config`](super::Config) from. `None` means the compiled-in
 /// default. A section file replaces that whole section; the scenario is an overlay applied on top,
@@ -59,5 +74,47 @@ impl ConfigSources {
     pub fn with_scenario(mut self, scenario: ScenarioSource) -> Self {
         self.scenario = Some(scenario);
         self
+    }
+
+    /// What a process's command line names: a scenario by name (`--scenario`) and configuration
+    /// files (`--config`), each a section file replacing that section or one scenario file. The
+    /// binaries share this so that every process of a run reads the same configuration the same
+    /// way.
+    pub fn from_command_line(
+        scenario: Option<&str>,
+        files: &[PathBuf],
+    ) -> Result<Self, SourcesError> {
+        let mut sources = ConfigSources::default();
+        if let Some(name) = scenario {
+            let s = Scenario::from_name(name).ok_or_else(|| SourcesError::UnknownScenario {
+                name: name.to_owned(),
+                known: Scenario::ALL
+                    .iter()
+                    .map(|s| s.name())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            })?;
+            sources = sources.with_scenario(ScenarioSource::Named(s));
+        }
+        for path in files {
+            match ConfigFileKind::of(path)? {
+                ConfigFileKind::Section(section) => {
+                    if sources.section_file(section).is_some() {
+                        return Err(SourcesError::SectionTwice {
+                            path: path.clone(),
+                            section,
+                        });
+                    }
+                    sources = sources.with_section_file(section, path);
+                }
+                ConfigFileKind::Scenario => {
+                    if sources.scenario.is_some() {
+                        return Err(SourcesError::ScenarioTwice { path: path.clone() });
+                    }
+                    sources = sources.with_scenario(ScenarioSource::File(path.clone()));
+                }
+            }
+        }
+        Ok(sources)
     }
 }

@@ -13,7 +13,7 @@ use std::io::BufWriter;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use model::config::{Config, ConfigFileKind, ConfigSources, Scenario, ScenarioSource};
+use model::config::{Config, ConfigSources};
 use planner::process::RouteProcess;
 use planner::resume::{last_recorded_ns, recording_path, resume_point};
 use planner::route::Route;
@@ -157,40 +157,6 @@ fn required<T>(v: Option<T>, name: &str) -> Result<T, String> {
     v.ok_or_else(|| format!("{name} is required; {USAGE}"))
 }
 
-fn config_sources(args: &Args) -> Result<ConfigSources, String> {
-    let mut sources = ConfigSources::default();
-    if let Some(name) = &args.scenario {
-        let s = Scenario::from_name(name).ok_or_else(|| {
-            let names: Vec<&str> = Scenario::ALL.iter().map(|s| s.name()).collect();
-            format!("--scenario {name:?} is not one of {}", names.join(", "))
-        })?;
-        sources = sources.with_scenario(ScenarioSource::Named(s));
-    }
-    for path in &args.configs {
-        match ConfigFileKind::of(path).map_err(|e| e.to_string())? {
-            ConfigFileKind::Section(section) => {
-                if sources.section_file(section).is_some() {
-                    return Err(format!(
-                        "{}: a second {section} section file; give each section once",
-                        path.display()
-                    ));
-                }
-                sources = sources.with_section_file(section, path);
-            }
-            ConfigFileKind::Scenario => {
-                if sources.scenario.is_some() {
-                    return Err(format!(
-                        "{}: a scenario is already given; give one scenario (file or --scenario)",
-                        path.display()
-                    ));
-                }
-                sources = sources.with_scenario(ScenarioSource::File(path.clone()));
-            }
-        }
-    }
-    Ok(sources)
-}
-
 /// The planner's recording: everything it publishes, written in the loop (the planner is not
 /// real-time) and flushed every step, so that a crash loses at most the open chunk.
 struct PlanRecording {
@@ -299,7 +265,11 @@ fn realtime_loop(
 
 fn run(args: Args) -> Result<String, Failure> {
     let run = RunId::new(&args.run_id).map_err(bad_input)?;
-    let config = Config::load(&config_sources(&args).map_err(bad_input)?).map_err(bad_input)?;
+    let config = Config::load(
+        &ConfigSources::from_command_line(args.scenario.as_deref(), &args.configs)
+            .map_err(bad_input)?,
+    )
+    .map_err(bad_input)?;
     let route = Route::load(&args.route).map_err(bad_input)?;
     std::fs::create_dir_all(&args.out)
         .map_err(|e| runtime(format!("cannot create {}: {e}", args.out.display())))?;

@@ -10,7 +10,7 @@ use std::alloc::System;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use model::config::{Config, ConfigFileKind, ConfigSources, Scenario, ScenarioSource};
+use model::config::{Config, ConfigSources};
 use publishers::lockstep::{Barrier, Member, MemberId};
 use publishers::msg::state::State;
 use publishers::recorder::{earlier_incarnations, incarnation_file, last_recorded};
@@ -168,40 +168,6 @@ fn parse_start(v: &str) -> Result<[f64; 3], String> {
     parts.try_into().map_err(|_| bad())
 }
 
-fn config_sources(args: &Args) -> Result<ConfigSources, String> {
-    let mut sources = ConfigSources::default();
-    if let Some(name) = &args.scenario {
-        let s = Scenario::from_name(name).ok_or_else(|| {
-            let names: Vec<&str> = Scenario::ALL.iter().map(|s| s.name()).collect();
-            format!("--scenario {name:?} is not one of {}", names.join(", "))
-        })?;
-        sources = sources.with_scenario(ScenarioSource::Named(s));
-    }
-    for path in &args.configs {
-        match ConfigFileKind::of(path).map_err(|e| e.to_string())? {
-            ConfigFileKind::Section(section) => {
-                if sources.section_file(section).is_some() {
-                    return Err(format!(
-                        "{}: a second {section} section file; give each section once",
-                        path.display()
-                    ));
-                }
-                sources = sources.with_section_file(section, path);
-            }
-            ConfigFileKind::Scenario => {
-                if sources.scenario.is_some() {
-                    return Err(format!(
-                        "{}: a scenario is already given; give one scenario (file or --scenario)",
-                        path.display()
-                    ));
-                }
-                sources = sources.with_scenario(ScenarioSource::File(path.clone()));
-            }
-        }
-    }
-    Ok(sources)
-}
-
 /// A failure and its exit status.
 struct Failure {
     code: u8,
@@ -224,7 +190,8 @@ fn runtime(message: impl ToString) -> Failure {
 
 fn run(args: Args) -> Result<String, Failure> {
     let run = RunId::new(&args.run_id).map_err(bad_input)?;
-    let sources = config_sources(&args).map_err(bad_input)?;
+    let sources = ConfigSources::from_command_line(args.scenario.as_deref(), &args.configs)
+        .map_err(bad_input)?;
     let config = Config::load(&sources).map_err(bad_input)?;
     let out = args
         .out
