@@ -77,3 +77,45 @@ pub fn sleep_until_ns(deadline_ns: u64) -> Result<(), i32> {
     };
     if rc == 0 { Ok(()) } else { Err(rc) }
 }
+
+/// Exit status for usage, configuration and input errors (DESIGN §9).
+pub const EXIT_BAD_INPUT: u8 = 2;
+/// Exit status for runtime failures (DESIGN §9).
+pub const EXIT_RUNTIME: u8 = 1;
+
+/// Why a process ends without doing its job: one line, and the exit status it means.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Failure {
+    pub code: u8,
+    pub message: String,
+}
+
+/// A usage, configuration or input error (exit 2).
+pub fn bad_input(message: impl ToString) -> Failure {
+    Failure {
+        code: EXIT_BAD_INPUT,
+        message: message.to_string(),
+    }
+}
+
+/// A runtime failure (exit 1).
+pub fn runtime(message: impl ToString) -> Failure {
+    Failure {
+        code: EXIT_RUNTIME,
+        message: message.to_string(),
+    }
+}
+
+/// Ends process `name`: its summary line, or `name: <failure>`, on stderr, and the exit status.
+pub fn exit_with(name: &str, result: Result<String, Failure>) -> std::process::ExitCode {
+    match result {
+        Ok(summary) => {
+            eprintln!("{summary}");
+            std::process::ExitCode::SUCCESS
+        }
+        Err(f) => {
+            eprintln!("{name}: {}", f.message);
+            std::process::ExitCode::from(f.code)
+        }
+    }
+}

@@ -19,13 +19,11 @@ use planner::resume::{last_recorded_ns, recording_path, resume_point};
 use planner::route::Route;
 use planner::route_mode::RouteOutputs;
 use publishers::lockstep::{Barrier, Member, MemberId};
+use publishers::process::{Failure, bad_input, exit_with, runtime};
 use publishers::recorder::{RecordingError, RecordingOptions, RecordingWriter, TopicId};
 use publishers::topic;
 use publishers::transport::RunId;
 use publishers::transport::ipc::IpcTransport;
-
-const EXIT_BAD_INPUT: u8 = 2;
-const EXIT_RUNTIME: u8 = 1;
 
 /// The iceoryx2 node name of this process.
 const NODE_NAME: &str = "swivel-planner";
@@ -216,25 +214,6 @@ impl PlanRecording {
     }
 }
 
-struct Failure {
-    code: u8,
-    message: String,
-}
-
-fn bad_input(message: impl ToString) -> Failure {
-    Failure {
-        code: EXIT_BAD_INPUT,
-        message: message.to_string(),
-    }
-}
-
-fn runtime(message: impl ToString) -> Failure {
-    Failure {
-        code: EXIT_RUNTIME,
-        message: message.to_string(),
-    }
-}
-
 /// Steps every [`PERIOD_NS`] on CLOCK_MONOTONIC, sleeping to absolute deadlines, until
 /// `duration_s` or a signal; returns the steps taken.
 fn realtime_loop(
@@ -351,14 +330,5 @@ fn main() -> ExitCode {
         Ok(Parsed::Run(args)) => run(args),
         Err(message) => Err(bad_input(message)),
     };
-    match result {
-        Ok(summary) => {
-            eprintln!("{summary}");
-            ExitCode::SUCCESS
-        }
-        Err(f) => {
-            eprintln!("planner: {}", f.message);
-            ExitCode::from(f.code)
-        }
-    }
+    exit_with("planner", result)
 }

@@ -13,6 +13,7 @@ use std::process::ExitCode;
 use model::config::{Config, ConfigSources};
 use publishers::lockstep::{Barrier, Member, MemberId};
 use publishers::msg::state::State;
+use publishers::process::{Failure, bad_input, exit_with, runtime};
 use publishers::recorder::{earlier_incarnations, incarnation_file, last_recorded};
 use publishers::topic;
 use publishers::transport::RunId;
@@ -28,9 +29,6 @@ use rt_core::node::ControlNode;
 /// thread allocates from the system as usual.
 #[global_allocator]
 static GLOBAL: RtAllocator<System> = RtAllocator::new(System);
-
-const EXIT_BAD_INPUT: u8 = 2;
-const EXIT_RUNTIME: u8 = 1;
 
 /// The recording's file stem in the run directory: `control.mcap`, `control.K.mcap` after
 /// restarts.
@@ -166,26 +164,6 @@ fn parse_start(v: &str) -> Result<[f64; 3], String> {
         .collect::<Option<_>>()
         .ok_or_else(bad)?;
     parts.try_into().map_err(|_| bad())
-}
-
-/// A failure and its exit status.
-struct Failure {
-    code: u8,
-    message: String,
-}
-
-fn bad_input(message: impl ToString) -> Failure {
-    Failure {
-        code: EXIT_BAD_INPUT,
-        message: message.to_string(),
-    }
-}
-
-fn runtime(message: impl ToString) -> Failure {
-    Failure {
-        code: EXIT_RUNTIME,
-        message: message.to_string(),
-    }
 }
 
 fn run(args: Args) -> Result<String, Failure> {
@@ -325,14 +303,5 @@ fn main() -> ExitCode {
         Ok(Parsed::Run(args)) => run(args),
         Err(message) => Err(bad_input(message)),
     };
-    match result {
-        Ok(summary) => {
-            eprintln!("{summary}");
-            ExitCode::SUCCESS
-        }
-        Err(f) => {
-            eprintln!("rt-core: {}", f.message);
-            ExitCode::from(f.code)
-        }
-    }
+    exit_with("rt-core", result)
 }
