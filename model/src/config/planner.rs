@@ -37,6 +37,21 @@ pub struct Slam {
     pub max_loop_closure_distance: f64,
     /// Newest keyframes kept out of the loop-closure search (short-term memory), nodes.
     pub short_term_memory: usize,
+    /// A place must score at least this (tf-idf cosine, 0–1) to be verified as a visual loop
+    /// closure candidate.
+    pub loop_score_threshold: f64,
+    /// Places verified geometrically per keyframe, best scores first.
+    pub loop_candidates: usize,
+    /// Proximity closures are tried against keyframes within this distance of the current one, m.
+    pub proximity_radius: f64,
+    /// ... and at least this many graph hops behind it (the newest ones are odometry already).
+    pub proximity_min_graph_depth: usize,
+    /// ... and at most this many hops behind it (drift is still small there).
+    pub proximity_max_graph_depth: usize,
+    /// Factor on the scan matcher's covariance before it is fused or used as an edge.
+    pub icp_covariance_scale: f64,
+    /// Standard deviation a loop-closure position fix (`loc/fix`) claims on each axis, m.
+    pub fix_sigma: f64,
 }
 
 /// The occupancy grid built from the camera's depth rays (log-odds).
@@ -59,6 +74,10 @@ pub struct Grid {
     pub clamp_max: f64,
     /// A cell is occupied above this probability, free below it.
     pub occupancy_threshold: f64,
+    /// Edge of the square map, centred on the start pose, m.
+    pub map_size: f64,
+    /// Shortest interval between two re-assemblies of the map at optimised poses, s.
+    pub reassembly_interval: f64,
 }
 
 /// iRotate's three levels: frontier paths, waypoint headings, feature headings.
@@ -93,6 +112,26 @@ pub struct Exploration {
     pub feature_heading_rate_hz: f64,
     /// Features farther than this from the target waypoint are ignored for level 3, m.
     pub max_feature_distance: f64,
+    /// What a visible cell is worth: `shannon` (the paper's), `number_of_cells`, `baseline`,
+    /// `static_weight`, `dynamic_weight`, `dynamic_weight_obstacles`, `static_weight_obstacles`,
+    /// `shannon_obstacles`.
+    pub utility_kind: UtilityKindName,
+    /// A frontier whose path cannot end nearer than this to it is unreachable, m.
+    pub goal_tolerance: f64,
+}
+
+/// The utility kinds of the reference's `cost_function` (§3.2) by name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum UtilityKindName {
+    NumberOfCells,
+    Baseline,
+    Shannon,
+    StaticWeight,
+    DynamicWeight,
+    DynamicWeightObstacles,
+    StaticWeightObstacles,
+    ShannonObstacles,
 }
 
 /// What the planner does when exploration gets stuck.
@@ -113,6 +152,10 @@ pub struct Recovery {
     pub emergency_spin_rate: f64,
     /// Duration of the emergency turn, s.
     pub emergency_spin_duration: f64,
+    /// Goals whose path planning failed before the emergency behaviour, goals.
+    pub max_failed_plans: u32,
+    /// Random draws of a feature-rich graph node to revisit before giving up.
+    pub revisit_draws: u32,
 }
 
 impl PlannerConfig {
@@ -136,7 +179,19 @@ impl Slam {
         // Fewer than 3 correspondences cannot determine a relative pose at all.
         count_at_least("min_inliers", self.min_inliers, 3)?;
         positive("optimize_max_error", self.optimize_max_error)?;
-        positive("max_loop_closure_distance", self.max_loop_closure_distance)
+        positive("max_loop_closure_distance", self.max_loop_closure_distance)?;
+        within("loop_score_threshold", self.loop_score_threshold, 0.0, 1.0)?;
+        count_at_least("loop_candidates", self.loop_candidates, 1)?;
+        positive("proximity_radius", self.proximity_radius)?;
+        count_at_least("proximity_min_graph_depth", self.proximity_min_graph_depth, 1)?;
+        less_than(
+            "proximity_min_graph_depth",
+            self.proximity_min_graph_depth,
+            "proximity_max_graph_depth",
+            self.proximity_max_graph_depth,
+        )?;
+        count_at_least("icp_covariance_scale", self.icp_covariance_scale, 1.0)?;
+        positive("fix_sigma", self.fix_sigma)
     }
 }
 
@@ -166,7 +221,10 @@ impl Grid {
             self.occupancy_threshold,
             "clamp_max",
             self.clamp_max,
-        )
+        )?;
+        // At least ten cells, and no more than a 200 m square (64 M cells at 2.5 cm).
+        within("map_size", self.map_size, 10.0 * self.cell_size, 200.0)?;
+        non_negative("reassembly_interval", self.reassembly_interval)
     }
 }
 
@@ -189,7 +247,8 @@ impl Exploration {
         )?;
         probability("occupied_threshold", self.occupied_threshold)?;
         positive("feature_heading_rate_hz", self.feature_heading_rate_hz)?;
-        positive("max_feature_distance", self.max_feature_distance)
+        positive("max_feature_distance", self.max_feature_distance)?;
+        non_negative("goal_tolerance", self.goal_tolerance)
     }
 }
 
@@ -200,6 +259,8 @@ impl Recovery {
         positive("revisit_radius", self.revisit_radius)?;
         count_at_least("max_failures", self.max_failures, 1)?;
         positive("emergency_spin_rate", self.emergency_spin_rate)?;
-        non_negative("emergency_spin_duration", self.emergency_spin_duration)
+        non_negative("emergency_spin_duration", self.emergency_spin_duration)?;
+        count_at_least("max_failed_plans", self.max_failed_plans, 1)?;
+        count_at_least("revisit_draws", self.revisit_draws, 1)
     }
 }

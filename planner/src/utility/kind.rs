@@ -29,6 +29,22 @@ pub enum UtilityKind {
     ShannonObstacles,
 }
 
+impl From<model::config::planner::UtilityKindName> for UtilityKind {
+    fn from(name: model::config::planner::UtilityKindName) -> Self {
+        use model::config::planner::UtilityKindName as N;
+        match name {
+            N::NumberOfCells => Self::NumberOfCells,
+            N::Baseline => Self::Baseline,
+            N::Shannon => Self::Shannon,
+            N::StaticWeight => Self::StaticWeight,
+            N::DynamicWeight => Self::DynamicWeight,
+            N::DynamicWeightObstacles => Self::DynamicWeightObstacles,
+            N::StaticWeightObstacles => Self::StaticWeightObstacles,
+            N::ShannonObstacles => Self::ShannonObstacles,
+        }
+    }
+}
+
 /// One cell as the utility sees it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct CellView {
