@@ -27,8 +27,6 @@
 //! ignored. Deterministic and allocation-free per step; time is the executive's `now_ns`.
 
 use model::config::Config;
-use publishers::Message;
-use publishers::header::Header;
 use publishers::msg::control::{ControlState, ControlStatus};
 use publishers::msg::diagnostics::{Diagnostics, NodeId};
 use publishers::msg::ground_truth::MAX_COORD;
@@ -36,6 +34,7 @@ use publishers::msg::plan::{Headings, MAX_OBSTACLES, Obstacle, Obstacles, Plan};
 use publishers::msg::scan::Scan;
 use publishers::msg::state::State;
 
+use crate::node::{Admit, InputCounters, InputGate, Schedule, next_header};
 use crate::route::Route;
 
 /// Shortest time between two plans, ns.
@@ -68,57 +67,6 @@ pub struct ResumePoint {
     pub route_index: usize,
 }
 
-/// Acceptance bookkeeping of one input.
-#[derive(Debug, Clone, Copy, Default)]
-struct InputTrack {
-    last: Option<Header>,
-}
-
-/// Outcome of offering a message to an input.
-enum Admit {
-    Accepted,
-    Repeated,
-    Rejected,
-}
-
-/// Fixed-rate schedule: due at the first step, then every `period_ns`.
-#[derive(Debug, Clone, Copy)]
-struct Schedule {
-    period_ns: u64,
-    next_ns: Option<u64>,
-}
-
-impl Schedule {
-    fn hz(rate_hz: f64) -> Self {
-        // Config validation keeps rates positive; clamp so a tiny rate cannot make a zero period.
-        let period = (1.0e9 / rate_hz).round();
-        Self {
-            period_ns: if period.is_finite() && period >= 1.0 {
-                period as u64
-            } else {
-                1
-            },
-            next_ns: None,
-        }
-    }
-
-    /// Whether it is due at `now`; if so, schedules the next one (skipping missed slots).
-    fn due(&mut self, now: u64) -> bool {
-        match self.next_ns {
-            Some(next) if now < next => false,
-            Some(next) => {
-                let missed = (now - next) / self.period_ns;
-                self.next_ns = Some(next + (missed + 1) * self.period_ns);
-                true
-            }
-            None => {
-                self.next_ns = Some(now.saturating_add(self.period_ns));
-                true
-            }
-        }
-    }
-}
-
 /// The route-mode planner node.
 #[derive(Debug, Clone)]
 pub struct RoutePlanner {
@@ -137,9 +85,9 @@ pub struct RoutePlanner {
     done: bool,
     scan: Option<Scan>,
     pose: Option<[f64; 3]>,
-    scan_in: InputTrack,
-    state_in: InputTrack,
-    status_in: InputTrack,
+    scan_in: InputGate,
+    state_in: InputGate,
+    status_in: InputGate,
     obstacle_schedule: Schedule,
     heading_schedule: Schedule,
     diagnostics_schedule: Schedule,
@@ -147,9 +95,7 @@ pub struct RoutePlanner {
     obstacles_seq: u64,
     headings_seq: u64,
     diagnostics_seq: u64,
-    received: u64,
-    rejected: u64,
-    dropped: u64,
+    counters: InputCounters,
     plans_sent: u64,
     last_stamp_ns: Option<u64>,
     outputs: RouteOutputs,
@@ -168,22 +114,17 @@ impl RoutePlanner {
             done: false,
             scan: None,
             pose: None,
-            scan_in: InputTrack::default(),
-            state_in: InputTrack::default(),
-            status_in: InputTrack::default(),
+            scan_in: InputGate::default(),
+            state_in: InputGate::default(),
+            status_in: InputGate::default(),
             obstacle_schedule: Schedule::hz(config.planner.obstacle_rate_hz),
             heading_schedule: Schedule::hz(config.planner.exploration.feature_heading_rate_hz),
-            diagnostics_schedule: Schedule {
-                period_ns: DIAGNOSTICS_PERIOD_NS,
-                next_ns: None,
-            },
+            diagnostics_schedule: Schedule::every(DIAGNOSTICS_PERIOD_NS),
             plan_seq: 0,
             obstacles_seq: 0,
             headings_seq: 0,
             diagnostics_seq: 0,
-            received: 0,
-            rejected: 0,
-            dropped: 0,
+            counters: InputCounters::default(),
             plans_sent: 0,
             last_stamp_ns: None,
             outputs: RouteOutputs::default(),
@@ -232,12 +173,12 @@ impl RoutePlanner {
 
     /// Input messages accepted so far.
     pub fn received(&self) -> u64 {
-        self.received
+        self.counters.received
     }
 
     /// Input messages rejected so far.
     pub fn rejected(&self) -> u64 {
-        self.rejected
+        self.counters.rejected
     }
 
     /// One step at `now_ns` (the executive's clock; a `now_ns` smaller than the last is treated
@@ -248,17 +189,17 @@ impl RoutePlanner {
         self.outputs = RouteOutputs::default();
 
         if let Some(scan) = inputs.scan
-            && let Admit::Accepted = self.admit(Input::Scan, scan)
+            && let Admit::Accepted = self.scan_in.admit(scan, &mut self.counters)
         {
             self.scan = Some(*scan);
         }
         if let Some(state) = inputs.state
-            && let Admit::Accepted = self.admit(Input::State, state)
+            && let Admit::Accepted = self.state_in.admit(state, &mut self.counters)
         {
             self.pose = Some(state.robot_pose);
         }
         if let Some(status) = inputs.status
-            && let Admit::Accepted = self.admit(Input::Status, status)
+            && let Admit::Accepted = self.status_in.admit(status, &mut self.counters)
         {
             self.on_status(status);
         }
@@ -279,39 +220,12 @@ impl RoutePlanner {
             let mut msg: Diagnostics = bytemuck::Zeroable::zeroed();
             msg.header = next_header(now, &mut self.diagnostics_seq);
             msg.node = NodeId::Planner as u32;
-            msg.received = self.received;
-            msg.rejected = self.rejected;
-            msg.dropped = self.dropped;
+            msg.received = self.counters.received;
+            msg.rejected = self.counters.rejected;
+            msg.dropped = self.counters.dropped;
             self.outputs.diagnostics = Some(msg);
         }
         &self.outputs
-    }
-
-    fn admit<M: Message>(&mut self, input: Input, msg: &M) -> Admit {
-        let track = match input {
-            Input::Scan => &mut self.scan_in,
-            Input::State => &mut self.state_in,
-            Input::Status => &mut self.status_in,
-        };
-        let header = *msg.header();
-        if track.last == Some(header) {
-            return Admit::Repeated;
-        }
-        let backwards = track
-            .last
-            .is_some_and(|last| header.stamp_ns < last.stamp_ns);
-        if backwards || msg.validate().is_err() {
-            self.rejected += 1;
-            return Admit::Rejected;
-        }
-        if let Some(last) = track.last
-            && header.seq > last.seq + 1
-        {
-            self.dropped += header.seq - last.seq - 1;
-        }
-        track.last = Some(header);
-        self.received += 1;
-        Admit::Accepted
     }
 
     fn on_status(&mut self, status: &ControlStatus) {
@@ -424,20 +338,4 @@ impl RoutePlanner {
         msg.count = k as u32;
         msg
     }
-}
-
-#[derive(Clone, Copy)]
-enum Input {
-    Scan,
-    State,
-    Status,
-}
-
-fn next_header(now: u64, seq: &mut u64) -> Header {
-    let header = Header {
-        stamp_ns: now,
-        seq: *seq,
-    };
-    *seq += 1;
-    header
 }
