@@ -5,7 +5,8 @@
 
 use model::config::Config;
 use model::world::{StartPose, World};
-use planner::process::RouteProcess;
+use planner::active::{ActivePlanner, ActivePlannerError, ActiveProcess};
+use planner::process::{PlannerProcess, RouteProcess};
 use planner::route::Route;
 use publishers::lockstep::{MemberId, PHYSICS_STEP_NS, StepSchedule};
 use publishers::msg::ground_truth::GroundTruth;
@@ -26,8 +27,19 @@ pub enum LockstepError {
     SimStep(#[from] SimProcessError),
     #[error("control node: {0}")]
     Control(#[from] ControlNodeError),
+    #[error("planner: {0}")]
+    Planner(#[from] ActivePlannerError),
     #[error("{0}")]
     Transport(#[from] TransportError),
+}
+
+/// What the planner node does in a run.
+#[derive(Debug, Clone)]
+pub enum PlannerMode {
+    /// Follow this route (route mode).
+    Route(Route),
+    /// Explore: SLAM and iRotate.
+    Explore,
 }
 
 /// What one physics step produced that a caller may want to keep.
@@ -43,20 +55,21 @@ pub struct StepOutput {
 pub struct LockstepRun {
     sim: SimProcess<LocalTransport>,
     control: ControlLoop<LocalTransport>,
-    planner: RouteProcess<LocalTransport>,
+    planner: PlannerProcess<LocalTransport>,
     schedule: StepSchedule,
     now_ns: u64,
 }
 
 impl LockstepRun {
-    /// The run of `route` in `world` from `start` with `config` and the sim's noise from `seed`;
-    /// the control ticks go to `recorder` if given (losslessly: the run waits for the writer).
+    /// The run in `world` from `start` with `config`, the planner in `mode`, and the sim's noise
+    /// (and the explorer's random choices) from `seed`; the control ticks go to `recorder` if
+    /// given (losslessly: the run waits for the writer).
     pub fn new(
         config: &Config,
         world: &World,
         start: StartPose,
         seed: u64,
-        route: Route,
+        mode: PlannerMode,
         recorder: Option<TickRecorder>,
     ) -> Result<Self, LockstepError> {
         let transport = LocalTransport::new(&RunId::new("lockstep")?);
@@ -66,7 +79,15 @@ impl LockstepRun {
         let node = ControlNode::new(config, [start.x, start.y, start.yaw], 0.0)?;
         let mut control = ControlLoop::new(config, node, &transport, recorder)?;
         control.set_lossless_recording(true);
-        let planner = RouteProcess::new(config, route, &transport)?;
+        let planner = match mode {
+            PlannerMode::Route(route) => {
+                PlannerProcess::Route(RouteProcess::new(config, route, &transport)?)
+            }
+            PlannerMode::Explore => {
+                let node = ActivePlanner::new(config, [start.x, start.y, start.yaw], seed)?;
+                PlannerProcess::Explore(Box::new(ActiveProcess::new(node, &transport)?))
+            }
+        };
         Ok(Self {
             sim,
             control,
@@ -100,5 +121,18 @@ impl LockstepRun {
 
     pub fn control(&self) -> &ControlLoop<LocalTransport> {
         &self.control
+    }
+
+    pub fn planner(&self) -> &PlannerProcess<LocalTransport> {
+        &self.planner
+    }
+
+    pub fn planner_mut(&mut self) -> &mut PlannerProcess<LocalTransport> {
+        &mut self.planner
+    }
+
+    /// Simulated time, ns.
+    pub fn now_ns(&self) -> u64 {
+        self.now_ns
     }
 }

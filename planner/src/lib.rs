@@ -13,6 +13,7 @@
 //! keyframes and the odometry edges between them; [`loops`] detects visual loop closures (tf-idf
 //! place index, RANSAC verification).
 
+pub mod active;
 pub mod explore;
 pub mod graph;
 pub mod icp;

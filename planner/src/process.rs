@@ -1,6 +1,8 @@
-//! The route-mode planner node on a transport: its ports and one executive step, the same under
-//! the in-process lockstep executive ([`LocalTransport`](publishers::transport::local)), the
-//! multi-process lockstep barrier and the real-time loop of the `planner` binary (iceoryx2).
+//! The planner node on a transport: the route-mode planner's ports and one executive step
+//! ([`RouteProcess`]), the same under the in-process lockstep executive
+//! ([`LocalTransport`](publishers::transport::local)), the multi-process lockstep barrier and the
+//! real-time loop of the `planner` binary (iceoryx2); and [`PlannerProcess`], either mode behind
+//! one step for the executives.
 
 use model::config::Config;
 use publishers::msg::control::ControlStatus;
@@ -11,6 +13,7 @@ use publishers::msg::state::State;
 use publishers::topic;
 use publishers::transport::{Publisher, Subscriber, Transport, TransportError};
 
+use crate::active::ActiveProcess;
 use crate::route::Route;
 use crate::route_mode::{ResumePoint, RouteInputs, RouteOutputs, RoutePlanner};
 
@@ -91,5 +94,32 @@ impl<Tr: Transport> RouteProcess<Tr> {
     /// The planner node.
     pub fn planner(&self) -> &RoutePlanner {
         &self.planner
+    }
+}
+
+/// The planner in one of its two modes, as the executives step it.
+pub enum PlannerProcess<Tr: Transport> {
+    /// Following a fixed route (repeatable runs, `--route`).
+    Route(RouteProcess<Tr>),
+    /// Exploring: SLAM and iRotate (boxed: it holds the map).
+    Explore(Box<ActiveProcess<Tr>>),
+}
+
+impl<Tr: Transport> PlannerProcess<Tr> {
+    /// One step at executive time `now_ns`.
+    pub fn step(&mut self, now_ns: u64) -> Result<(), TransportError> {
+        match self {
+            Self::Route(p) => p.step(now_ns),
+            Self::Explore(p) => p.step(now_ns),
+        }
+    }
+
+    /// Whether the planner has nothing left to do: the route's last waypoint reached, or
+    /// exploration complete after recovery.
+    pub fn done(&self) -> bool {
+        match self {
+            Self::Route(p) => p.planner().done(),
+            Self::Explore(p) => p.planner().finished().is_some(),
+        }
     }
 }

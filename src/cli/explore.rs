@@ -1,16 +1,22 @@
-//! `swivel explore`: one run in the in-process lockstep executive, the README's main job. Until the
-//! exploring planner lands the planner runs in route mode, following the world's shipped route (or
-//! `--route FILE`).
+//! `swivel explore`: one run in the in-process lockstep executive, the README's main job. The
+//! planner explores (SLAM + iRotate) unless `--route FILE` makes it follow a route.
 //!
-//! Writes into the run directory: `config.toml` (resolved), `route.toml`, `control.mcap` (every
-//! control tick: inputs, outputs, record), `ground_truth.tum` (the camera's true trajectory, TUM)
-//! and `summary.json`; with `--json` the summary is also the one JSON object on stdout.
+//! Writes into the run directory: `config.toml` (resolved), `control.mcap` (every control tick:
+//! inputs, outputs, record), `ground_truth.tum` (the camera's true trajectory, TUM) and
+//! `summary.json`; exploring, also `map.pgm` + `map.yaml`, `slam.tum`, `loops.csv`, `series.csv`
+//! and `metrics.json` (BAC, ATE, loops per metre, explored share, through `eval`); in route mode
+//! `route.toml`. With `--json` the summary is also the one JSON object on stdout. A live progress
+//! line goes to stderr when it is a terminal.
 
-use std::io::Write;
+use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
+use model::grid::OccupancyGrid;
+use planner::active::ActivePlanner;
+use planner::active::outputs::write_run_outputs;
+use planner::process::PlannerProcess;
 use publishers::msg::control::ControlState;
 use publishers::msg::ground_truth::GroundTruth;
 use publishers::transport::RunId;
@@ -20,7 +26,11 @@ use sim_bridge::ground_truth::{TumFrame, write_tum};
 
 use super::scene::{Scene, SceneArgs};
 use super::{EXIT_BAD_INPUT, EXIT_RUNTIME, say};
-use crate::lockstep::LockstepRun;
+use crate::lockstep::{LockstepRun, PlannerMode};
+
+/// Largest stamp difference for associating a SLAM keyframe with a ground-truth pose, s (the
+/// truth is published at 100 Hz, so the nearest one is at most 5 ms away).
+const ATE_MAX_DIFFERENCE_S: f64 = 0.01;
 
 /// Run the robot in the in-process lockstep executive (simulated time, deterministic)
 #[derive(clap::Args)]
@@ -40,23 +50,49 @@ pub struct Args {
 pub struct Summary {
     pub run_dir: String,
     pub executive: &'static str,
+    /// `explore` or `route`.
+    pub mode: &'static str,
     pub world: String,
-    pub route: String,
+    /// The route file in route mode.
+    pub route: Option<String>,
     pub seed: u64,
+    /// The requested duration, s.
     pub duration_s: f64,
+    /// Simulated time actually run, s.
+    pub simulated_s: f64,
+    /// Why the run ended: `duration`, `exploration complete (…)` or `route complete`.
+    pub end_reason: String,
     pub control_ticks: u64,
     /// FNV-1a over every published command, state and status: equal across executives.
     pub control_hash: String,
-    /// Route waypoints the robot's true position came within the reach tolerance of.
-    pub waypoints_visited: usize,
-    pub waypoints: usize,
+    /// Route mode: route waypoints the robot's true position came within the reach tolerance of.
+    pub waypoints_visited: Option<usize>,
+    pub waypoints: Option<usize>,
     /// Waypoints the control node reported reached.
     pub waypoints_reached: u64,
     pub path_length_m: f64,
     pub collisions: u64,
+    /// Exploring: the planner's counts.
+    pub planner: Option<PlannerSummary>,
+    /// Exploring: the metrics of `metrics.json`.
+    pub metrics: Option<eval::RunMetrics>,
     pub recorder_dropped: u64,
     pub wall_s: f64,
     pub realtime_factor: f64,
+}
+
+/// The exploring planner's counts over a run.
+#[derive(Debug, Serialize)]
+pub struct PlannerSummary {
+    pub keyframes: u64,
+    pub closures_visual: u32,
+    pub closures_proximity: u32,
+    pub closures_rejected: u64,
+    pub fixes_sent: u64,
+    pub plans_sent: u64,
+    pub slam_errors: u64,
+    pub explorer_errors: u64,
+    pub last_error: Option<String>,
 }
 
 pub fn run(args: &Args) -> ExitCode {
@@ -69,17 +105,7 @@ pub fn run(args: &Args) -> ExitCode {
     };
     match explore(&scene, &args.scene.world, args.out.as_deref()) {
         Ok(summary) => {
-            say(&format!(
-                "swivel explore: {:.0} s in {:.1} s ({:.0}x), {} of {} waypoints visited, \
-                 control hash {} -> {}",
-                summary.duration_s,
-                summary.wall_s,
-                summary.realtime_factor,
-                summary.waypoints_visited,
-                summary.waypoints,
-                summary.control_hash,
-                summary.run_dir
-            ));
+            say(&closing_line(&summary));
             if args.json {
                 let line = serde_json::to_string(&summary).unwrap_or_default();
                 let _ = writeln!(std::io::stdout().lock(), "{line}");
@@ -91,6 +117,27 @@ pub fn run(args: &Args) -> ExitCode {
             ExitCode::from(EXIT_RUNTIME)
         }
     }
+}
+
+fn closing_line(s: &Summary) -> String {
+    let mut line = format!(
+        "swivel explore: {:.0} s simulated in {:.1} s ({:.0}x), {}, {:.1} m driven, {} collisions",
+        s.simulated_s, s.wall_s, s.realtime_factor, s.end_reason, s.path_length_m, s.collisions
+    );
+    if let Some(m) = &s.metrics {
+        line += &format!(
+            "; explored {:.0} % of the free area, BAC {:.3}, ATE {:.3} m, {} closures ({:.3}/m)",
+            100.0 * m.explored.free_coverage.unwrap_or(0.0),
+            m.bac.bac,
+            m.ate.rmse,
+            m.loop_closures,
+            m.loops_per_metre
+        );
+    }
+    if let (Some(v), Some(n)) = (s.waypoints_visited, s.waypoints) {
+        line += &format!("; {v} of {n} waypoints visited");
+    }
+    line + &format!("; control hash {} -> {}", s.control_hash, s.run_dir)
 }
 
 fn explore(scene: &Scene, world_name: &str, out: Option<&Path>) -> Result<Summary, String> {
@@ -105,7 +152,13 @@ fn explore(scene: &Scene, world_name: &str, out: Option<&Path>) -> Result<Summar
             .map_err(|e| format!("cannot write {}: {e}", dir.join(name).display()))
     };
     write("config.toml", &scene.config.to_toml_string())?;
-    write("route.toml", &scene.route_text)?;
+    let mode = match &scene.route {
+        Some(route) => {
+            write("route.toml", &route.text)?;
+            PlannerMode::Route(route.route.clone())
+        }
+        None => PlannerMode::Explore,
+    };
 
     let recording = dir.join("control.mcap");
     let (recorder, handle) = TickRecorder::start(&recording, DEFAULT_RING_BYTES)
@@ -115,17 +168,18 @@ fn explore(scene: &Scene, world_name: &str, out: Option<&Path>) -> Result<Summar
         &scene.world,
         scene.start,
         scene.seed,
-        scene.route.clone(),
+        mode,
         Some(recorder),
     )
     .map_err(|e| e.to_string())?;
 
     let steps = (scene.duration_s * 1000.0).round() as u64;
-    let progress_every = 60_000;
     let mut truth: Vec<GroundTruth> = Vec::with_capacity((steps / 10 + 1) as usize);
     let mut reached = Reached::default();
+    let mut progress = Progress::new(scene.world.grid());
     let started = Instant::now();
-    for n in 1..=steps {
+    let mut end_reason = "duration".to_owned();
+    for _ in 1..=steps {
         let out = lockstep.step().map_err(|e| e.to_string())?;
         if let Some(gt) = out.ground_truth {
             truth.push(gt);
@@ -133,22 +187,26 @@ fn explore(scene: &Scene, world_name: &str, out: Option<&Path>) -> Result<Summar
         if out.control.is_some() {
             reached.see(lockstep.control().last_status());
         }
-        if n % progress_every == 0 {
-            say(&format!(
-                "swivel explore: {:.0} s simulated, {:.1} s wall",
-                n as f64 / 1000.0,
-                started.elapsed().as_secs_f64()
-            ));
+        progress.show(&lockstep, &started);
+        if lockstep.planner().done() {
+            end_reason = match lockstep.planner() {
+                PlannerProcess::Explore(p) => format!(
+                    "exploration complete ({})",
+                    p.planner()
+                        .finished()
+                        .map_or("", |f| f.as_str())
+                ),
+                PlannerProcess::Route(_) => "route complete".to_owned(),
+            };
+            break;
         }
     }
+    progress.clear();
     let wall_s = started.elapsed().as_secs_f64();
+    let now_ns = lockstep.now_ns();
     let hash = *lockstep.control().output_hash();
     let recorder_dropped = lockstep.control().recorder_dropped();
     let collisions = lockstep.sim().node().counters().collisions;
-    drop(lockstep);
-    handle
-        .finish()
-        .map_err(|e| format!("{}: {e}", recording.display()))?;
 
     let tum = dir.join("ground_truth.tum");
     let mut file = std::io::BufWriter::new(
@@ -157,29 +215,187 @@ fn explore(scene: &Scene, world_name: &str, out: Option<&Path>) -> Result<Summar
     write_tum(&mut file, &truth, TumFrame::Camera)
         .and_then(|()| file.flush())
         .map_err(|e| format!("{}: {e}", tum.display()))?;
+    let travelled = Travelled::new(&truth);
+
+    let (planner, metrics) = match lockstep.planner_mut() {
+        PlannerProcess::Explore(p) => {
+            let node = p.planner_mut();
+            write_run_outputs(node, now_ns, &dir, Some(&|t| travelled.at(t)))
+                .map_err(|e| e.to_string())?;
+            let metrics = run_metrics(node, &dir, scene, travelled.total())?;
+            write("metrics.json", &metrics.to_json().map_err(|e| e.to_string())?)?;
+            (Some(planner_summary(node)), Some(metrics))
+        }
+        PlannerProcess::Route(_) => (None, None),
+    };
+    drop(lockstep);
+    handle
+        .finish()
+        .map_err(|e| format!("{}: {e}", recording.display()))?;
 
     let tolerance = scene.config.nmpc.dist_tolerance;
+    let simulated_s = now_ns as f64 * 1e-9;
     let summary = Summary {
         run_dir: dir.display().to_string(),
         executive: "in-process lockstep",
+        mode: if scene.route.is_some() { "route" } else { "explore" },
         world: world_name.to_owned(),
-        route: scene.route_source.clone(),
+        route: scene.route.as_ref().map(|r| r.source.clone()),
         seed: scene.seed,
         duration_s: scene.duration_s,
+        simulated_s,
+        end_reason,
         control_ticks: hash.ticks(),
         control_hash: hash.hex(),
-        waypoints_visited: visited(&scene.route, &truth, tolerance),
-        waypoints: scene.route.waypoints.len(),
+        waypoints_visited: scene
+            .route
+            .as_ref()
+            .map(|r| visited(&r.route, &truth, tolerance)),
+        waypoints: scene.route.as_ref().map(|r| r.route.waypoints.len()),
         waypoints_reached: reached.count,
-        path_length_m: path_length(&truth),
+        path_length_m: travelled.total(),
         collisions,
+        planner,
+        metrics,
         recorder_dropped,
         wall_s,
-        realtime_factor: scene.duration_s / wall_s.max(1e-9),
+        realtime_factor: simulated_s / wall_s.max(1e-9),
     };
     let json = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
     write("summary.json", &json)?;
     Ok(summary)
+}
+
+/// The metrics of an exploring run from the files it wrote and the world's ground truth.
+fn run_metrics(
+    node: &ActivePlanner,
+    dir: &Path,
+    scene: &Scene,
+    path_length_m: f64,
+) -> Result<eval::RunMetrics, String> {
+    let map = model::map_io::load(&dir.join("map.yaml")).map_err(|e| e.to_string())?;
+    let truth_grid = scene.world.grid();
+    let bac = eval::bac(&map.grid, truth_grid).map_err(|e| e.to_string())?;
+    let explored = eval::explored(&map.grid, truth_grid, None).map_err(|e| e.to_string())?;
+    let slam = eval::read_tum(&dir.join("slam.tum")).map_err(|e| e.to_string())?;
+    let truth = eval::read_tum(&dir.join("ground_truth.tum")).map_err(|e| e.to_string())?;
+    let ate = eval::ate(&truth, &slam, ATE_MAX_DIFFERENCE_S).map_err(|e| format!("ATE: {e}"))?;
+    let (visual, proximity) = node.slam().accepted_closures();
+    let loop_closures = u64::from(visual) + u64::from(proximity);
+    let loops_per_metre = eval::loops_per_metre(loop_closures, path_length_m).unwrap_or(0.0);
+    Ok(eval::RunMetrics {
+        ate,
+        bac,
+        explored,
+        loop_closures,
+        path_length_m,
+        loops_per_metre,
+    })
+}
+
+fn planner_summary(node: &ActivePlanner) -> PlannerSummary {
+    let (visual, proximity) = node.slam().accepted_closures();
+    let rejected = node.slam().closures().iter().filter(|c| !c.accepted).count() as u64;
+    let errors = node.stage_errors();
+    PlannerSummary {
+        keyframes: node.slam().keyframes().count() as u64,
+        closures_visual: visual,
+        closures_proximity: proximity,
+        closures_rejected: rejected,
+        fixes_sent: node.fixes_sent(),
+        plans_sent: node.plans_sent(),
+        slam_errors: errors.slam,
+        explorer_errors: errors.explorer,
+        last_error: node.last_error().map(str::to_owned),
+    }
+}
+
+/// The live progress line on stderr (only when it is a terminal): simulated time, explored
+/// share, keyframes and loop closures, at most five times a second.
+struct Progress {
+    enabled: bool,
+    /// The ground truth's known area, m²: the denominator of the live explored share.
+    truth_area_m2: f64,
+    last_wall: Option<Instant>,
+}
+
+impl Progress {
+    fn new(truth: &OccupancyGrid) -> Self {
+        let c = truth.counts();
+        Self {
+            enabled: std::io::stderr().is_terminal(),
+            truth_area_m2: (c.free + c.occupied) as f64 * truth.cell_area(),
+            last_wall: None,
+        }
+    }
+
+    fn show(&mut self, run: &LockstepRun, started: &Instant) {
+        if !self.enabled || self.last_wall.is_some_and(|t| t.elapsed().as_millis() < 200) {
+            return;
+        }
+        self.last_wall = Some(Instant::now());
+        let t = run.now_ns() as f64 * 1e-9;
+        let detail = match run.planner() {
+            PlannerProcess::Explore(p) => {
+                let node = p.planner();
+                let known = node.series().last().map_or(0.0, |s| s.known_area_m2);
+                let (visual, proximity) = node.slam().accepted_closures();
+                format!(
+                    "explored {:3.0} %  keyframes {:5}  loop closures {:4}",
+                    100.0 * known / self.truth_area_m2.max(1e-9),
+                    node.slam().keyframes().count(),
+                    visual + proximity
+                )
+            }
+            PlannerProcess::Route(_) => "route mode".to_owned(),
+        };
+        let _ = write!(
+            std::io::stderr().lock(),
+            "\r\x1b[2Kswivel explore: {t:6.1} s  {detail}  ({:.1} s wall)",
+            started.elapsed().as_secs_f64()
+        );
+    }
+
+    fn clear(&self) {
+        if self.enabled && self.last_wall.is_some() {
+            let _ = write!(std::io::stderr().lock(), "\r\x1b[2K");
+        }
+    }
+}
+
+/// The true path length over time, for `series.csv` and the loops per metre.
+struct Travelled {
+    stamps: Vec<u64>,
+    cumulative: Vec<f64>,
+}
+
+impl Travelled {
+    fn new(truth: &[GroundTruth]) -> Self {
+        let mut stamps = Vec::with_capacity(truth.len());
+        let mut cumulative = Vec::with_capacity(truth.len());
+        let mut total = 0.0;
+        for (i, g) in truth.iter().enumerate() {
+            if i > 0 {
+                let p = &truth[i - 1].pose;
+                total += (g.pose[0] - p[0]).hypot(g.pose[1] - p[1]);
+            }
+            stamps.push(g.header.stamp_ns);
+            cumulative.push(total);
+        }
+        Self { stamps, cumulative }
+    }
+
+    /// Path length up to `t_ns`.
+    fn at(&self, t_ns: u64) -> f64 {
+        match self.stamps.partition_point(|&s| s <= t_ns) {
+            0 => 0.0,
+            k => self.cumulative[k - 1],
+        }
+    }
+
+    fn total(&self) -> f64 {
+        self.cumulative.last().copied().unwrap_or(0.0)
+    }
 }
 
 /// Counts the waypoints the control node reported reached (each (plan, waypoint) once).
@@ -215,11 +431,4 @@ pub fn visited(route: &planner::route::Route, truth: &[GroundTruth], tolerance: 
             })
         })
         .count()
-}
-
-fn path_length(truth: &[GroundTruth]) -> f64 {
-    truth
-        .windows(2)
-        .map(|w| (w[1].pose[0] - w[0].pose[0]).hypot(w[1].pose[1] - w[0].pose[1]))
-        .sum()
 }

@@ -2,8 +2,10 @@
 //! iceoryx2, under the [`supervisor`](crate::supervisor). Lockstep by default (sim-bridge steps
 //! the others through its clock barrier), wall clock with `--realtime`.
 //!
-//! Writes into the run directory `config.toml` (resolved), `route.toml`, `processes.json`,
-//! `events.log`, and whatever each process writes there (recordings, latency reports).
+//! Without `--route` the planner explores; with it, it follows the route (route mode). Writes into
+//! the run directory `config.toml` (resolved), `route.toml` (route mode), `processes.json`,
+//! `events.log`, and whatever each process writes there (recordings, latency reports, and in
+//! exploration the planner's map, `slam.tum`, `loops.csv` and `series.csv`).
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -159,7 +161,9 @@ fn prepare(args: &Args) -> Result<(RunId, PathBuf, Vec<ChildSpec>), String> {
             .map_err(|e| format!("cannot write {}: {e}", dir.join(name).display()))
     };
     write("config.toml", &scene.config.to_toml_string())?;
-    write("route.toml", &scene.route_text)?;
+    if let Some(route) = &scene.route {
+        write("route.toml", &route.text)?;
+    }
 
     let s = &args.scene;
     let start = format!("{},{},{}", scene.start.x, scene.start.y, scene.start.yaw);
@@ -182,7 +186,6 @@ fn prepare(args: &Args) -> Result<(RunId, PathBuf, Vec<ChildSpec>), String> {
         "--lockstep"
     }
     .to_owned();
-    let route = dir.join("route.toml").display().to_string();
     let [sim, rt, planner] = programs;
 
     let spec = |name: &'static str, program: PathBuf, own: Vec<String>, master: bool| {
@@ -212,11 +215,26 @@ fn prepare(args: &Args) -> Result<(RunId, PathBuf, Vec<ChildSpec>), String> {
         "--duration".to_owned(),
         s.duration.to_string(),
     ];
-    let mut rt_args = vec!["--start".to_owned(), start];
+    let mut rt_args = vec!["--start".to_owned(), start.clone()];
     if !args.realtime {
         rt_args.insert(0, "--lockstep".to_owned());
     }
-    let planner_args = vec![clock, "--route".to_owned(), route];
+    // Route mode follows the copy in the run directory; without a route the planner explores
+    // from the start pose, with the run's seed for its random choices.
+    let planner_args = match &scene.route {
+        Some(_) => vec![
+            clock,
+            "--route".to_owned(),
+            dir.join("route.toml").display().to_string(),
+        ],
+        None => vec![
+            clock,
+            "--start".to_owned(),
+            start,
+            "--seed".to_owned(),
+            s.seed.to_string(),
+        ],
+    };
     Ok((
         run,
         dir.clone(),

@@ -1,31 +1,11 @@
 //! What a run simulates, as the `explore` and `run` commands take it: world, start pose, scenario,
-//! configuration files, seed, duration and route, resolved into checked values.
+//! configuration files, seed, duration and (route mode) the route, resolved into checked values.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use model::config::{Config, ConfigFileKind, ConfigSources, Scenario, ScenarioSource};
 use model::world::{StartPose, World, parse_start};
 use planner::route::Route;
-
-/// The shipped routes, by the world they tour: `swivel explore` and `swivel run` follow one of
-/// these when no `--route` is given (route mode, until the exploring planner lands).
-const SHIPPED_ROUTES: [(&str, &str, &str); 3] = [
-    (
-        "apartment",
-        "configs/routes/apartment_tour.toml",
-        include_str!("../../configs/routes/apartment_tour.toml"),
-    ),
-    (
-        "bistro",
-        "configs/routes/bistro_loop.toml",
-        include_str!("../../configs/routes/bistro_loop.toml"),
-    ),
-    (
-        "bistro_people",
-        "configs/routes/bistro_loop.toml",
-        include_str!("../../configs/routes/bistro_loop.toml"),
-    ),
-];
 
 /// The options every simulated run takes.
 #[derive(clap::Args, Debug, Clone)]
@@ -48,7 +28,8 @@ pub struct SceneArgs {
     /// Simulated seconds to run
     #[arg(long, value_name = "S", default_value_t = 600.0)]
     pub duration: f64,
-    /// Route file (TOML waypoints with headings) to follow; default: the world's shipped route
+    /// Route file (TOML waypoints with headings) to follow instead of exploring (route mode;
+    /// shipped: configs/routes/)
     #[arg(long, value_name = "FILE")]
     pub route: Option<PathBuf>,
 }
@@ -60,11 +41,18 @@ pub struct Scene {
     pub start: StartPose,
     pub seed: u64,
     pub duration_s: f64,
+    /// The route to follow (route mode), or `None` to explore.
+    pub route: Option<SceneRoute>,
+}
+
+/// A route given with `--route`.
+#[derive(Debug, Clone)]
+pub struct SceneRoute {
     pub route: Route,
-    /// Where the route came from (a file, or the shipped route's path).
-    pub route_source: String,
-    /// The route file's text, to copy into the run directory.
-    pub route_text: String,
+    /// The file it came from.
+    pub source: String,
+    /// The file's text, to copy into the run directory.
+    pub text: String,
 }
 
 impl SceneArgs {
@@ -97,8 +85,20 @@ impl SceneArgs {
             None => None,
         };
         let start = world.start_pose(start).map_err(|e| e.to_string())?;
-        let (route_source, route_text) = self.route_text()?;
-        let route = Route::parse(&route_source, &route_text).map_err(|e| e.to_string())?;
+        let route = match &self.route {
+            Some(path) => {
+                let text = std::fs::read_to_string(path)
+                    .map_err(|e| format!("{}: cannot read the route: {e}", path.display()))?;
+                let source = path.display().to_string();
+                let route = Route::parse(&source, &text).map_err(|e| e.to_string())?;
+                Some(SceneRoute {
+                    route,
+                    source,
+                    text,
+                })
+            }
+            None => None,
+        };
         Ok(Scene {
             config,
             world,
@@ -106,31 +106,6 @@ impl SceneArgs {
             seed: self.seed,
             duration_s: self.duration,
             route,
-            route_source,
-            route_text,
         })
-    }
-
-    fn route_text(&self) -> Result<(String, String), String> {
-        if let Some(path) = &self.route {
-            let text = std::fs::read_to_string(path)
-                .map_err(|e| format!("{}: cannot read the route: {e}", path.display()))?;
-            return Ok((path.display().to_string(), text));
-        }
-        let world = Path::new(&self.world)
-            .file_stem()
-            .and_then(|s| s.to_str())
-            .unwrap_or(&self.world);
-        SHIPPED_ROUTES
-            .iter()
-            .find(|(w, _, _)| *w == world && World::is_shipped(&self.world))
-            .map(|(_, source, text)| (source.to_string(), text.to_string()))
-            .ok_or_else(|| {
-                format!(
-                    "world {:?} has no shipped route: pass --route FILE (route mode; the \
-                     exploring planner is not built yet)",
-                    self.world
-                )
-            })
     }
 }

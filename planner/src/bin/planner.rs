@@ -1,9 +1,12 @@
-//! `planner`: the route-mode planner as a process. Follows a route file for one run over
-//! iceoryx2, stepping every 10 ms on CLOCK_MONOTONIC (`--realtime`, the default) until
-//! `--duration` or SIGINT/SIGTERM, or at the simulation's clock barrier (`--lockstep`) until the
-//! run's end or a signal, and records what it publishes to `planner.mcap`
-//! (`planner.K.mcap` for incarnation K) in the run directory. Incarnation K > 0 continues the tour
-//! from the last plan its predecessors recorded there.
+//! `planner`: the planner node as a process. Explores (SLAM + iRotate, `--start`) or follows a
+//! route file (`--route`) for one run over iceoryx2, stepping every 10 ms on CLOCK_MONOTONIC
+//! (`--realtime`, the default) until `--duration` or SIGINT/SIGTERM, or at the simulation's clock
+//! barrier (`--lockstep`) until the run's end or a signal, and records what it publishes to
+//! `planner.mcap` (`planner.K.mcap` for incarnation K) in the run directory. Exploring, it writes
+//! the map, `slam.tum`, `loops.csv` and `series.csv` there when it stops. In route mode an
+//! incarnation K > 0 continues the tour from the last plan its predecessors recorded; exploring,
+//! a restarted planner starts a new map (as RTAB-Map starts a new session), in the frame the
+//! control node kept.
 //!
 //! Exit status (DESIGN §9): 0 done, 2 bad arguments, configuration or route, 1 runtime failure;
 //! every error is one line on stderr.
@@ -14,10 +17,11 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use model::config::{Config, ConfigSources};
-use planner::process::RouteProcess;
+use planner::active::outputs::write_run_outputs;
+use planner::active::{ActivePlanner, ActiveProcess};
+use planner::process::{PlannerProcess, RouteProcess};
 use planner::resume::{last_recorded_ns, recording_path, resume_point};
 use planner::route::Route;
-use planner::route_mode::RouteOutputs;
 use publishers::lockstep::{Barrier, Member, MemberId};
 use publishers::process::{Failure, bad_input, exit_with, runtime};
 use publishers::recorder::{RecordingError, RecordingOptions, RecordingWriter, TopicId};
@@ -34,15 +38,18 @@ const PERIOD_NS: u64 = 10_000_000;
 /// on; without plans, the 10 Hz obstacles close a chunk about every second.
 const CHUNK_BYTES: u64 = 4 * 1024;
 
-const USAGE: &str = "usage: planner --run-id ID --out DIR --route FILE [--incarnation K] \
-                     [--lockstep | --realtime] [--duration S] [--config FILE]... [--scenario NAME]";
+const USAGE: &str = "usage: planner --run-id ID --out DIR (--start X,Y,YAW [--seed N] | --route FILE) \
+                     [--incarnation K] [--lockstep | --realtime] [--duration S] [--config FILE]... \
+                     [--scenario NAME]";
 
 const HELP: &str = "\
-Runs swivel's route-mode planner over iceoryx2 for one run.
+Runs swivel's planner over iceoryx2 for one run: exploring, or following a route.
 
   --run-id ID        the run's id: its services are swivel/ID/<topic> (required)
-  --out DIR          the run directory: planner.mcap goes there (required)
-  --route FILE       the route file to follow (required)
+  --out DIR          the run directory: planner.mcap and, exploring, the map go there (required)
+  --start X,Y,YAW    explore from this start pose (the control node's start; the map's centre)
+  --seed N           seed of the explorer's random choices (default 1)
+  --route FILE       follow this route file instead of exploring
   --incarnation K    the K-th restart: continue from the plans recorded in DIR (default 0)
   --realtime         step every 10 ms on CLOCK_MONOTONIC (the default)
   --lockstep         be stepped by the simulation's clock barrier
@@ -58,10 +65,16 @@ enum Clock {
     Lockstep,
 }
 
+/// What the planner does.
+enum ModeArg {
+    Explore { start: [f64; 3], seed: u64 },
+    Route(PathBuf),
+}
+
 struct Args {
     run_id: String,
     out: PathBuf,
-    route: PathBuf,
+    mode: ModeArg,
     incarnation: u32,
     clock: Clock,
     duration_s: Option<f64>,
@@ -76,6 +89,7 @@ enum Parsed {
 
 fn parse(mut argv: impl Iterator<Item = String>) -> Result<Parsed, String> {
     let (mut run_id, mut out, mut route) = (None, None, None);
+    let (mut start, mut seed) = (None, 1u64);
     let mut incarnation = 0;
     let mut clock = None;
     let mut duration_s = None;
@@ -100,6 +114,20 @@ fn parse(mut argv: impl Iterator<Item = String>) -> Result<Parsed, String> {
             "--run-id" => run_id = Some(value("--run-id")?),
             "--out" => out = Some(PathBuf::from(value("--out")?)),
             "--route" => route = Some(PathBuf::from(value("--route")?)),
+            "--start" => {
+                // A start pose may begin with '-': take the next argument whatever it is.
+                let v = argv
+                    .next()
+                    .ok_or_else(|| format!("--start needs a value; {USAGE}"))?;
+                let p = model::world::parse_start(&v).map_err(|e| format!("--start: {e}"))?;
+                start = Some([p.x, p.y, p.yaw]);
+            }
+            "--seed" => {
+                let v = value("--seed")?;
+                seed = v
+                    .parse()
+                    .map_err(|_| format!("--seed expects a non-negative integer, got {v:?}"))?;
+            }
             "--incarnation" => {
                 let v = value("--incarnation")?;
                 incarnation = v.parse().map_err(|_| {
@@ -142,7 +170,12 @@ fn parse(mut argv: impl Iterator<Item = String>) -> Result<Parsed, String> {
     Ok(Parsed::Run(Args {
         run_id: required(run_id, "--run-id")?,
         out: required(out, "--out")?,
-        route: required(route, "--route")?,
+        mode: match (start, route) {
+            (Some(start), None) => ModeArg::Explore { start, seed },
+            (None, Some(route)) => ModeArg::Route(route),
+            (Some(_), Some(_)) => return Err("--start and --route exclude each other".to_owned()),
+            (None, None) => return Err(format!("--start or --route is required; {USAGE}")),
+        },
         incarnation,
         clock: clock.unwrap_or(Clock::Realtime),
         duration_s,
@@ -163,7 +196,46 @@ struct PlanRecording {
     obstacles: TopicId,
     headings: TopicId,
     diagnostics: TopicId,
+    icp: TopicId,
+    fix: TopicId,
     plans: u64,
+}
+
+/// One step's published messages, whichever the mode.
+#[derive(Default)]
+struct Published<'a> {
+    plan: Option<&'a publishers::msg::plan::Plan>,
+    obstacles: Option<&'a publishers::msg::plan::Obstacles>,
+    headings: Option<&'a publishers::msg::plan::Headings>,
+    diagnostics: Option<&'a publishers::msg::diagnostics::Diagnostics>,
+    icp: Option<&'a publishers::msg::localization::IcpOdometry>,
+    fix: Option<&'a publishers::msg::localization::LocFix>,
+}
+
+fn published<Tr: publishers::transport::Transport>(p: &PlannerProcess<Tr>) -> Published<'_> {
+    match p {
+        PlannerProcess::Route(r) => {
+            let o = r.outputs();
+            Published {
+                plan: o.plan.as_ref(),
+                obstacles: o.obstacles.as_ref(),
+                headings: o.headings.as_ref(),
+                diagnostics: o.diagnostics.as_ref(),
+                ..Published::default()
+            }
+        }
+        PlannerProcess::Explore(a) => {
+            let o = a.outputs();
+            Published {
+                plan: o.plan.as_ref(),
+                obstacles: o.obstacles.as_ref(),
+                headings: o.headings.as_ref(),
+                diagnostics: o.diagnostics.as_ref(),
+                icp: o.icp.as_ref(),
+                fix: o.fix.as_ref(),
+            }
+        }
+    }
 }
 
 impl PlanRecording {
@@ -183,28 +255,38 @@ impl PlanRecording {
             obstacles: writer.add_message_topic(&topic::OBSTACLES)?,
             headings: writer.add_message_topic(&topic::HEADINGS)?,
             diagnostics: writer.add_message_topic(&topic::DIAGNOSTICS)?,
+            icp: writer.add_message_topic(&topic::ODOM_ICP)?,
+            fix: writer.add_message_topic(&topic::LOC_FIX)?,
             writer,
             plans: 0,
         })
     }
 
-    fn record(&mut self, out: &RouteOutputs) -> Result<(), RecordingError> {
+    fn record(&mut self, out: &Published<'_>) -> Result<(), RecordingError> {
         let mut wrote = false;
-        if let Some(m) = &out.plan {
+        if let Some(m) = out.plan {
             self.writer.write_message(self.plan, m)?;
             self.plans += 1;
             wrote = true;
         }
-        if let Some(m) = &out.obstacles {
+        if let Some(m) = out.obstacles {
             self.writer.write_message(self.obstacles, m)?;
             wrote = true;
         }
-        if let Some(m) = &out.headings {
+        if let Some(m) = out.headings {
             self.writer.write_message(self.headings, m)?;
             wrote = true;
         }
-        if let Some(m) = &out.diagnostics {
+        if let Some(m) = out.diagnostics {
             self.writer.write_message(self.diagnostics, m)?;
+            wrote = true;
+        }
+        if let Some(m) = out.icp {
+            self.writer.write_message(self.icp, m)?;
+            wrote = true;
+        }
+        if let Some(m) = out.fix {
+            self.writer.write_message(self.fix, m)?;
             wrote = true;
         }
         if wrote {
@@ -249,12 +331,19 @@ fn run(args: Args) -> Result<String, Failure> {
             .map_err(bad_input)?,
     )
     .map_err(bad_input)?;
-    let route = Route::load(&args.route).map_err(bad_input)?;
+    let route = match &args.mode {
+        ModeArg::Route(path) => Some(Route::load(path).map_err(bad_input)?),
+        ModeArg::Explore { .. } => None,
+    };
     std::fs::create_dir_all(&args.out)
         .map_err(|e| runtime(format!("cannot create {}: {e}", args.out.display())))?;
     let (resume, last_ns) = if args.incarnation > 0 {
+        let resume = match &route {
+            Some(route) => resume_point(&args.out, args.incarnation, route).map_err(runtime)?,
+            None => None,
+        };
         (
-            resume_point(&args.out, args.incarnation, &route).map_err(runtime)?,
+            resume,
             last_recorded_ns(&args.out, args.incarnation).map_err(runtime)?,
         )
     } else {
@@ -264,16 +353,32 @@ fn run(args: Args) -> Result<String, Failure> {
     let mut recording = PlanRecording::create(&path).map_err(runtime)?;
 
     let transport = IpcTransport::new(&run, NODE_NAME).map_err(runtime)?;
-    let mut process = RouteProcess::new(&config, route, &transport).map_err(runtime)?;
-    if let Some(resume) = resume {
-        process = process.with_resume(resume);
-    }
+    let mut process = match (route, &args.mode) {
+        (Some(route), _) => {
+            let mut p = RouteProcess::new(&config, route, &transport).map_err(runtime)?;
+            if let Some(resume) = resume {
+                p = p.with_resume(resume);
+            }
+            PlannerProcess::Route(p)
+        }
+        (None, ModeArg::Explore { start, seed }) => {
+            let node = ActivePlanner::new(&config, *start, *seed).map_err(bad_input)?;
+            PlannerProcess::Explore(Box::new(
+                ActiveProcess::new(node, &transport).map_err(runtime)?,
+            ))
+        }
+        (None, ModeArg::Route(path)) => {
+            return Err(bad_input(format!("{}: no route loaded", path.display())));
+        }
+    };
     publishers::process::install_stop_handlers().map_err(runtime)?;
 
+    let mut last_now_ns = 0u64;
     let mut step = |now_ns: u64| -> Result<(), Failure> {
         process.step(now_ns).map_err(runtime)?;
+        last_now_ns = now_ns;
         recording
-            .record(process.outputs())
+            .record(&published(&process))
             .map_err(|e| runtime(format!("{}: {e}", path.display())))
     };
     let steps = match args.clock {
@@ -307,18 +412,37 @@ fn run(args: Args) -> Result<String, Failure> {
         .writer
         .finish()
         .map_err(|e| runtime(format!("{}: {e}", path.display())))?;
-    let resumed = resume.map_or(String::new(), |r| {
-        format!(
-            ", resumed after plan {} at route waypoint {}",
-            r.last_plan_id, r.route_index
-        )
-    });
-    Ok(format!(
-        "planner {}: {steps} steps, {plans} plans (last id {}){resumed} -> {}",
-        run.as_str(),
-        process.planner().plan_id(),
-        path.display()
-    ))
+    match &mut process {
+        PlannerProcess::Route(p) => {
+            let resumed = resume.map_or(String::new(), |r| {
+                format!(
+                    ", resumed after plan {} at route waypoint {}",
+                    r.last_plan_id, r.route_index
+                )
+            });
+            Ok(format!(
+                "planner {}: {steps} steps, {plans} plans (last id {}){resumed} -> {}",
+                run.as_str(),
+                p.planner().plan_id(),
+                path.display()
+            ))
+        }
+        PlannerProcess::Explore(p) => {
+            let node = p.planner_mut();
+            write_run_outputs(node, last_now_ns, &args.out, None).map_err(runtime)?;
+            let (visual, proximity) = node.slam().accepted_closures();
+            let finished = node
+                .finished()
+                .map_or(String::new(), |f| format!(", exploration complete ({})", f.as_str()));
+            Ok(format!(
+                "planner {}: {steps} steps, {plans} plans, {} keyframes, {} loop closures{finished} -> {}",
+                run.as_str(),
+                node.slam().keyframes().count(),
+                visual + proximity,
+                args.out.display()
+            ))
+        }
+    }
 }
 
 fn main() -> ExitCode {
