@@ -22,5 +22,6 @@ pub mod process;
 pub mod resume;
 pub mod route;
 pub mod route_mode;
+pub mod scan_odometry;
 pub mod slam;
 pub mod utility;
