@@ -9,7 +9,12 @@ use model::config::{Config, Scenario};
 use planner::scan_odometry::{ScanOdometry, ScanOdometryCounters};
 use publishers::msg::localization::IcpOdometry;
 use publishers::msg::state::State;
-use synthetic::{World, compose};
+use synthetic::{World, allocations, compose};
+
+thread_local! {
+    /// Time spent in `offer` by this thread's test, ns.
+    static COST_NS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+}
 
 const DT: f64 = 0.1;
 const DT_NS: u64 = 100_000_000;
@@ -52,10 +57,16 @@ fn drive(
         truth[2] + prior_error[2],
     ]);
     let mut pose = start;
-    let mut out = vec![];
+    let mut out = Vec::with_capacity(steps + 1);
     for k in 0..=steps {
         let scan = world.scan(pose, 1_000_000_000 + k as u64 * DT_NS, seed + k as u64);
-        out.push(odo.offer(&scan, Some(&state)));
+        let before = allocations();
+        let started = std::time::Instant::now();
+        let msg = odo.offer(&scan, Some(&state));
+        let cost = started.elapsed();
+        assert_eq!(allocations(), before, "offer allocated");
+        COST_NS.with(|c| c.set(c.get() + cost.as_nanos() as u64));
+        out.push(msg);
         pose = advance(pose, truth, DT);
     }
     out
@@ -132,13 +143,15 @@ fn scan_odometry_recovers_known_twists_in_a_room_with_a_covariance_that_bounds_t
         assert_eq!(c.no_reference, 1);
     }
     let mean_nees = nees_sum / n as f64;
+    let scans = motions().len() as f64 * 11.0;
     eprintln!(
         "worst error per interval {:.2} mm, {:.4}°; worst |e|/σ {:.2}; mean NEES {:.3} (3 if \
-         exact) over {n}",
+         exact) over {n}; {:.0} µs per scan",
         worst_t * 1e3,
         worst_r.to_degrees(),
         worst_z,
-        mean_nees
+        mean_nees,
+        COST_NS.with(|c| c.get()) as f64 / scans / 1e3
     );
     // The scaled covariance bounds every error within 3σ on each axis, and is not so loose that
     // the EKF would ignore it (an NEES of 0.03 would mean σ ten times too large).
