@@ -18,6 +18,7 @@ pub mod graph;
 pub mod icp;
 pub mod loops;
 pub mod mapping;
+pub mod obstacles;
 pub mod process;
 pub mod resume;
 pub mod route;

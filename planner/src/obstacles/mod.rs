@@ -1,0 +1,341 @@
+//! The obstacles message for the NMPC (`obstacles`): the nearest points of the latest scan in the
+//! odometry frame, with the velocity of the moving ones (a person walking) from a tracker.
+//!
+//! [`ObstacleTracker::offer_scan`] splits each scan into [`segments`] at range discontinuities,
+//! turns the compact, unoccluded ones (a disc like a person: ≥ 3 points, ≤ 0.8 m across, both ends
+//! real discontinuities) into candidates and follows them with a constant-velocity [`tracker`]. A
+//! track becomes moving after 5 associations in a row with speed ≥ 0.15 m/s *and* evidence from
+//! [`free_space`]: its segment stands where a scan 0.4 s older saw through, or where it stood
+//! then the newest scan sees through. A wall's visible part sliding as the robot drives by, or a
+//! static object whose sampled side changes with the view, never gives that evidence.
+//!
+//! [`ObstacleTracker::obstacles`] lists moving points first (reference §2.2 `computeObsPos`:
+//! moving obstacles first, then static ones by distance): the 2 points of each moving segment
+//! nearest to the robot, at most 4 in all, moved along the track's velocity from the scan's stamp
+//! to the message's, with `tracked` = 1; then the nearest of the remaining points, static, up to
+//! 10. The control node inflates, filters and re-sorts them (`rt-core` `obstacle_select`).
+//!
+//! Pure and deterministic (DESIGN §2): time comes from the scan stamps and the caller's `now_ns`,
+//! buffers have fixed capacity, and nothing iterates a hash map.
+
+mod free_space;
+mod segments;
+mod tracker;
+
+use model::config::Config;
+use publishers::Header;
+use publishers::Message;
+use publishers::msg::ground_truth::MAX_COORD;
+use publishers::msg::plan::{MAX_OBSTACLE_SPEED, MAX_OBSTACLES, Obstacle, Obstacles};
+use publishers::msg::scan::{SCAN_BEAMS, Scan};
+use thiserror::Error;
+
+use free_space::{FREE_MARGIN, History, RangeImage};
+use segments::{DiscView, Segments};
+use tracker::{Candidate, MAX_CANDIDATES, MAX_TRACKS, Tracks};
+
+/// Fewest points of a segment that may be a person: fewer cannot say where its centre is.
+const MIN_POINTS: usize = 3;
+/// Widest segment that may be a person, m: a person or a cart (the simulator's movers are discs
+/// of radius 0.25–0.3 m), not a wall or a table.
+const MAX_DIAMETER: f64 = 0.8;
+/// Segments whose centre is farther than this from the laser are not tracked, m: a person there
+/// spans under 4 beams, and the NMPC's horizon does not reach it.
+const TRACK_RANGE: f64 = 8.0;
+/// A scan more than this after the previous one restarts the tracker, ns: the tracks'
+/// predictions and the free-space history would be stale.
+const MAX_GAP_NS: u64 = 500_000_000;
+/// Points each moving segment contributes: the nearest two bound the person for the NMPC's
+/// distance constraints; more would take static points' slots.
+const MOVING_POINTS_PER_TRACK: usize = 2;
+/// Slots for moving points in all, so that at least 6 of the 10 stay for the static nearest.
+const MAX_MOVING_SLOTS: usize = 4;
+/// Moving points are moved along their velocity from the scan's stamp to the message's by at
+/// most this, s: three scan periods; beyond that the scan is stale and the point stays put.
+const MAX_EXTRAPOLATION_S: f64 = 0.3;
+/// A segment stands in space an older scan saw through (or left space the newer one sees
+/// through) when at least this fraction of the points checked …
+const MIN_FREE_FRACTION: f64 = 0.3;
+/// … and at least this many are.
+const MIN_FREE_POINTS: usize = 2;
+/// The region where a track stood at the baseline scan extends this far beyond half its
+/// segment's diameter, m: the error of extrapolating its position back 0.4 s.
+const BACKTRACK_SLACK: f64 = 0.1;
+
+/// Why an [`ObstacleTracker`] could not be built.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ObstacleError {
+    /// A configuration value it depends on is outside its range.
+    #[error("obstacle tracker: `{field}` = {value} must be {expected}")]
+    OutOfRange {
+        field: &'static str,
+        value: f64,
+        expected: &'static str,
+    },
+}
+
+/// The obstacle stage of the planner: the latest scan, its segments, the tracks and a short
+/// history of scans.
+#[derive(Debug, Clone)]
+pub struct ObstacleTracker {
+    /// σ of the lidar's range noise, m.
+    noise: f64,
+    /// The latest scan, if `has_scan` (boxed once, overwritten in place: no allocation per scan).
+    latest: Box<RangeImage>,
+    has_scan: bool,
+    segments: Box<Segments>,
+    history: Box<History>,
+    tracks: Tracks,
+}
+
+impl ObstacleTracker {
+    /// A tracker for the lidar of `config`.
+    pub fn new(config: &Config) -> Result<Self, ObstacleError> {
+        let noise = config.sensors.lidar.range_noise;
+        // The breakpoint distance grows with 3σ; a noise of a good fraction of a person's radius
+        // would merge everything.
+        if !(noise.is_finite() && (0.0..=FREE_MARGIN / 3.0).contains(&noise)) {
+            return Err(ObstacleError::OutOfRange {
+                field: "sensors.lidar.range_noise",
+                value: noise,
+                expected: "finite and in [0, 0.05]",
+            });
+        }
+        Ok(Self {
+            noise,
+            latest: Box::new(RangeImage::EMPTY),
+            has_scan: false,
+            segments: Box::new(Segments::new()),
+            history: Box::new(History::new()),
+            tracks: Tracks::new(),
+        })
+    }
+
+    /// Feeds a scan with the odometry-frame robot pose it was taken at (from `state`). A scan
+    /// that fails `validate()` or comes with a non-finite pose is ignored, and so is one with the
+    /// latest one's stamp; one going back in time or more than 0.5 s after the latest restarts
+    /// the tracks.
+    pub fn offer_scan(&mut self, scan: &Scan, robot_pose: [f64; 3]) {
+        if scan.validate().is_err() || !robot_pose.iter().all(|v| v.is_finite()) {
+            return;
+        }
+        let stamp = scan.header.stamp_ns;
+        let dt = match self.has_scan.then_some(&*self.latest) {
+            Some(prev) if stamp == prev.stamp_ns => return,
+            Some(prev) if stamp > prev.stamp_ns && stamp - prev.stamp_ns <= MAX_GAP_NS => {
+                (stamp - prev.stamp_ns) as f64 * 1e-9
+            }
+            Some(_) => {
+                self.tracks.clear();
+                self.history.clear();
+                0.0
+            }
+            None => 0.0,
+        };
+        let image = RangeImage::new(scan, robot_pose);
+        self.segments.split(&image, self.noise, MAX_DIAMETER);
+
+        // Candidates: compact, whole segments within range, nearest first (ties by order).
+        let mut near = [(0.0f64, 0usize); SCAN_BEAMS];
+        let mut n = 0;
+        for (s, seg) in self.segments.segments().iter().enumerate() {
+            let c = seg.disc.centre(seg.disc.radius);
+            let d = (c[0] - robot_pose[0]).hypot(c[1] - robot_pose[1]);
+            if seg.len >= MIN_POINTS
+                && seg.diameter <= MAX_DIAMETER
+                && seg.whole
+                && d <= TRACK_RANGE
+            {
+                near[n] = (d, s);
+                n += 1;
+            }
+        }
+        near[..n].sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let mut candidates = [Candidate {
+            segment: 0,
+            disc: DiscView::EMPTY,
+        }; MAX_CANDIDATES];
+        let n = n.min(MAX_CANDIDATES);
+        for (c, &(_, s)) in candidates.iter_mut().zip(&near[..n]) {
+            *c = Candidate {
+                segment: s,
+                disc: self.segments.segments()[s].disc,
+            };
+        }
+
+        let (segments, baseline) = (&*self.segments, self.history.baseline(stamp));
+        self.tracks
+            .step(dt, &candidates[..n], |s, position, velocity| {
+                baseline.is_some_and(|old| {
+                    moved_through_free_space(&image, old, segments, s, position, velocity)
+                })
+            });
+        self.history.offer(&image);
+        *self.latest = image;
+        self.has_scan = true;
+    }
+
+    /// The obstacles message at `now_ns` (header stamp `now_ns`, `seq` 0 for the publisher to
+    /// set): the 10 nearest obstacle points to `robot_pose` from the latest scan, in the odometry
+    /// frame; points of segments that belong to a tracked moving obstacle first (see the module
+    /// doc), each with the track's velocity and `tracked` = 1; static points nearest first,
+    /// velocity 0. Empty (count 0) before any scan.
+    pub fn obstacles(&self, now_ns: u64, robot_pose: [f64; 3]) -> Obstacles {
+        let mut msg: Obstacles = bytemuck::Zeroable::zeroed();
+        msg.header = Header {
+            stamp_ns: now_ns,
+            seq: 0,
+        };
+        if !self.has_scan {
+            return msg;
+        }
+        let image = &*self.latest;
+        if !(robot_pose[0].is_finite() && robot_pose[1].is_finite()) {
+            return msg;
+        }
+        let dist = |p: &[f64; 2]| (p[0] - robot_pose[0]).hypot(p[1] - robot_pose[1]);
+        let ahead = (now_ns.saturating_sub(image.stamp_ns) as f64 * 1e-9).min(MAX_EXTRAPOLATION_S);
+        let segs = &*self.segments;
+
+        // Moving: each moving segment's nearest points, then the nearest of those overall.
+        let mut is_moving = [false; SCAN_BEAMS];
+        let mut moving =
+            [(0.0f64, 0usize, [0.0f64; 2], [0.0f64; 2]); MAX_TRACKS * MOVING_POINTS_PER_TRACK];
+        let mut n_moving = 0;
+        for (order, (s, velocity)) in self.tracks.moving().enumerate() {
+            let Some(seg) = segs.segments().get(s) else {
+                continue;
+            };
+            is_moving[s] = true;
+            let mut best = [(f64::INFINITY, [0.0; 2]); MOVING_POINTS_PER_TRACK];
+            for p in segs.points_of(seg) {
+                insert(&mut best, (dist(p), *p), |a, b| a.0 < b.0);
+            }
+            let v = velocity.map(|c| c.clamp(-MAX_OBSTACLE_SPEED, MAX_OBSTACLE_SPEED));
+            for &(d, p) in best.iter().filter(|b| b.0.is_finite()) {
+                let at = [p[0] + v[0] * ahead, p[1] + v[1] * ahead];
+                moving[n_moving] = (d, order, at, v);
+                n_moving += 1;
+            }
+        }
+        moving[..n_moving].sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let mut k = 0;
+        for &(_, _, position, velocity) in &moving[..n_moving] {
+            if k == MAX_MOVING_SLOTS {
+                break;
+            }
+            if in_bounds(position) {
+                msg.obstacles[k] = Obstacle {
+                    position,
+                    velocity,
+                    tracked: 1,
+                    reserved: 0,
+                };
+                k += 1;
+            }
+        }
+
+        // Static: the nearest of the other points, ties by beam.
+        let mut best = [(f64::INFINITY, 0u16, [0.0; 2]); MAX_OBSTACLES];
+        let slots = MAX_OBSTACLES - k;
+        for (s, seg) in segs.segments().iter().enumerate() {
+            if is_moving[s] {
+                continue;
+            }
+            let beams = &segs.beams()[seg.first..seg.first + seg.len];
+            for (p, &b) in segs.points_of(seg).iter().zip(beams) {
+                if in_bounds(*p) {
+                    insert(&mut best[..slots], (dist(p), b, *p), |a, b| {
+                        (a.0, a.1) < (b.0, b.1)
+                    });
+                }
+            }
+        }
+        for &(d, _, position) in &best[..slots] {
+            if d.is_finite() {
+                msg.obstacles[k] = Obstacle {
+                    position,
+                    velocity: [0.0; 2],
+                    tracked: 0,
+                    reserved: 0,
+                };
+                k += 1;
+            }
+        }
+        msg.count = k as u32;
+        msg
+    }
+
+    /// How many tracks are moving now (for diagnostics).
+    pub fn moving_tracks(&self) -> usize {
+        self.tracks.moving_count()
+    }
+
+    /// How many tracks there are (for diagnostics).
+    pub fn tracks(&self) -> usize {
+        self.tracks.len()
+    }
+}
+
+/// Inserts `item` into the sorted `best` (unused slots hold +∞ keys at the end) if it is
+/// `less` than the last, keeping it sorted; equal items keep their arrival order.
+fn insert<T: Copy>(best: &mut [T], item: T, less: impl Fn(&T, &T) -> bool) {
+    let Some(last) = best.len().checked_sub(1) else {
+        return;
+    };
+    if !less(&item, &best[last]) {
+        return;
+    }
+    let mut i = last;
+    while i > 0 && less(&item, &best[i - 1]) {
+        best[i] = best[i - 1];
+        i -= 1;
+    }
+    best[i] = item;
+}
+
+/// Whether a position is one the message admits.
+fn in_bounds(p: [f64; 2]) -> bool {
+    p.iter().all(|v| v.is_finite() && v.abs() <= MAX_COORD)
+}
+
+/// The free-space evidence of a track (see the module doc) at `position` with `velocity`,
+/// associated with segment `s` of the `current` scan: its points in space the `old` scan saw
+/// through, or the `old` scan's points where the track stood then (extrapolated back along its
+/// velocity) in space the current scan sees through.
+fn moved_through_free_space(
+    current: &RangeImage,
+    old: &RangeImage,
+    segments: &Segments,
+    s: usize,
+    position: [f64; 2],
+    velocity: [f64; 2],
+) -> bool {
+    let Some(seg) = segments.segments().get(s) else {
+        return false;
+    };
+    let enough = |seen: usize, of: usize| {
+        seen >= MIN_FREE_POINTS && seen as f64 >= MIN_FREE_FRACTION * of as f64
+    };
+    let pts = segments.points_of(seg);
+    let arrived = pts.iter().filter(|p| old.sees_past(**p)).count();
+    if enough(arrived, pts.len()) {
+        return true;
+    }
+    let back = current.stamp_ns.saturating_sub(old.stamp_ns) as f64 * 1e-9;
+    let then = [
+        position[0] - velocity[0] * back,
+        position[1] - velocity[1] * back,
+    ];
+    let radius = 0.5 * seg.diameter.min(MAX_DIAMETER) + BACKTRACK_SLACK;
+    let (mut there, mut left) = (0, 0);
+    for p in (0..old.len()).filter_map(|i| old.point(i)) {
+        if (p[0] - then[0]).hypot(p[1] - then[1]) <= radius {
+            there += 1;
+            if current.sees_past(p) {
+                left += 1;
+            }
+        }
+    }
+    enough(left, there)
+}
