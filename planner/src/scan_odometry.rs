@@ -43,14 +43,14 @@ const CONVERGENCE_STEP: f64 = 3e-4;
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ScanOdometryError {
     /// A configuration value it depends on is outside its range.
-    #[error("scan odometry: `{field}` = {value} must be {expected}")]
+    #[error("`{field}` = {value} must be {expected}")]
     OutOfRange {
         field: &'static str,
         value: f64,
         expected: &'static str,
     },
     /// The matcher's settings are invalid.
-    #[error("scan odometry: {0}")]
+    #[error(transparent)]
     Icp(#[from] IcpSettingsError),
 }
 

@@ -66,7 +66,7 @@ const BACKTRACK_SLACK: f64 = 0.1;
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ObstacleError {
     /// A configuration value it depends on is outside its range.
-    #[error("obstacle tracker: `{field}` = {value} must be {expected}")]
+    #[error("`{field}` = {value} must be {expected}")]
     OutOfRange {
         field: &'static str,
         value: f64,
