@@ -1,0 +1,97 @@
+//! The exploring planner end to end with the real binaries: `swivel explore` on the default world
+//! (apartment, scenario hh, 600 s in lockstep) maps the flat without a collision and writes every
+//! output of a run; the three-process lockstep run (`swivel run`) of the exploring planner gives
+//! the in-process run's control outputs bit for bit.
+
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Stdio};
+
+use common::{run_dir, start_run, swivel, wait_exit};
+
+/// Share of the apartment's true free cells a working explorer maps as free in 600 s. A planner
+/// that never leaves the start room stays below 0.3 (the start room is about a fifth of the
+/// flat's free area).
+const FREE_COVERAGE_FLOOR: f64 = 0.6;
+/// BAC of the final map against the truth that a map with the walls in the wrong place cannot
+/// reach (an all-unknown map scores 1/3).
+const BAC_FLOOR: f64 = 0.6;
+
+fn json_file(path: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap()
+}
+
+#[test]
+fn exploring_the_apartment_maps_most_of_it_without_a_collision() {
+    let dir = run_dir("explore-apartment");
+    let out = Command::new(swivel())
+        .args(["explore", "--scenario", "hh", "--duration", "600", "--json", "--out"])
+        .arg(&dir)
+        .stderr(Stdio::inherit())
+        .output()
+        .expect("run swivel explore");
+    assert!(out.status.success(), "swivel explore failed");
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(summary["mode"], "explore");
+    assert_eq!(summary["collisions"], 0, "{summary:#}");
+
+    let metrics = json_file(&dir.join("metrics.json"));
+    assert_eq!(metrics, summary["metrics"]);
+    let coverage = metrics["explored"]["free_coverage"].as_f64().unwrap();
+    assert!(
+        coverage >= FREE_COVERAGE_FLOOR,
+        "explored only {:.0} % of the free area: {summary:#}",
+        100.0 * coverage
+    );
+    let bac = metrics["bac"]["bac"].as_f64().unwrap();
+    assert!(bac >= BAC_FLOOR, "BAC {bac}: {summary:#}");
+    assert!(metrics["path_length_m"].as_f64().unwrap() > 10.0);
+
+    // Every output of a run is there and in its tool's format.
+    let map = model::map_io::load(&dir.join("map.yaml")).expect("map.yaml + map.pgm load");
+    assert!(map.grid.counts().free > 0);
+    let slam = eval::read_tum(&dir.join("slam.tum")).expect("slam.tum is TUM");
+    assert!(slam.len() > 100, "{} keyframes", slam.len());
+    let loops = std::fs::read_to_string(dir.join("loops.csv")).unwrap();
+    assert!(loops.starts_with("stamp_s,kind,from,to,accepted"));
+    let series = std::fs::read_to_string(dir.join("series.csv")).unwrap();
+    let rows: Vec<&str> = series.lines().skip(1).collect();
+    assert!(rows.len() >= 590, "{} map samples in 600 s", rows.len());
+    // The known area grows: the last sample knows far more than the first.
+    let area = |row: &str| row.split(',').nth(2).unwrap().parse::<f64>().unwrap();
+    assert!(area(rows[rows.len() - 1]) > 4.0 * area(rows[1]).max(1.0));
+}
+
+#[test]
+fn exploring_in_three_processes_is_bit_identical_to_in_process() {
+    let explore_dir = run_dir("explore-identity");
+    let out = Command::new(swivel())
+        .args(["explore", "--duration", "40", "--seed", "3", "--json", "--out"])
+        .arg(&explore_dir)
+        .stderr(Stdio::null())
+        .output()
+        .expect("run swivel explore");
+    assert!(out.status.success(), "swivel explore failed");
+    let explore: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(
+        explore["planner"]["plans_sent"].as_u64().unwrap() >= 1,
+        "no plan in 40 s: the comparison proves little"
+    );
+
+    let dir = run_dir("explore-identity-run");
+    let mut run = start_run(&dir, &["--duration", "40", "--seed", "3"]);
+    assert_eq!(wait_exit(&mut run), Some(0), "swivel run failed");
+    let control = json_file(&dir.join("control.json"));
+    assert_eq!(
+        control["output_hash"], explore["control_hash"],
+        "the three-process exploring run's control outputs differ from the in-process run's"
+    );
+    // The planner process wrote its map and trajectory too, identical to the in-process ones.
+    for file in ["slam.tum", "loops.csv", "map.pgm"] {
+        let a = std::fs::read(explore_dir.join(file)).unwrap();
+        let b = std::fs::read(dir.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+        assert!(a == b, "{file} differs between the executives");
+    }
+}
