@@ -8,10 +8,12 @@ pub mod error;
 pub mod frontiers;
 pub mod heading_window;
 pub mod path;
+pub mod reach;
 pub mod waypoints;
 
 pub use error::ExploreError;
 pub use frontiers::{Frontier, FrontierParams, find_frontiers};
 pub use heading_window::{HeadingWindow, best_window};
 pub use path::{Path, PathParams, plan_path};
+pub use reach::Reach;
 pub use waypoints::{WaypointParams, waypoints};

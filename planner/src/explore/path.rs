@@ -64,23 +64,17 @@ pub fn plan_path(
     if !costmap.is_traversable(s) || !costmap.is_traversable(g) {
         return Ok(None);
     }
-    let (w, h) = (costmap.width(), costmap.height());
-    let r = map.resolution();
+    let w = costmap.width();
     let offset = |c: CellIndex| c.y * w + c.x;
+    let r = map.resolution();
     let heuristic = |i: usize| {
         let (dx, dy) = ((i % w).abs_diff(g.x) as f64, (i / w).abs_diff(g.y) as f64);
         r * (dx.max(dy) + (std::f64::consts::SQRT_2 - 1.0) * dx.min(dy))
     };
-    let open_cell = |x: i64, y: i64| {
-        x >= 0
-            && y >= 0
-            && x < w as i64
-            && y < h as i64
-            && costmap.is_traversable(CellIndex::new(x as usize, y as usize))
-    };
-    let mut best = vec![f64::INFINITY; w * h];
-    let mut parent = vec![usize::MAX; w * h];
-    let mut done = vec![false; w * h];
+    let n_cells = w * costmap.height();
+    let mut best = vec![f64::INFINITY; n_cells];
+    let mut parent = vec![usize::MAX; n_cells];
+    let mut done = vec![false; n_cells];
     let mut heap = BinaryHeap::new();
     let (si, gi) = (offset(s), offset(g));
     best[si] = 0.0;
@@ -96,22 +90,8 @@ pub fn plan_path(
         if cell == gi {
             break;
         }
-        let (x, y) = ((cell % w) as i64, (cell / w) as i64);
-        for (dx, dy) in STEPS {
-            let (nx, ny) = (x + dx, y + dy);
-            if !open_cell(nx, ny)
-                || (dx != 0 && dy != 0 && !(open_cell(x + dx, y) && open_cell(x, y + dy)))
-            {
-                continue;
-            }
-            let n = ny as usize * w + nx as usize;
-            let len = if dx != 0 && dy != 0 {
-                r * std::f64::consts::SQRT_2
-            } else {
-                r
-            };
-            let penalty = f64::from(costmap.costs()[n]) / f64::from(MAX_INFLATED);
-            let g_new = best[cell] + len * (1.0 + params.cost_weight * penalty);
+        for_each_step(costmap, cell, params.cost_weight, |n, step| {
+            let g_new = best[cell] + step;
             if g_new < best[n] {
                 best[n] = g_new;
                 parent[n] = cell;
@@ -120,15 +100,73 @@ pub fn plan_path(
                     cell: n,
                 });
             }
-        }
+        });
     }
     if !done[gi] {
         return Ok(None);
     }
-    let mut cells = vec![g];
+    Ok(Some(assemble(costmap, &parent, si, gi, start, goal)))
+}
+
+/// Calls `f(neighbour, cost)` for every step the robot's centre may take from the cell at offset
+/// `cell`: into a traversable 8-neighbour, diagonally only when both cells beside the diagonal are
+/// traversable too, at the cost length · (1 + `cost_weight` · cost / 252). Shared by every search
+/// on the costmap, so they all agree on what a path may do.
+pub(crate) fn for_each_step(
+    costmap: &Costmap,
+    cell: usize,
+    cost_weight: f64,
+    mut f: impl FnMut(usize, f64),
+) {
+    let (w, h) = (costmap.width(), costmap.height());
+    let r = costmap.map().resolution();
+    let open_cell = |x: i64, y: i64| {
+        x >= 0
+            && y >= 0
+            && x < w as i64
+            && y < h as i64
+            && costmap.is_traversable(CellIndex::new(x as usize, y as usize))
+    };
+    let (x, y) = ((cell % w) as i64, (cell / w) as i64);
+    for (dx, dy) in STEPS {
+        let (nx, ny) = (x + dx, y + dy);
+        if !open_cell(nx, ny)
+            || (dx != 0 && dy != 0 && !(open_cell(x + dx, y) && open_cell(x, y + dy)))
+        {
+            continue;
+        }
+        let n = ny as usize * w + nx as usize;
+        let len = if dx != 0 && dy != 0 {
+            r * std::f64::consts::SQRT_2
+        } else {
+            r
+        };
+        let penalty = f64::from(costmap.costs()[n]) / f64::from(MAX_INFLATED);
+        f(n, len * (1.0 + cost_weight * penalty));
+    }
+}
+
+/// The path from offset `si` to offset `gi` along `parent` links (each cell's predecessor, as a
+/// search left them), with the exact `start` and `end` points at its ends and cell centres in
+/// between.
+pub(crate) fn assemble(
+    costmap: &Costmap,
+    parent: &[usize],
+    si: usize,
+    gi: usize,
+    start: [f64; 2],
+    end: [f64; 2],
+) -> Path {
+    let w = costmap.width();
+    let map = costmap.map();
+    let mut cells = vec![CellIndex::new(gi % w, gi / w)];
     let mut i = gi;
-    while i != si {
+    // At most one step per cell: a broken parent chain cannot loop forever.
+    while i != si && cells.len() <= parent.len() {
         i = parent[i];
+        if i == usize::MAX {
+            break;
+        }
         cells.push(CellIndex::new(i % w, i / w));
     }
     cells.reverse();
@@ -136,16 +174,16 @@ pub fn plan_path(
     let inner = &cells[1..cells.len().saturating_sub(1).max(1)];
     let mut points = vec![start];
     points.extend(inner.iter().map(|c| map.cell_center(*c)));
-    points.push(goal);
+    points.push(end);
     let length = points
         .windows(2)
         .map(|p| (p[1][0] - p[0][0]).hypot(p[1][1] - p[0][1]))
         .sum();
-    Ok(Some(Path {
+    Path {
         cells,
         points,
         length,
-    }))
+    }
 }
 
 /// The 8 neighbour steps, in the fixed order ties are broken in.
@@ -162,9 +200,9 @@ const STEPS: [(i64, i64); 8] = [
 
 /// An open-list entry: the lowest `f` first, the lowest cell offset on a tie.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Entry {
-    f: f64,
-    cell: usize,
+pub(crate) struct Entry {
+    pub(crate) f: f64,
+    pub(crate) cell: usize,
 }
 
 impl Eq for Entry {}
