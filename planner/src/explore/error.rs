@@ -2,6 +2,8 @@
 
 use thiserror::Error;
 
+use crate::utility::UtilityError;
+
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ExploreError {
     #[error("{what} ({x}, {y}) is not a finite point inside the map")]
@@ -20,6 +22,24 @@ pub enum ExploreError {
     NoBins,
     #[error("heading score {0} is not finite")]
     Score(usize),
+    #[error("{0} is not finite")]
+    NotFinite(&'static str),
+    /// Boxed: a utility error can itself hold an exploration error.
+    #[error("utility: {0}")]
+    Utility(Box<UtilityError>),
+    /// The mapping error's text: it holds an `io::Error` for file writes, which is neither
+    /// `Clone` nor `PartialEq`, and a costmap can only fail on its parameters.
+    #[error("costmap: {0}")]
+    Costmap(String),
+}
+
+impl From<UtilityError> for ExploreError {
+    fn from(e: UtilityError) -> Self {
+        match e {
+            UtilityError::Window(inner) => inner,
+            other => Self::Utility(Box::new(other)),
+        }
+    }
 }
 
 pub(crate) fn check(
