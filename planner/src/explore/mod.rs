@@ -12,8 +12,10 @@ pub mod frontiers;
 pub mod goal;
 pub mod heading_window;
 pub mod io;
+pub mod ladder;
 pub mod path;
 pub mod reach;
+pub mod recovery;
 pub mod settings;
 pub mod waypoints;
 
