@@ -9,6 +9,7 @@
 pub mod candidates;
 pub mod error;
 pub mod frontiers;
+pub mod fsm;
 pub mod goal;
 pub mod heading_window;
 pub mod io;
@@ -22,6 +23,7 @@ pub mod waypoints;
 pub use candidates::{Candidate, CandidateFilter, Candidates, candidate_paths};
 pub use error::ExploreError;
 pub use frontiers::{Frontier, FrontierParams, find_frontiers};
+pub use fsm::Explorer;
 pub use heading_window::{HeadingWindow, best_window};
 pub use io::{
     ExplorerCounters, ExplorerInputs, ExplorerOutput, Finished, PlanReason, PlanRequest,
