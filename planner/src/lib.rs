@@ -8,7 +8,8 @@
 //! The SLAM and exploration parts, not yet joined into a node: [`icp`] is the scan matcher that
 //! feeds `odom/icp`; [`graph`] is the SE(2) pose graph with loop-closure rejection; [`mapping`]
 //! turns depth rays into the occupancy grid and costmap; [`explore`] finds frontiers, plans paths
-//! and waypoints on the costmap and picks camera heading windows; [`utility`] scores headings and
+//! and waypoints on the costmap, picks camera heading windows and runs iRotate's exploration state
+//! machine (goals, level-2 headings, failure ladder, recovery); [`utility`] scores headings and
 //! paths by map information and picks level-3 headings from mapped features; [`slam`] makes
 //! keyframes and the odometry edges between them; [`loops`] detects visual loop closures (tf-idf
 //! place index, RANSAC verification).

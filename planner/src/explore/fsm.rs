@@ -680,6 +680,11 @@ impl Explorer {
     /// Level 2 (reference §3.3): the heading of 1 m waypoint `target` on the latest map, sent with
     /// the rest of the plan if it moved by more than `level2_min_change`. Evaluated once per
     /// waypoint, sent or not.
+    ///
+    /// The planned heading discounted the cells earlier waypoints of the path would see; this
+    /// view, like the reference's `/get_best_head`, does not, so the heading often moves on an
+    /// unchanged map too. The reference overwrote it every time; here it is re-sent only when the
+    /// control node could tell the difference.
     fn level2(
         &mut self,
         inputs: &ExplorerInputs<'_>,
