@@ -166,7 +166,7 @@ impl ActivePlanner {
         Ok(Self {
             odometry: OdometryFrame::new(),
             slam: SlamBackend::new(config, start)?,
-            explorer: Explorer::new(config, seed)?,
+            explorer: Explorer::with_seed(config, seed)?,
             scan_odometry: ScanOdometry::new(config)?,
             tracker: ObstacleTracker::new(config)?,
             feature_params: FeatureParams {

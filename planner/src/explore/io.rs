@@ -76,6 +76,15 @@ pub enum Finished {
     NoReachableFrontier,
 }
 
+impl Finished {
+    /// A short name for reports.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::NoReachableFrontier => "no reachable frontier",
+        }
+    }
+}
+
 /// One step's outputs.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ExplorerOutput {
