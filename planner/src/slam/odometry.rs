@@ -8,11 +8,12 @@
 //!
 //! The control node publishes absolute (odometry-frame) covariances. The edge's covariance is the
 //! growth between the two keyframes, Σ_k − Σ_{k−1}, with its translation block rotated into the
-//! earlier keyframe's camera frame (the frame of the relative measurement). This is exact for a
-//! dead-reckoning estimate whose covariance only accumulates, which is what an odometry chain is;
-//! when a loop-closure fix shrank the covariance in between, the difference is not positive and is
-//! floored per axis ([`VARIANCE_FLOOR`]): our choice, as RTAB-Map's link covariance for an
-//! external odometry is not specified in the reference.
+//! later keyframe's camera frame: the graph's residual is the right perturbation `δ` of
+//! `x_to = x_from ⊕ z ⊕ δ`, whose translation is in the `to` frame ([`crate::graph::residual`]).
+//! This is exact for a dead-reckoning estimate whose covariance only accumulates, which is what an
+//! odometry chain is; when a loop-closure fix shrank the covariance in between, the difference is
+//! not positive and is floored per axis ([`VARIANCE_FLOOR`]): our choice, as RTAB-Map's link
+//! covariance for an external odometry is not specified in the reference.
 
 use nalgebra::Matrix3;
 use publishers::msg::state::{SlamSource, State};
@@ -56,8 +57,8 @@ pub fn odometry_edge(
 ) -> Result<Edge, GraphError> {
     let measurement = a.camera.between(&b.camera);
     let growth = Matrix3::from_row_slice(&b.covariance) - Matrix3::from_row_slice(&a.covariance);
-    let (s, c) = a.camera.theta.sin_cos();
-    // Rotation of world vectors into the earlier camera frame, heading unchanged.
+    let (s, c) = b.camera.theta.sin_cos();
+    // Rotation of world vectors into the later camera frame (the residual's), heading unchanged.
     let r = Matrix3::new(c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0);
     let mut cov = r * growth * r.transpose();
     cov = (cov + cov.transpose()) * 0.5;
