@@ -168,3 +168,24 @@ fn a_shrinking_covariance_gives_the_floor_not_an_invalid_edge() {
     }
     assert_eq!((edge.from, edge.to), (3, 4));
 }
+
+#[test]
+fn the_edge_covariance_is_in_the_later_keyframes_frame() {
+    // The camera turns by π/2 between the keyframes; the position variance grows along world x
+    // only. The graph's residual is in the later camera's frame, where world x is its −y axis.
+    let a = OdometrySample {
+        camera: Pose2::new(0.0, 0.0, 0.0),
+        covariance: diag(0.01, 0.01, 0.001),
+    };
+    let b = OdometrySample {
+        camera: Pose2::new(0.5, 0.0, std::f64::consts::FRAC_PI_2),
+        covariance: diag(0.05, 0.01 + 1e-6, 0.002),
+    };
+    let i = odometry_edge(0, 1, &a, &b)
+        .unwrap()
+        .information()
+        .clone_owned();
+    assert!((i[(1, 1)] - 1.0 / 0.04).abs() < 1e-6, "{i}");
+    assert!((i[(0, 0)] - 1.0 / 1e-6).abs() < 1e-3, "{i}");
+    assert!((i[(2, 2)] - 1.0 / 0.001).abs() < 1e-6, "{i}");
+}
