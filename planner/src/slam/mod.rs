@@ -1,9 +1,22 @@
-//! The SLAM back end's front half: which `state` messages become keyframes ([`keyframes`]) and the
-//! odometry edge between consecutive keyframes, with the information the paper's experiment is
-//! about ([`odometry`]: the merged estimate's summed covariance, or the robot's with γ exact).
+//! The SLAM back end (DESIGN §6): which frames become keyframes ([`keyframes`]), the odometry
+//! edge between them with the information the paper's experiment is about ([`odometry`]: the
+//! merged estimate's summed covariance, or the robot's with γ exact), and the parts of the back
+//! end that joins them with the pose graph, loop detection, scan matching and the occupancy map.
+//!
+//! - [`keyframe`]: what is kept of a keyframe
+//! - [`closure_log`]: the record of closure attempts and `loops.csv`
+//! - [`slam_tum`]: the `slam.tum` file
 
+pub mod closure_log;
+pub mod keyframe;
 pub mod keyframes;
 pub mod odometry;
+pub mod slam_tum;
 
+pub use closure_log::{
+    ClosureKind, ClosureReason, ClosureRecord, LOOPS_CSV_HEADER, write_loops_csv,
+};
+pub use keyframe::KeyframeInfo;
 pub use keyframes::{KeyframeRule, KeyframeSelector};
 pub use odometry::{OdometrySample, odometry_edge};
+pub use slam_tum::write_slam_tum;
