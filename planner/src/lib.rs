@@ -9,9 +9,9 @@
 //! feeds `odom/icp`; [`graph`] is the SE(2) pose graph with loop-closure rejection; [`mapping`]
 //! turns depth rays into the occupancy grid and costmap; [`explore`] finds frontiers, plans paths
 //! and waypoints on the costmap and picks camera heading windows; [`utility`] scores headings and
-//! paths by map information and picks level-3 headings from mapped features; [`slam`] makes
-//! keyframes and the odometry edges between them; [`loops`] detects visual loop closures (tf-idf
-//! place index, RANSAC verification).
+//! paths by map information and picks level-3 headings from mapped features; [`slam`] is the back
+//! end that joins keyframes, odometry edges, closures and the map at optimised poses; [`loops`]
+//! detects visual loop closures (tf-idf place index, RANSAC verification).
 
 pub mod explore;
 pub mod graph;

@@ -1,8 +1,9 @@
 //! The SLAM back end (DESIGN §6): which frames become keyframes ([`keyframes`]), the odometry
 //! edge between them with the information the paper's experiment is about ([`odometry`]: the
-//! merged estimate's summed covariance, or the robot's with γ exact), and the parts of the back
-//! end that joins them with the pose graph, loop detection, scan matching and the occupancy map.
+//! merged estimate's summed covariance, or the robot's with γ exact), and [`backend`], which
+//! joins them with the pose graph, loop detection, scan matching and the occupancy map.
 //!
+//! - [`backend`]: [`SlamBackend`], frame in, keyframes, closures and map out
 //! - [`keyframe`]: what is kept of a keyframe
 //! - [`closures`]: verified matches as camera-pose closure edges (frames and covariances)
 //! - [`proximity`]: the candidates of proximity closures (radius and graph depth)
@@ -11,6 +12,7 @@
 //! - [`slam_tum`]: the `slam.tum` file
 //! - [`error`]
 
+pub mod backend;
 pub mod closure_log;
 pub mod closures;
 pub mod error;
@@ -21,6 +23,10 @@ pub mod odometry;
 pub mod proximity;
 pub mod slam_tum;
 
+pub use backend::{
+    FrameInput, FrameOutcome, MAX_PROXIMITY_ATTEMPTS, RANSAC_SEED, REASSEMBLY_TOLERANCE_CELLS,
+    SlamBackend,
+};
 pub use closure_log::{
     ClosureKind, ClosureReason, ClosureRecord, LOOPS_CSV_HEADER, write_loops_csv,
 };
