@@ -337,12 +337,12 @@ impl ActivePlanner {
         let revisit: Vec<RevisitCandidate> = if wants_map {
             self.slam
                 .keyframes()
-                .filter(|k| k.words >= self.revisit_min_words)
+                .filter(|k| k.words >= self.revisit_min_words as usize)
                 .map(|k| RevisitCandidate {
                     id: k.id,
                     position: [k.pose.x, k.pose.y],
                     camera_heading: k.pose.theta,
-                    words: k.words,
+                    words: u32::try_from(k.words).unwrap_or(u32::MAX),
                 })
                 .collect()
         } else {
