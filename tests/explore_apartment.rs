@@ -27,7 +27,15 @@ fn json_file(path: &Path) -> serde_json::Value {
 fn exploring_the_apartment_maps_most_of_it_without_a_collision() {
     let dir = run_dir("explore-apartment");
     let out = Command::new(swivel())
-        .args(["explore", "--scenario", "hh", "--duration", "600", "--json", "--out"])
+        .args([
+            "explore",
+            "--scenario",
+            "hh",
+            "--duration",
+            "600",
+            "--json",
+            "--out",
+        ])
         .arg(&dir)
         .stderr(Stdio::inherit())
         .output()
@@ -68,7 +76,15 @@ fn exploring_the_apartment_maps_most_of_it_without_a_collision() {
 fn exploring_in_three_processes_is_bit_identical_to_in_process() {
     let explore_dir = run_dir("explore-identity");
     let out = Command::new(swivel())
-        .args(["explore", "--duration", "40", "--seed", "3", "--json", "--out"])
+        .args([
+            "explore",
+            "--duration",
+            "40",
+            "--seed",
+            "3",
+            "--json",
+            "--out",
+        ])
         .arg(&explore_dir)
         .stderr(Stdio::null())
         .output()

@@ -192,9 +192,7 @@ fn explore(scene: &Scene, world_name: &str, out: Option<&Path>) -> Result<Summar
             end_reason = match lockstep.planner() {
                 PlannerProcess::Explore(p) => format!(
                     "exploration complete ({})",
-                    p.planner()
-                        .finished()
-                        .map_or("", |f| f.as_str())
+                    p.planner().finished().map_or("", |f| f.as_str())
                 ),
                 PlannerProcess::Route(_) => "route complete".to_owned(),
             };
@@ -223,7 +221,10 @@ fn explore(scene: &Scene, world_name: &str, out: Option<&Path>) -> Result<Summar
             write_run_outputs(node, now_ns, &dir, Some(&|t| travelled.at(t)))
                 .map_err(|e| e.to_string())?;
             let metrics = run_metrics(node, &dir, scene, travelled.total())?;
-            write("metrics.json", &metrics.to_json().map_err(|e| e.to_string())?)?;
+            write(
+                "metrics.json",
+                &metrics.to_json().map_err(|e| e.to_string())?,
+            )?;
             (Some(planner_summary(node)), Some(metrics))
         }
         PlannerProcess::Route(_) => (None, None),
@@ -238,7 +239,11 @@ fn explore(scene: &Scene, world_name: &str, out: Option<&Path>) -> Result<Summar
     let summary = Summary {
         run_dir: dir.display().to_string(),
         executive: "in-process lockstep",
-        mode: if scene.route.is_some() { "route" } else { "explore" },
+        mode: if scene.route.is_some() {
+            "route"
+        } else {
+            "explore"
+        },
         world: world_name.to_owned(),
         route: scene.route.as_ref().map(|r| r.source.clone()),
         seed: scene.seed,
@@ -295,7 +300,12 @@ fn run_metrics(
 
 fn planner_summary(node: &ActivePlanner) -> PlannerSummary {
     let (visual, proximity) = node.slam().accepted_closures();
-    let rejected = node.slam().closures().iter().filter(|c| !c.accepted).count() as u64;
+    let rejected = node
+        .slam()
+        .closures()
+        .iter()
+        .filter(|c| !c.accepted)
+        .count() as u64;
     let errors = node.stage_errors();
     PlannerSummary {
         keyframes: node.slam().keyframes().count() as u64,
@@ -330,7 +340,11 @@ impl Progress {
     }
 
     fn show(&mut self, run: &LockstepRun, started: &Instant) {
-        if !self.enabled || self.last_wall.is_some_and(|t| t.elapsed().as_millis() < 200) {
+        if !self.enabled
+            || self
+                .last_wall
+                .is_some_and(|t| t.elapsed().as_millis() < 200)
+        {
             return;
         }
         self.last_wall = Some(Instant::now());

@@ -183,7 +183,11 @@ impl Slam {
         within("loop_score_threshold", self.loop_score_threshold, 0.0, 1.0)?;
         count_at_least("loop_candidates", self.loop_candidates, 1)?;
         positive("proximity_radius", self.proximity_radius)?;
-        count_at_least("proximity_min_graph_depth", self.proximity_min_graph_depth, 1)?;
+        count_at_least(
+            "proximity_min_graph_depth",
+            self.proximity_min_graph_depth,
+            1,
+        )?;
         less_than(
             "proximity_min_graph_depth",
             self.proximity_min_graph_depth,

@@ -31,14 +31,14 @@ use publishers::msg::control::ControlStatus;
 use publishers::msg::diagnostics::{Diagnostics, NodeId};
 use publishers::msg::ground_truth::MAX_COORD;
 use publishers::msg::localization::{IcpOdometry, LocFix};
-use publishers::msg::plan::{Headings, MAX_HEADINGS, Obstacles, PLAN_MAX_WAYPOINTS, Plan, Waypoint};
+use publishers::msg::plan::{
+    Headings, MAX_HEADINGS, Obstacles, PLAN_MAX_WAYPOINTS, Plan, Waypoint,
+};
 use publishers::msg::scan::Scan;
 use publishers::msg::state::State;
 
 use super::odometry_frame::{FramePose, OdometryFrame};
-use crate::explore::{
-    Explorer, ExplorerInputs, Finished, PlanRequest, RevisitCandidate,
-};
+use crate::explore::{Explorer, ExplorerInputs, Finished, PlanRequest, RevisitCandidate};
 use crate::graph::Pose2;
 use crate::node::{Admit, InputCounters, InputGate, Schedule, next_header};
 use crate::obstacles::ObstacleTracker;
@@ -225,7 +225,8 @@ impl ActivePlanner {
             if let Some(plan) = &mut self.plan
                 && s.plan_id == plan.id
             {
-                plan.index = (s.waypoint_index as usize).min(plan.waypoints.len().saturating_sub(1));
+                plan.index =
+                    (s.waypoint_index as usize).min(plan.waypoints.len().saturating_sub(1));
             }
             status = Some(s);
         }

@@ -5,12 +5,17 @@
 //! states that arrive within [`FIX_WINDOW_NS`] of a fix being sent, the position step between
 //! consecutive states is replaced by the body twist integrated over the interval (midpoint rule),
 //! and the difference is kept as an offset: the odometry-frame pose is the estimate minus the
-//! accumulated offsets. Without fixes it is the estimate exactly.
+//! accumulated offsets. Without fixes it is the estimate exactly. The covariance is treated the
+//! same way: a fix shrinks the estimate's position covariance, which an odometry edge (the growth
+//! between two keyframes) must not see, so within the window only the positive-semidefinite part
+//! of each step's change is accumulated.
 
+use nalgebra::Matrix3;
 use publishers::msg::state::{SlamSource, State};
 
 use crate::graph::Pose2;
 use crate::slam::OdometrySample;
+use crate::slam::odometry::with_eigenvalue_floor;
 
 /// States this long after a fix was sent may contain its jump, ns (the control node fuses a fix
 /// within one or two of its 10 ms ticks; ten ticks leave margin for a loaded real-time run).
@@ -56,6 +61,10 @@ pub struct OdometryFrame {
     newest: usize,
     last_twist: [f64; 3],
     offset: [f64; 2],
+    /// The estimate's covariance at the last state, as published.
+    last_covariance: Option<Matrix3<f64>>,
+    /// The covariance with the fixes' shrinking taken out.
+    covariance: Matrix3<f64>,
     fix_sent_ns: Option<u64>,
 }
 
@@ -72,6 +81,8 @@ impl OdometryFrame {
             newest: 0,
             last_twist: [0.0; 3],
             offset: [0.0; 2],
+            last_covariance: None,
+            covariance: Matrix3::zeros(),
             fix_sent_ns: None,
         }
     }
@@ -89,20 +100,35 @@ impl OdometryFrame {
             None => return,
         };
         let estimate = state.robot_pose;
+        let in_fix_window = self.fix_sent_ns.is_some_and(|sent| {
+            state.header.stamp_ns >= sent
+                && state.header.stamp_ns <= sent.saturating_add(FIX_WINDOW_NS)
+        });
+        let published = Matrix3::from_row_slice(&covariance);
+        match self.last_covariance {
+            None => self.covariance = published,
+            Some(last) if in_fix_window => {
+                self.covariance += with_eigenvalue_floor(&(published - last), &[0.0; 3]);
+            }
+            Some(last) => self.covariance += published - last,
+        }
+        self.last_covariance = Some(published);
         if let Some(prev) = self.latest()
-            && let Some(sent) = self.fix_sent_ns
-            && state.header.stamp_ns >= sent
-            && state.header.stamp_ns <= sent.saturating_add(FIX_WINDOW_NS)
+            && in_fix_window
         {
             let dt = (state.header.stamp_ns - prev.stamp_ns) as f64 * 1e-9;
-            let heading = prev.estimate[2] + 0.5 * model::angle::wrap(estimate[2] - prev.estimate[2]);
+            let heading =
+                prev.estimate[2] + 0.5 * model::angle::wrap(estimate[2] - prev.estimate[2]);
             let (s, c) = heading.sin_cos();
             let v = [
                 0.5 * (self.last_twist[0] + state.robot_twist[0]),
                 0.5 * (self.last_twist[1] + state.robot_twist[1]),
             ];
             let moved = [(c * v[0] - s * v[1]) * dt, (s * v[0] + c * v[1]) * dt];
-            let stepped = [estimate[0] - prev.estimate[0], estimate[1] - prev.estimate[1]];
+            let stepped = [
+                estimate[0] - prev.estimate[0],
+                estimate[1] - prev.estimate[1],
+            ];
             self.offset[0] += stepped[0] - moved[0];
             self.offset[1] += stepped[1] - moved[1];
         }
@@ -116,7 +142,7 @@ impl OdometryFrame {
                 estimate[2],
             ],
             camera_angle: state.camera_angle,
-            covariance,
+            covariance: row_major(&self.covariance),
         };
         if self.history.len() < HISTORY {
             self.history.push(pose);
@@ -151,6 +177,14 @@ impl OdometryFrame {
         }
         None
     }
+}
+
+fn row_major(m: &Matrix3<f64>) -> [f64; 9] {
+    let mut out = [0.0; 9];
+    for (i, v) in out.iter_mut().enumerate() {
+        *v = m[(i / 3, i % 3)];
+    }
+    out
 }
 
 fn interpolate(a: &FramePose, b: &FramePose, stamp_ns: u64) -> FramePose {
@@ -205,7 +239,12 @@ mod tests {
         let mut f = OdometryFrame::new();
         // Moving along x at 1 m/s, heading 0, 10 ms states.
         for k in 0..10u64 {
-            f.push(&state(10 * k, [0.01 * k as f64, 0.0, 0.0], [1.0, 0.0, 0.0], 0.0));
+            f.push(&state(
+                10 * k,
+                [0.01 * k as f64, 0.0, 0.0],
+                [1.0, 0.0, 0.0],
+                0.0,
+            ));
         }
         f.fix_sent(95_000_000);
         // The EKF jumps by (+0.3, −0.2) at t = 100 ms, then carries on from there.
@@ -217,6 +256,30 @@ mod tests {
         assert!((p.odometry[0] - 0.29).abs() < 1e-12, "{:?}", p.odometry);
         assert!(p.odometry[1].abs() < 1e-12, "{:?}", p.odometry);
         assert_eq!(p.estimate[0], 0.29 + 0.3);
+    }
+
+    #[test]
+    fn a_fix_shrinking_the_covariance_is_taken_out_of_it() {
+        let mut f = OdometryFrame::new();
+        let with_variance = |t_ms: u64, v: f64| {
+            let mut s = state(t_ms, [0.0; 3], [0.0; 3], 0.0);
+            s.merged_pose_cov = [v, 0.0, 0.0, 0.0, v, 0.0, 0.0, 0.0, 1e-4];
+            s
+        };
+        f.push(&with_variance(0, 0.01));
+        f.push(&with_variance(10, 0.02));
+        f.fix_sent(15_000_000);
+        // The fix takes the variance down to 0.0025, then it grows again by 0.001 per state.
+        f.push(&with_variance(20, 0.0025));
+        f.push(&with_variance(30, 0.0035));
+        let c = f.latest().unwrap().covariance;
+        assert!((c[0] - 0.021).abs() < 1e-12, "{c:?}");
+        assert!((c[8] - 1e-4).abs() < 1e-15);
+        // Without a fix the published covariance is passed through, shrinking or not.
+        let mut g = OdometryFrame::new();
+        g.push(&with_variance(0, 0.01));
+        g.push(&with_variance(10, 0.005));
+        assert!((g.latest().unwrap().covariance[0] - 0.005).abs() < 1e-15);
     }
 
     #[test]
@@ -233,6 +296,9 @@ mod tests {
             f.push(&state(10 * k, [0.0; 3], [0.0; 3], 0.0));
         }
         assert!(f.at(5_000_000).is_none());
-        assert_eq!(f.at(u64::MAX).unwrap().stamp_ns, f.latest().unwrap().stamp_ns);
+        assert_eq!(
+            f.at(u64::MAX).unwrap().stamp_ns,
+            f.latest().unwrap().stamp_ns
+        );
     }
 }

@@ -41,10 +41,20 @@ pub fn write_run_outputs(
     path_length_m: Option<&dyn Fn(u64) -> f64>,
 ) -> Result<(), OutputError> {
     let grid = planner.slam_mut().grid(now_ns, true)?.to_occupancy_grid();
-    write_map(&grid, dir, "swivel planner map (log-odds at the optimised keyframe poses)")?;
-    write_file(dir, "slam.tum", |w| write_slam_tum(planner.slam().keyframes(), w))?;
-    write_file(dir, "loops.csv", |w| write_loops_csv(planner.slam().closures(), w))?;
-    write_file(dir, "series.csv", |w| write_series(planner.series(), path_length_m, w))
+    write_map(
+        &grid,
+        dir,
+        "swivel planner map (log-odds at the optimised keyframe poses)",
+    )?;
+    write_file(dir, "slam.tum", |w| {
+        write_slam_tum(planner.slam().keyframes(), w)
+    })?;
+    write_file(dir, "loops.csv", |w| {
+        write_loops_csv(planner.slam().closures(), w)
+    })?;
+    write_file(dir, "series.csv", |w| {
+        write_series(planner.series(), path_length_m, w)
+    })
 }
 
 /// `series.csv`: one row per [`MapSample`], fixed formatting.
@@ -107,6 +117,10 @@ mod tests {
         );
         let mut out = Vec::new();
         write_series(&samples, None, &mut out).unwrap();
-        assert!(String::from_utf8(out).unwrap().contains("\n2.000,,12.5000,"));
+        assert!(
+            String::from_utf8(out)
+                .unwrap()
+                .contains("\n2.000,,12.5000,")
+        );
     }
 }

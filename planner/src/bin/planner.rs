@@ -431,9 +431,9 @@ fn run(args: Args) -> Result<String, Failure> {
             let node = p.planner_mut();
             write_run_outputs(node, last_now_ns, &args.out, None).map_err(runtime)?;
             let (visual, proximity) = node.slam().accepted_closures();
-            let finished = node
-                .finished()
-                .map_or(String::new(), |f| format!(", exploration complete ({})", f.as_str()));
+            let finished = node.finished().map_or(String::new(), |f| {
+                format!(", exploration complete ({})", f.as_str())
+            });
             Ok(format!(
                 "planner {}: {steps} steps, {plans} plans, {} keyframes, {} loop closures{finished} -> {}",
                 run.as_str(),

@@ -34,7 +34,9 @@ impl InputGate {
         if self.last == Some(header) {
             return Admit::Repeated;
         }
-        let backwards = self.last.is_some_and(|last| header.stamp_ns < last.stamp_ns);
+        let backwards = self
+            .last
+            .is_some_and(|last| header.stamp_ns < last.stamp_ns);
         if backwards || msg.validate().is_err() {
             counters.rejected += 1;
             return Admit::Rejected;

@@ -80,7 +80,13 @@ mod tests {
     #[test]
     fn headers_count_up() {
         let mut seq = 7;
-        assert_eq!(next_header(10, &mut seq), Header { stamp_ns: 10, seq: 7 });
+        assert_eq!(
+            next_header(10, &mut seq),
+            Header {
+                stamp_ns: 10,
+                seq: 7
+            }
+        );
         assert_eq!(next_header(20, &mut seq).seq, 8);
         assert_eq!(seq, 9);
     }

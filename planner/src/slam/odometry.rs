@@ -48,6 +48,30 @@ impl OdometrySample {
     }
 }
 
+/// `m` (symmetric) with its eigenvalues raised to at least the smallest of `floor` and its
+/// diagonal to at least `floor`: the nearest positive-definite matrix that claims no more
+/// certainty than the floor. A NaN anywhere gives the floor itself. (Clamping only the cross
+/// terms pairwise is not enough: three pairwise-bounded correlations can still be indefinite.)
+pub fn with_eigenvalue_floor(m: &Matrix3<f64>, floor: &[f64; 3]) -> Matrix3<f64> {
+    let diagonal = Matrix3::from_diagonal(&nalgebra::Vector3::from(*floor));
+    if m.iter().any(|v| !v.is_finite()) {
+        return diagonal;
+    }
+    let smallest = floor.iter().copied().fold(f64::INFINITY, f64::min);
+    let eigen = nalgebra::SymmetricEigen::new((m + m.transpose()) * 0.5);
+    let clamped = eigen.eigenvalues.map(|l| l.max(smallest));
+    let mut out =
+        eigen.eigenvectors * Matrix3::from_diagonal(&clamped) * eigen.eigenvectors.transpose();
+    out = (out + out.transpose()) * 0.5;
+    for (i, f) in floor.iter().enumerate() {
+        if out[(i, i)] < *f {
+            // Raising a diagonal entry of a positive-definite matrix keeps it positive definite.
+            out[(i, i)] = *f;
+        }
+    }
+    out
+}
+
 /// The odometry edge from keyframe node `from` (sample `a`) to node `to` (sample `b`).
 pub fn odometry_edge(
     from: u32,
@@ -62,20 +86,33 @@ pub fn odometry_edge(
     let r = Matrix3::new(c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0);
     let mut cov = r * growth * r.transpose();
     cov = (cov + cov.transpose()) * 0.5;
-    for (i, floor) in VARIANCE_FLOOR.iter().enumerate() {
-        // NaN included: anything not at least the floor becomes the floor.
-        if cov[(i, i)].is_nan() || cov[(i, i)] < *floor {
-            cov[(i, i)] = *floor;
-        }
-    }
-    // Keep it positive definite: shrink the cross terms of a floored or tiny axis.
-    for i in 0..3 {
-        for j in 0..3 {
-            if i != j {
-                let bound = 0.99 * (cov[(i, i)] * cov[(j, j)]).sqrt();
-                cov[(i, j)] = cov[(i, j)].clamp(-bound, bound);
-            }
-        }
-    }
+    let cov = with_eigenvalue_floor(&cov, &VARIANCE_FLOOR);
     Edge::from_covariance(EdgeKind::Odometry, from, to, measurement, cov)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_indefinite_growth_becomes_positive_definite_and_a_definite_one_stays() {
+        // Pairwise correlations of 0.99, 0.99 and −0.99: each pair is fine, the whole is not.
+        let bad = Matrix3::new(1.0, 0.99, 0.99, 0.99, 1.0, -0.99, 0.99, -0.99, 1.0);
+        assert!(bad.cholesky().is_none());
+        let fixed = with_eigenvalue_floor(&bad, &VARIANCE_FLOOR);
+        assert!(fixed.cholesky().is_some(), "{fixed}");
+        assert!(fixed.symmetric_eigen().eigenvalues.min() >= 0.99e-6);
+        let good = Matrix3::new(2.0, 0.3, 0.0, 0.3, 1.0, 0.1, 0.0, 0.1, 0.5);
+        assert!(
+            (with_eigenvalue_floor(&good, &VARIANCE_FLOOR) - good)
+                .abs()
+                .max()
+                < 1e-14
+        );
+        let nan = Matrix3::new(f64::NAN, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0);
+        assert_eq!(
+            with_eigenvalue_floor(&nan, &VARIANCE_FLOOR),
+            Matrix3::from_diagonal(&nalgebra::Vector3::from(VARIANCE_FLOOR))
+        );
+    }
 }
