@@ -93,6 +93,7 @@ pub struct PlannerSummary {
     pub slam_errors: u64,
     pub explorer_errors: u64,
     pub last_error: Option<String>,
+    pub explorer: planner::explore::ExplorerCounters,
 }
 
 pub fn run(args: &Args) -> ExitCode {
@@ -317,6 +318,7 @@ fn planner_summary(node: &ActivePlanner) -> PlannerSummary {
         slam_errors: errors.slam,
         explorer_errors: errors.explorer,
         last_error: node.last_error().map(str::to_owned),
+        explorer: node.explorer().counters(),
     }
 }
 

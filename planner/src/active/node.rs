@@ -38,7 +38,9 @@ use publishers::msg::scan::Scan;
 use publishers::msg::state::State;
 
 use super::odometry_frame::{FramePose, OdometryFrame};
-use crate::explore::{Explorer, ExplorerInputs, Finished, PlanRequest, RevisitCandidate};
+use crate::explore::{
+    Explorer, ExplorerInputs, Finished, PlanReason, PlanRequest, RevisitCandidate,
+};
 use crate::graph::Pose2;
 use crate::node::{Admit, InputCounters, InputGate, Schedule, next_header};
 use crate::obstacles::ObstacleTracker;
@@ -81,6 +83,19 @@ pub struct MapSample {
     pub normalized_entropy: f64,
     pub keyframes: u32,
     pub closures: u32,
+}
+
+/// One plan the node sent, as `plans.csv` lists it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlanLogEntry {
+    pub stamp_ns: u64,
+    pub plan_id: u64,
+    pub reason: PlanReason,
+    /// The plan's goal in the map frame, m.
+    pub goal: [f64; 2],
+    /// The robot's map-frame pose when it was sent.
+    pub robot: [f64; 3],
+    pub waypoints: u32,
 }
 
 /// How often each stage turned an input down, for the run's report.
@@ -126,6 +141,7 @@ pub struct ActivePlanner {
     fixes_sent: u64,
     finished: Option<Finished>,
     series: Vec<MapSample>,
+    plan_log: Vec<PlanLogEntry>,
     obstacle_schedule: Schedule,
     heading_schedule: Schedule,
     diagnostics_schedule: Schedule,
@@ -189,6 +205,7 @@ impl ActivePlanner {
             fixes_sent: 0,
             finished: None,
             series: Vec::new(),
+            plan_log: Vec::new(),
             obstacle_schedule: Schedule::hz(config.planner.obstacle_rate_hz),
             heading_schedule: Schedule::hz(exploration.feature_heading_rate_hz),
             diagnostics_schedule: Schedule::every(STATS_PERIOD_NS),
@@ -406,6 +423,15 @@ impl ActivePlanner {
             return;
         }
         self.explorer.plan_sent(self.plan_id);
+        let robot = self.map_pose(latest);
+        self.plan_log.push(PlanLogEntry {
+            stamp_ns: now,
+            plan_id: self.plan_id,
+            reason: request.reason,
+            goal: request.goal,
+            robot: [robot.x, robot.y, robot.theta],
+            waypoints: n as u32,
+        });
         self.plan = Some(SentPlan {
             id: self.plan_id,
             waypoints: request.waypoints[..n].to_vec(),
@@ -473,6 +499,11 @@ impl ActivePlanner {
     /// Why exploration ended, once it has.
     pub fn finished(&self) -> Option<Finished> {
         self.finished
+    }
+
+    /// Every plan sent.
+    pub fn plan_log(&self) -> &[PlanLogEntry] {
+        &self.plan_log
     }
 
     /// The map statistics, one per second.

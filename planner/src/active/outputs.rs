@@ -1,6 +1,7 @@
 //! What a finished exploring run leaves in its directory (DESIGN §7): `map.pgm` + `map.yaml`
 //! (the grid re-assembled at the final optimised poses), `slam.tum` (optimised keyframe poses),
-//! `loops.csv` (every closure attempt) and `series.csv` (map statistics every second).
+//! `loops.csv` (every closure attempt), `plans.csv` (every plan and why) and `series.csv` (map
+//! statistics every second).
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -8,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
-use super::node::{ActivePlanner, MapSample};
+use super::node::{ActivePlanner, MapSample, PlanLogEntry};
 use crate::mapping::write_map;
 use crate::slam::{write_loops_csv, write_slam_tum};
 
@@ -30,7 +31,7 @@ pub enum OutputError {
 pub const SERIES_HEADER: &str =
     "time_s,path_length_m,known_area_m2,entropy_bits,normalized_entropy,keyframes,closures";
 
-/// Writes the map, `slam.tum`, `loops.csv` and `series.csv` into `dir`. `path_length_m(t_ns)` is
+/// Writes the map, `slam.tum`, `loops.csv`, `plans.csv` and `series.csv` into `dir`. `path_length_m(t_ns)` is
 /// the robot's path length up to that time (from ground truth, which the planner does not see;
 /// `None` leaves the column empty). The map is re-assembled first at `now_ns` if a closure moved
 /// keyframes since the last assembly.
@@ -52,9 +53,34 @@ pub fn write_run_outputs(
     write_file(dir, "loops.csv", |w| {
         write_loops_csv(planner.slam().closures(), w)
     })?;
+    write_file(dir, "plans.csv", |w| write_plans(planner.plan_log(), w))?;
     write_file(dir, "series.csv", |w| {
         write_series(planner.series(), path_length_m, w)
     })
+}
+
+/// `plans.csv`: one row per plan sent (map frame), fixed formatting.
+pub fn write_plans(plans: &[PlanLogEntry], out: &mut impl Write) -> std::io::Result<()> {
+    writeln!(
+        out,
+        "stamp_s,plan_id,reason,goal_x,goal_y,robot_x,robot_y,robot_yaw,waypoints"
+    )?;
+    for p in plans {
+        writeln!(
+            out,
+            "{:.3},{},{},{:.3},{:.3},{:.3},{:.3},{:.4},{}",
+            p.stamp_ns as f64 * 1e-9,
+            p.plan_id,
+            p.reason.as_str(),
+            p.goal[0],
+            p.goal[1],
+            p.robot[0],
+            p.robot[1],
+            p.robot[2],
+            p.waypoints
+        )?;
+    }
+    Ok(())
 }
 
 /// `series.csv`: one row per [`MapSample`], fixed formatting.

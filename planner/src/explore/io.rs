@@ -58,6 +58,22 @@ pub enum PlanReason {
     Resend,
 }
 
+impl PlanReason {
+    /// A short name for logs (`plans.csv`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::NewGoal => "new_goal",
+            Self::Level2Heading => "level2_heading",
+            Self::Replan => "replan",
+            Self::Recovery360 => "recovery_360",
+            Self::Revisit => "revisit",
+            Self::Emergency => "emergency",
+            Self::Skip => "skip",
+            Self::Resend => "resend",
+        }
+    }
+}
+
 /// A plan in the map frame; the caller converts it to the odometry frame and assigns the id and
 /// stamp, then reports the id with [`Explorer::plan_sent`](super::Explorer::plan_sent).
 #[derive(Debug, Clone, PartialEq)]
@@ -94,7 +110,7 @@ pub struct ExplorerOutput {
 }
 
 /// Cumulative counts since the explorer was made.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
 pub struct ExplorerCounters {
     /// Frontier goals chosen (plans with reason `NewGoal`).
     pub goals: u64,
