@@ -72,6 +72,8 @@ pub struct Summary {
     pub waypoints_reached: u64,
     pub path_length_m: f64,
     pub collisions: u64,
+    /// Where each collision happened: [t s, x m, y m] of the true pose.
+    pub collision_at: Vec<[f64; 3]>,
     /// Exploring: the planner's counts.
     pub planner: Option<PlannerSummary>,
     /// Exploring: the metrics of `metrics.json`.
@@ -90,6 +92,8 @@ pub struct PlannerSummary {
     pub closures_rejected: u64,
     pub fixes_sent: u64,
     pub plans_sent: u64,
+    /// Stalls (no progress for 20 s) the planner treated as OSCILLATING.
+    pub stalls: u64,
     pub slam_errors: u64,
     pub explorer_errors: u64,
     pub last_error: Option<String>,
@@ -261,6 +265,7 @@ fn explore(scene: &Scene, world_name: &str, out: Option<&Path>) -> Result<Summar
         waypoints_reached: reached.count,
         path_length_m: travelled.total(),
         collisions,
+        collision_at: collision_places(&truth),
         planner,
         metrics,
         recorder_dropped,
@@ -315,6 +320,7 @@ fn planner_summary(node: &ActivePlanner) -> PlannerSummary {
         closures_rejected: rejected,
         fixes_sent: node.fixes_sent(),
         plans_sent: node.plans_sent(),
+        stalls: node.stalls(),
         slam_errors: errors.slam,
         explorer_errors: errors.explorer,
         last_error: node.last_error().map(str::to_owned),
@@ -377,6 +383,15 @@ impl Progress {
             let _ = write!(std::io::stderr().lock(), "\r\x1b[2K");
         }
     }
+}
+
+/// [t, x, y] of every ground-truth sample at which the collision counter went up.
+fn collision_places(truth: &[GroundTruth]) -> Vec<[f64; 3]> {
+    truth
+        .windows(2)
+        .filter(|w| w[1].collisions > w[0].collisions)
+        .map(|w| [w[1].header.stamp_ns as f64 * 1e-9, w[1].pose[0], w[1].pose[1]])
+        .collect()
 }
 
 /// The true path length over time, for `series.csv` and the loops per metre.

@@ -60,6 +60,8 @@ pub struct NmpcConfig {
     pub min_dist: f64,
     /// Obstacle points nearer than this are dropped from the obstacle list, m.
     pub obstacle_discard_dist: f64,
+    /// Largest shift of an obstacle point towards the robot by the pose covariance radius, m.
+    pub max_obstacle_inflation: f64,
 
     /// SQP/RTI iterations per control tick at most.
     pub max_sqp_iterations: u32,
@@ -165,6 +167,7 @@ impl NmpcConfig {
         }
         positive("min_dist", self.min_dist)?;
         positive("obstacle_discard_dist", self.obstacle_discard_dist)?;
+        non_negative("max_obstacle_inflation", self.max_obstacle_inflation)?;
         // A kept point nearer than min_dist would violate the constraint at stage 0 already,
         // making the QP infeasible.
         not_above(

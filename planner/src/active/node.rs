@@ -50,6 +50,14 @@ use crate::utility::{FeatureParams, MappedFeature, feature_headings};
 
 /// Period of the diagnostics and of the map statistics, ns.
 pub const STATS_PERIOD_NS: u64 = 1_000_000_000;
+/// A waypoint the robot has not got [`PROGRESS_DISTANCE`] closer to for this long is reported to
+/// the explorer as OSCILLATING, ns. Why: the control node's own oscillation test (the reference's:
+/// moved < 0.1 m and turned < 0.001 rad in 1 s) never fires on a robot that jiggles in front of a
+/// goal it cannot reach, and the explorer's failure ladder then never starts; 20 s is several times
+/// the slowest legitimate approach (a 0.5 m leg with a heading turn).
+pub const NO_PROGRESS_TIMEOUT_NS: u64 = 20_000_000_000;
+/// Getting this much closer to the current waypoint counts as progress, m.
+pub const PROGRESS_DISTANCE: f64 = 0.1;
 
 /// The latest message on each input this step (`None`: nothing new).
 #[derive(Debug, Clone, Copy, Default)]
@@ -108,6 +116,15 @@ pub struct StageErrors {
     pub unposed: u64,
 }
 
+/// Progress towards the current waypoint, for the no-progress watchdog.
+#[derive(Debug, Clone, Copy)]
+struct Progress {
+    plan_id: u64,
+    waypoint: u32,
+    best: f64,
+    since_ns: u64,
+}
+
 /// The plan last sent, in the map frame, for level 3's target.
 #[derive(Debug, Clone)]
 struct SentPlan {
@@ -142,6 +159,8 @@ pub struct ActivePlanner {
     finished: Option<Finished>,
     series: Vec<MapSample>,
     plan_log: Vec<PlanLogEntry>,
+    progress: Option<Progress>,
+    stalls: u64,
     obstacle_schedule: Schedule,
     heading_schedule: Schedule,
     diagnostics_schedule: Schedule,
@@ -206,6 +225,8 @@ impl ActivePlanner {
             finished: None,
             series: Vec::new(),
             plan_log: Vec::new(),
+            progress: None,
+            stalls: 0,
             obstacle_schedule: Schedule::hz(config.planner.obstacle_rate_hz),
             heading_schedule: Schedule::hz(exploration.feature_heading_rate_hz),
             diagnostics_schedule: Schedule::every(STATS_PERIOD_NS),
@@ -236,6 +257,7 @@ impl ActivePlanner {
             self.on_scan(now, scan, latest_state);
         }
         let mut status = None;
+        let mut stalled: Option<ControlStatus> = None;
         if let Some(s) = inputs.status
             && self.status_in.admit(s, &mut self.counters) == Admit::Accepted
         {
@@ -245,8 +267,10 @@ impl ActivePlanner {
                 plan.index =
                     (s.waypoint_index as usize).min(plan.waypoints.len().saturating_sub(1));
             }
+            stalled = self.watch_progress(now, s);
             status = Some(s);
         }
+        let status = stalled.as_ref().or(status);
         if let Some(frame) = inputs.camera
             && self.camera_in.admit(frame, &mut self.counters) == Admit::Accepted
         {
@@ -279,6 +303,48 @@ impl ActivePlanner {
             self.outputs.diagnostics = Some(msg);
         }
         &self.outputs
+    }
+
+    /// The no-progress watchdog: `Some` (the status, as OSCILLATING) when the robot has been
+    /// operating on the same waypoint for [`NO_PROGRESS_TIMEOUT_NS`] without getting
+    /// [`PROGRESS_DISTANCE`] closer to it.
+    fn watch_progress(&mut self, now: u64, s: &ControlStatus) -> Option<ControlStatus> {
+        use publishers::msg::control::ControlState;
+        if ControlState::from_wire(s.state) != Some(ControlState::Operating)
+            || self.plan.as_ref().is_none_or(|p| p.id != s.plan_id)
+            || !s.distance_to_waypoint.is_finite()
+        {
+            self.progress = None;
+            return None;
+        }
+        let same = self
+            .progress
+            .is_some_and(|p| p.plan_id == s.plan_id && p.waypoint == s.waypoint_index);
+        let progress = match &mut self.progress {
+            Some(p) if same => p,
+            _ => {
+                self.progress = Some(Progress {
+                    plan_id: s.plan_id,
+                    waypoint: s.waypoint_index,
+                    best: s.distance_to_waypoint,
+                    since_ns: now,
+                });
+                return None;
+            }
+        };
+        if s.distance_to_waypoint < progress.best - PROGRESS_DISTANCE {
+            progress.best = s.distance_to_waypoint;
+            progress.since_ns = now;
+            return None;
+        }
+        if now.saturating_sub(progress.since_ns) < NO_PROGRESS_TIMEOUT_NS {
+            return None;
+        }
+        progress.since_ns = now;
+        self.stalls += 1;
+        let mut stalled = *s;
+        stalled.state = ControlState::Oscillating as u32;
+        Some(stalled)
     }
 
     fn on_scan(&mut self, now: u64, scan: &Scan, state: Option<&State>) {
@@ -540,6 +606,11 @@ impl ActivePlanner {
     /// Plans sent so far.
     pub fn plans_sent(&self) -> u64 {
         self.plan_id
+    }
+
+    /// Times the no-progress watchdog reported a stall to the explorer.
+    pub fn stalls(&self) -> u64 {
+        self.stalls
     }
 
     /// `loc/fix` messages sent so far.

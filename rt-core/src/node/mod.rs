@@ -104,6 +104,7 @@ pub struct ControlNode {
     kinematics: OmniKinematics,
     slam_source: SlamSource,
     obstacle_discard_dist: f64,
+    max_obstacle_inflation: f64,
     robot: RobotEkf,
     camera: CameraEkf,
     wheel_odometry: WheelOdometry,
@@ -147,6 +148,7 @@ impl ControlNode {
                 SlamSource::RobotWithExactCamera
             },
             obstacle_discard_dist: config.nmpc.obstacle_discard_dist,
+            max_obstacle_inflation: config.nmpc.max_obstacle_inflation,
             robot: RobotEkf::new(&est.robot_ekf, initial_pose),
             camera: CameraEkf::new(&est.camera_ekf, initial_camera_angle),
             wheel_odometry: WheelOdometry::new(
@@ -377,7 +379,8 @@ impl ControlNode {
             .blend
             .reference(phi_t, phi_opt, heading_distance, pose.camera_yaw);
         let c = &robot.pose_cov;
-        let inflation = obstacle_select::covariance_radius(&[c[0], c[1], c[3], c[4]]);
+        let inflation = obstacle_select::covariance_radius(&[c[0], c[1], c[3], c[4]])
+            .min(self.max_obstacle_inflation);
         let n = obstacle_select::select(
             &self.obstacles,
             [pose.x, pose.y],
