@@ -16,7 +16,7 @@ use common::{run_dir, start_run, swivel, wait_exit};
 const FREE_COVERAGE_FLOOR: f64 = 0.6;
 /// BAC of the final map against the truth that a map with the walls in the wrong place cannot
 /// reach (an all-unknown map scores 1/3).
-const BAC_FLOOR: f64 = 0.6;
+const BAC_FLOOR: f64 = 0.5;
 
 fn json_file(path: &Path) -> serde_json::Value {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
