@@ -5,6 +5,7 @@ use nalgebra::{Matrix3, Vector3};
 use super::block_cholesky::BlockCholesky;
 use super::edge::Edge;
 use super::error::GraphError;
+use super::ordering::VariableOrdering;
 use super::pose::Pose2;
 use super::residual::{residual, residual_and_jacobians};
 use super::settings::OptimizeSettings;
@@ -85,6 +86,23 @@ impl PoseGraph {
         self.edges.push(edge);
         self.pattern_valid = false;
         Ok(self.edges.len() - 1)
+    }
+
+    /// Chooses how the solver orders the poses for elimination (approximate minimum degree
+    /// unless told otherwise). The optimum is the same in any order up to rounding; the cost is not.
+    pub fn set_ordering(&mut self, ordering: VariableOrdering) {
+        self.solver.set_ordering(ordering);
+        self.pattern_valid = false;
+    }
+
+    /// The ordering [`Self::optimize`] factors in.
+    pub fn ordering(&self) -> VariableOrdering {
+        self.solver.ordering()
+    }
+
+    /// Off-diagonal 3×3 blocks of the last optimisation's Cholesky factor, fill-in included.
+    pub fn factor_blocks(&self) -> usize {
+        self.solver.factor_blocks()
     }
 
     /// Removes the newest edge (a rejected closure).
