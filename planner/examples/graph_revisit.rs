@@ -3,15 +3,19 @@
 //! apart. Prints the median and spread of the LM run after one accepted closure at each graph
 //! size; a benchmark, not a test (DESIGN §10).
 //!
-//! `cargo run -p planner --release --example graph_revisit [runs] [previous|any]`
+//! `cargo run -p planner --release --example graph_revisit [runs] [previous|any] [amd|natural]`
 //!
 //! `previous` closes each keyframe to the previous lap, `any` (default) to a seeded-random
-//! earlier lap, as a visual match may.
+//! earlier lap, as a visual match may. `amd` (default) factors in approximate minimum degree
+//! order, `natural` in node order (the solver before orderings: seconds an optimisation at 1200
+//! nodes).
 
 use std::time::Instant;
 
 use nalgebra::{Matrix3, Vector3};
-use planner::graph::{ClosureSettings, Edge, EdgeKind, OptimizeSettings, Pose2, PoseGraph};
+use planner::graph::{
+    ClosureSettings, Edge, EdgeKind, OptimizeSettings, Pose2, PoseGraph, VariableOrdering,
+};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -46,8 +50,9 @@ struct Lapper {
 }
 
 impl Lapper {
-    fn new(any_lap: bool) -> Self {
+    fn new(any_lap: bool, ordering: VariableOrdering) -> Self {
         let mut graph = PoseGraph::new();
+        graph.set_ordering(ordering);
         graph.add_node(truth(0), 0).unwrap();
         Lapper {
             graph,
@@ -96,16 +101,21 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let runs: usize = args.next().and_then(|v| v.parse().ok()).unwrap_or(9);
     let any_lap = args.next().as_deref() != Some("previous");
+    let ordering = match args.next().as_deref() {
+        Some("natural") => VariableOrdering::Natural,
+        _ => VariableOrdering::ApproximateMinimumDegree,
+    };
     let settings = ClosureSettings::default();
     println!(
-        "lap-revisit graph, {LAP} keyframes a lap, closures to {} lap; {runs} runs a size",
+        "lap-revisit graph, {LAP} keyframes a lap, closures to {} lap, {ordering:?} order; \
+         {runs} runs a size",
         if any_lap {
             "a random earlier"
         } else {
             "the previous"
         }
     );
-    let mut lapper = Lapper::new(any_lap);
+    let mut lapper = Lapper::new(any_lap, ordering);
     for size in SIZES {
         // Grow to one keyframe short of `size`, keeping the graph optimised as the back end does
         // (every closure added, an optimisation every lap).
@@ -113,7 +123,7 @@ fn main() {
             if let Some(c) = lapper.add_keyframe() {
                 lapper.graph.add_edge(c).unwrap();
             }
-            if lapper.graph.nodes().len() % LAP == 0 {
+            if lapper.graph.nodes().len().is_multiple_of(LAP) {
                 lapper.graph.optimize(&OptimizeSettings::default()).unwrap();
             }
         }
@@ -125,7 +135,7 @@ fn main() {
         {}
         let closure = lapper.add_keyframe().expect("past the first lap");
         let mut ms = Vec::new();
-        let mut iterations = 0;
+        let (mut iterations, mut fill) = (0, 0);
         for _ in 0..runs {
             let mut g = lapper.graph.clone();
             let t = Instant::now();
@@ -133,11 +143,13 @@ fn main() {
             ms.push(t.elapsed().as_secs_f64() * 1e3);
             assert!(v.accepted, "{v:?}");
             iterations = v.report.iterations;
+            fill = g.factor_blocks();
         }
         lapper.graph.add_edge(closure).unwrap();
         ms.sort_by(f64::total_cmp);
         println!(
-            "{size:5} nodes, {:5} edges: median {:9.2} ms (min {:9.2}, max {:9.2}), {iterations} LM steps",
+            "{size:5} nodes, {:5} edges: median {:9.2} ms (min {:9.2}, max {:9.2}), \
+             {iterations} LM steps, {fill} factor blocks",
             lapper.graph.edges().len(),
             ms[ms.len() / 2],
             ms[0],
