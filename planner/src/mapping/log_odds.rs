@@ -10,7 +10,11 @@
 //! One frame updates a cell at most once, a hit winning over a miss, as RTAB-Map merges a node's
 //! local grid: with 256 rays over 69°, the cells near the camera are crossed by dozens of rays of
 //! the same frame, and counting each crossing would make one frame look like dozens of
-//! independent observations.
+//! independent observations. A per-cell stamp (the number of the frame that last updated it)
+//! enforces that in one pass: the frame's hits are applied first, then each freed cell not yet
+//! stamped. This replaced collecting, sorting and deduplicating the frame's cells, which was more
+//! than half of a map re-assembly; the result is the same to the bit, because each cell gets the
+//! same single update either way.
 
 use std::ops::ControlFlow;
 
@@ -116,6 +120,10 @@ pub struct LogOddsGrid {
     max: f64,
     log_odds: Vec<f64>,
     observed: Vec<bool>,
+    /// Per cell, the number of the last frame that updated it (0: none yet).
+    stamps: Vec<u32>,
+    /// The number of the last frame inserted.
+    frames: u32,
 }
 
 impl LogOddsGrid {
@@ -139,6 +147,8 @@ impl LogOddsGrid {
             max: log_odds(params.clamp_max),
             log_odds: vec![0.0; len],
             observed: vec![false; len],
+            stamps: vec![0; len],
+            frames: 0,
         })
     }
 
@@ -256,9 +266,7 @@ impl LogOddsGrid {
         check_pose([origin[0], origin[1], angle])?;
         check_max_range(max_range)?;
         check_depth(0, depth)?;
-        let (mut free, mut hits) = (Vec::new(), Vec::new());
-        self.trace(origin, angle, depth, max_range, &mut free, &mut hits);
-        self.apply_observation(free, hits);
+        self.observe(origin, std::iter::once((angle, depth)), max_range);
         Ok(())
     }
 
@@ -279,19 +287,12 @@ impl LogOddsGrid {
         for (i, &d) in rays.depths.iter().enumerate() {
             check_depth(i, d)?;
         }
-        let (mut free, mut hits) = (Vec::new(), Vec::new());
-        for (i, &d) in rays.depths.iter().enumerate() {
-            let angle = pose[2] + rays.bearing(i);
-            self.trace(
-                [pose[0], pose[1]],
-                angle,
-                d,
-                rays.max_range,
-                &mut free,
-                &mut hits,
-            );
-        }
-        self.apply_observation(free, hits);
+        let bearings = (0..rays.depths.len()).map(|i| pose[2] + rays.bearing(i));
+        self.observe(
+            [pose[0], pose[1]],
+            bearings.zip(rays.depths.iter().copied()),
+            rays.max_range,
+        );
         Ok(())
     }
 
@@ -356,65 +357,77 @@ impl LogOddsGrid {
 
     fn apply(&mut self, i: usize, hit: bool) {
         let step = if hit { self.hit } else { self.miss };
-        self.log_odds[i] = (self.log_odds[i] + step).clamp(self.min, self.max);
+        self.log_odds[i] = update(self.log_odds[i], step, self.min, self.max);
         self.observed[i] = true;
     }
 
-    /// Updates each cell once: hits first, then the freed cells that are not hits. Sorting makes
-    /// the result independent of the order rays were traced in.
-    fn apply_observation(&mut self, mut free: Vec<usize>, mut hits: Vec<usize>) {
-        hits.sort_unstable();
-        hits.dedup();
-        free.sort_unstable();
-        free.dedup();
-        for &i in &hits {
-            self.apply(i, true);
-        }
-        for &i in &free {
-            if hits.binary_search(&i).is_err() {
-                self.apply(i, false);
+    /// One frame of (checked) rays `(world angle, depth)` from `origin`: each cell it saw updated
+    /// once, a hit if any ray returned in it, else a miss.
+    fn observe(
+        &mut self,
+        origin: [f64; 2],
+        rays: impl Iterator<Item = (f64, f64)>,
+        max_range: f64,
+    ) {
+        let stamp = self.next_stamp();
+        let mut traced = Vec::with_capacity(rays.size_hint().0);
+        // Hits first, so that a cell one ray returned in and another passed through is a hit.
+        for (angle, depth) in rays {
+            let Some(ray) = Ray::from_angle(origin, angle) else {
+                continue;
+            };
+            let returned = depth <= max_range;
+            if let Some(h) = returned.then(|| self.hit_cell(&ray, depth)).flatten()
+                && self.stamps[h] != stamp
+            {
+                self.stamps[h] = stamp;
+                self.apply(h, true);
             }
+            traced.push((ray, if returned { depth } else { max_range }));
+        }
+        let width = self.width();
+        let (miss, min, max) = (self.miss, self.min, self.max);
+        let (log_odds, observed, stamps) =
+            (&mut self.log_odds, &mut self.observed, &mut self.stamps);
+        for (ray, end) in &traced {
+            self.frame.visit_cells(ray, *end, |visit| {
+                // A cell the ray only grazes was not seen through; one it enters at `end` lies
+                // past the measurement. A stamped cell is a hit of this frame or already freed.
+                if !visit.grazed && visit.enter < *end {
+                    let i = visit.cell.y * width + visit.cell.x;
+                    if stamps[i] != stamp {
+                        stamps[i] = stamp;
+                        log_odds[i] = update(log_odds[i], miss, min, max);
+                        observed[i] = true;
+                    }
+                }
+                ControlFlow::Continue(())
+            });
         }
     }
 
-    /// The cell offsets one (checked) ray frees and hits.
-    fn trace(
-        &self,
-        origin: [f64; 2],
-        angle: f64,
-        depth: f64,
-        max_range: f64,
-        free: &mut Vec<usize>,
-        hits: &mut Vec<usize>,
-    ) {
-        let Some(ray) = Ray::from_angle(origin, angle) else {
-            return;
-        };
-        let returned = depth <= max_range;
-        let end = if returned { depth } else { max_range };
-        let hit = if returned {
-            self.frame
-                .cell_of(ray.at(depth + HIT_NUDGE))
-                .and_then(|c| self.offset(c))
-        } else {
-            None
-        };
-        if let Some(h) = hit {
-            hits.push(h);
+    /// A fresh frame number for [`Self::observe`]; on wrap-around every stamp is reset first so
+    /// that no old stamp can equal a new number.
+    fn next_stamp(&mut self) -> u32 {
+        if self.frames == u32::MAX {
+            self.stamps.fill(0);
+            self.frames = 0;
         }
-        let width = self.width();
-        self.frame.visit_cells(&ray, end, |visit| {
-            // A cell the ray only grazes was not seen through; one it enters at `end` lies past
-            // the measurement.
-            if !visit.grazed && visit.enter < end {
-                let i = visit.cell.y * width + visit.cell.x;
-                if Some(i) != hit {
-                    free.push(i);
-                }
-            }
-            ControlFlow::Continue(())
-        });
+        self.frames += 1;
+        self.frames
     }
+
+    /// The cell a ray that returned at `depth` hit, if it is in the grid.
+    fn hit_cell(&self, ray: &Ray, depth: f64) -> Option<usize> {
+        self.frame
+            .cell_of(ray.at(depth + HIT_NUDGE))
+            .and_then(|c| self.offset(c))
+    }
+}
+
+/// One log-odds update, clamped; the single definition both update paths share.
+fn update(l: f64, step: f64, min: f64, max: f64) -> f64 {
+    (l + step).clamp(min, max)
 }
 
 fn check_pose(pose: [f64; 3]) -> Result<(), MappingError> {
@@ -440,5 +453,223 @@ fn check_depth(index: usize, depth: f64) -> Result<(), MappingError> {
         Ok(())
     } else {
         Err(MappingError::Depth { index, depth })
+    }
+}
+
+/// The insertion this module had before stamps: collect the frame's cells, sort, deduplicate,
+/// apply the hits, then the freed cells that are not hits. Kept as the reference the stamped
+/// insertion must match bit for bit.
+#[cfg(test)]
+impl LogOddsGrid {
+    fn insert_frame_sorted(&mut self, pose: [f64; 3], rays: &DepthRays) {
+        let (mut free, mut hits) = (Vec::new(), Vec::new());
+        for (i, &d) in rays.depths.iter().enumerate() {
+            let angle = pose[2] + rays.bearing(i);
+            self.trace_sorted(
+                [pose[0], pose[1]],
+                angle,
+                d,
+                rays.max_range,
+                &mut free,
+                &mut hits,
+            );
+        }
+        hits.sort_unstable();
+        hits.dedup();
+        free.sort_unstable();
+        free.dedup();
+        for &i in &hits {
+            self.apply(i, true);
+        }
+        for &i in &free {
+            if hits.binary_search(&i).is_err() {
+                self.apply(i, false);
+            }
+        }
+    }
+
+    fn trace_sorted(
+        &self,
+        origin: [f64; 2],
+        angle: f64,
+        depth: f64,
+        max_range: f64,
+        free: &mut Vec<usize>,
+        hits: &mut Vec<usize>,
+    ) {
+        let Some(ray) = Ray::from_angle(origin, angle) else {
+            return;
+        };
+        let returned = depth <= max_range;
+        let end = if returned { depth } else { max_range };
+        let hit = if returned {
+            self.frame
+                .cell_of(ray.at(depth + HIT_NUDGE))
+                .and_then(|c| self.offset(c))
+        } else {
+            None
+        };
+        if let Some(h) = hit {
+            hits.push(h);
+        }
+        let width = self.width();
+        self.frame.visit_cells(&ray, end, |visit| {
+            if !visit.grazed && visit.enter < end {
+                let i = visit.cell.y * width + visit.cell.x;
+                if Some(i) != hit {
+                    free.push(i);
+                }
+            }
+            ControlFlow::Continue(())
+        });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn bits(g: &LogOddsGrid) -> (Vec<u64>, Vec<bool>) {
+        (
+            g.log_odds.iter().map(|l| l.to_bits()).collect(),
+            g.observed.clone(),
+        )
+    }
+
+    /// A frame of `rays` bearings over ~70° with depths that exercise every case: short and long
+    /// returns, returns exactly on cell faces, no return, exactly at and past the range.
+    fn random_frame(rng: &mut ChaCha8Rng, rays: usize) -> DepthRays {
+        let max_range = 4.0;
+        let depths = (0..rays)
+            .map(|_| match rng.random_range(0..10) {
+                0 => f64::INFINITY,
+                1 => max_range,
+                2 => max_range + rng.random_range(0.0..1.0),
+                3 => 0.05 * rng.random_range(1..60) as f64,
+                _ => rng.random_range(0.01..max_range),
+            })
+            .collect();
+        DepthRays {
+            angle_min: -0.6,
+            angle_increment: 1.2 / rays as f64 * rng.random_range(0.5..1.0),
+            max_range,
+            depths,
+        }
+    }
+
+    #[test]
+    fn stamped_insertion_matches_the_sorted_one_bit_for_bit() {
+        let template = LogOddsGrid::new(90, 70, 0.05, [-2.0, -1.5], LogOddsParams::default())
+            .expect("valid grid");
+        let (mut stamped, mut sorted) = (template.clone(), template);
+        // The same frame again and again first, so that its cells reach both clamps and the
+        // random frames then move them off again.
+        let wall = DepthRays {
+            angle_min: -0.6,
+            angle_increment: 0.01,
+            max_range: 4.0,
+            depths: vec![1.0; 128],
+        };
+        for _ in 0..25 {
+            stamped
+                .insert_frame([0.1, 0.2, 0.3], &wall)
+                .expect("valid frame");
+            sorted.insert_frame_sorted([0.1, 0.2, 0.3], &wall);
+        }
+        let (min, max) = (stamped.min, stamped.max);
+        assert!(stamped.log_odds.contains(&min) && stamped.log_odds.contains(&max));
+        let mut rng = ChaCha8Rng::seed_from_u64(17);
+        for frame in 0..600 {
+            // Mostly inside the 4.5 m × 3.5 m grid, some outside it looking in; on a lattice
+            // point now and then, where rays run along cell faces.
+            let pose = if frame % 7 == 0 {
+                [0.05 * rng.random_range(-30..30) as f64, 0.0, 0.0]
+            } else {
+                [
+                    rng.random_range(-3.0..3.5),
+                    rng.random_range(-2.5..2.5),
+                    rng.random_range(-3.2..3.2),
+                ]
+            };
+            let rays = random_frame(&mut rng, [1, 16, 128][frame % 3]);
+            stamped.insert_frame(pose, &rays).expect("valid frame");
+            sorted.insert_frame_sorted(pose, &rays);
+            if frame % 50 == 49 {
+                assert_eq!(bits(&stamped), bits(&sorted), "after frame {frame}");
+            }
+        }
+        assert_eq!(bits(&stamped), bits(&sorted));
+        assert!(stamped.known_cells() > 3000, "{}", stamped.known_cells());
+    }
+
+    #[test]
+    fn within_a_frame_a_cell_is_updated_once_and_a_hit_beats_a_pass() {
+        let mut g = LogOddsGrid::new(40, 10, 0.05, [0.0, 0.0], LogOddsParams::default())
+            .expect("valid grid");
+        // Three rays along the same line: one returns in cell 10, two pass through it.
+        let rays = DepthRays {
+            angle_min: 0.0,
+            angle_increment: 0.0,
+            max_range: 4.0,
+            depths: vec![1.5, 0.52, 1.5],
+        };
+        let mut sorted = g.clone();
+        g.insert_frame([0.01, 0.26, 0.0], &rays)
+            .expect("valid frame");
+        sorted.insert_frame_sorted([0.01, 0.26, 0.0], &rays);
+        assert_eq!(bits(&g), bits(&sorted));
+        let at = |x: usize| g.log_odds[5 * 40 + x];
+        assert_eq!(at(10), g.hit, "one hit, no miss");
+        assert_eq!(at(30), g.hit, "the far return");
+        for x in [0, 9, 11, 29] {
+            assert_eq!(
+                at(x),
+                g.miss,
+                "cell {x}: one miss however many rays crossed it"
+            );
+        }
+    }
+
+    #[test]
+    fn single_rays_and_stamp_wrap_around_match_too() {
+        let template = LogOddsGrid::new(60, 60, 0.05, [-1.5, -1.5], LogOddsParams::default())
+            .expect("valid grid");
+        let (mut stamped, mut sorted) = (template.clone(), template);
+        // Just short of the wrap: the next frames cross it.
+        stamped.frames = u32::MAX - 3;
+        stamped.stamps.fill(u32::MAX - 3);
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        for frame in 0..40 {
+            let pose = [
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-3.2..3.2),
+            ];
+            let rays = random_frame(&mut rng, 32);
+            if frame % 2 == 0 {
+                stamped.insert_frame(pose, &rays).expect("valid frame");
+                sorted.insert_frame_sorted(pose, &rays);
+            } else {
+                let (angle, depth) = (pose[2] + rays.bearing(3), rays.depths[3]);
+                let one = DepthRays {
+                    angle_min: angle - pose[2],
+                    angle_increment: 0.0,
+                    max_range: rays.max_range,
+                    depths: vec![depth],
+                };
+                stamped
+                    .insert_ray([pose[0], pose[1]], angle, depth, rays.max_range)
+                    .expect("valid ray");
+                sorted.insert_frame_sorted(pose, &one);
+            }
+            assert_eq!(bits(&stamped), bits(&sorted), "after frame {frame}");
+        }
+        assert!(
+            stamped.frames < 40,
+            "the counter wrapped: {}",
+            stamped.frames
+        );
     }
 }
