@@ -81,7 +81,7 @@ impl LockstepRun {
         control.set_lossless_recording(true);
         let planner = match mode {
             PlannerMode::Route(route) => {
-                PlannerProcess::Route(RouteProcess::new(config, route, &transport)?)
+                PlannerProcess::Route(Box::new(RouteProcess::new(config, route, &transport)?))
             }
             PlannerMode::Explore => {
                 let node = ActivePlanner::new(config, [start.x, start.y, start.yaw], seed)?;

@@ -99,9 +99,10 @@ impl<Tr: Transport> RouteProcess<Tr> {
 
 /// The planner in one of its two modes, as the executives step it.
 pub enum PlannerProcess<Tr: Transport> {
-    /// Following a fixed route (repeatable runs, `--route`).
-    Route(RouteProcess<Tr>),
-    /// Exploring: SLAM and iRotate (boxed: it holds the map).
+    /// Following a fixed route (repeatable runs, `--route`); boxed, as the other, so the enum
+    /// stays small (each holds a scan and its messages).
+    Route(Box<RouteProcess<Tr>>),
+    /// Exploring: SLAM and iRotate.
     Explore(Box<ActiveProcess<Tr>>),
 }
 

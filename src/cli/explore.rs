@@ -390,7 +390,13 @@ fn collision_places(truth: &[GroundTruth]) -> Vec<[f64; 3]> {
     truth
         .windows(2)
         .filter(|w| w[1].collisions > w[0].collisions)
-        .map(|w| [w[1].header.stamp_ns as f64 * 1e-9, w[1].pose[0], w[1].pose[1]])
+        .map(|w| {
+            [
+                w[1].header.stamp_ns as f64 * 1e-9,
+                w[1].pose[0],
+                w[1].pose[1],
+            ]
+        })
         .collect()
 }
 

@@ -359,7 +359,7 @@ fn run(args: Args) -> Result<String, Failure> {
             if let Some(resume) = resume {
                 p = p.with_resume(resume);
             }
-            PlannerProcess::Route(p)
+            PlannerProcess::Route(Box::new(p))
         }
         (None, ModeArg::Explore { start, seed }) => {
             let node = ActivePlanner::new(&config, *start, *seed).map_err(bad_input)?;
