@@ -10,6 +10,7 @@ pub mod entropy;
 pub mod error;
 pub mod features;
 pub mod kind;
+mod occlusion;
 pub mod path_score;
 pub mod sight;
 pub mod viewpoint;

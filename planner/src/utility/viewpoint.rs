@@ -10,10 +10,11 @@
 
 use std::f64::consts::TAU;
 
-use model::grid::CellIndex;
+use model::grid::{Cell, CellIndex};
 
 use super::error::{UtilityError, check, check_point};
 use super::kind::{CellView, UtilityKind};
+use super::occlusion::{Occlusion, Verdict};
 use super::sight::line_of_sight;
 use crate::mapping::LogOddsGrid;
 
@@ -107,6 +108,13 @@ pub struct DirectionUtility {
     params: UtilityParams,
     scores: Vec<f64>,
     counted: Vec<bool>,
+    occlusion: Occlusion,
+    /// Verdicts given: visible, hidden, unsure; and the cells the last call counted, in order
+    /// (tests only).
+    #[cfg(test)]
+    tally: [usize; 3],
+    #[cfg(test)]
+    seen: Vec<usize>,
 }
 
 impl DirectionUtility {
@@ -116,6 +124,11 @@ impl DirectionUtility {
             params,
             scores: vec![0.0; params.bins],
             counted: Vec::new(),
+            occlusion: Occlusion::default(),
+            #[cfg(test)]
+            tally: [0; 3],
+            #[cfg(test)]
+            seen: Vec::new(),
         })
     }
 
@@ -177,13 +190,130 @@ impl DirectionUtility {
         )?;
         check("path length", "finite", at.length, at.length.is_finite())?;
         self.scores.fill(0.0);
+        #[cfg(test)]
+        self.seen.clear();
         let p = self.params;
         let weight = (-p.lambda * at.dist).exp();
         let remaining = at.length - at.dist;
         let bin_width = TAU / p.bins as f64;
+        let [x0, x1, y0, y1] = window(map, viewpoint, p.range);
+        let own = map.geometry().cell_of(viewpoint);
+        self.fill_occlusion(map, viewpoint, own, [x0, x1, y0, y1]);
+        let width = map.width();
+        for y in y0..y1 {
+            for x in x0..x1 {
+                let cell = CellIndex::new(x, y);
+                let i = y * width + x;
+                if dedupe && self.counted[i] {
+                    continue;
+                }
+                let c = map.geometry().cell_center(cell);
+                let (dx, dy) = (c[0] - viewpoint[0], c[1] - viewpoint[1]);
+                let d = dx.hypot(dy);
+                if d <= p.min_dist || d > p.range {
+                    continue;
+                }
+                let bearing = dy.atan2(dx);
+                let verdict = self.occlusion.verdict(i, bearing, d);
+                #[cfg(test)]
+                {
+                    self.tally[verdict as usize] += 1;
+                }
+                let visible = match verdict {
+                    Verdict::Visible => true,
+                    Verdict::Hidden => false,
+                    Verdict::Unsure => line_of_sight(map, viewpoint, c, Some(cell)),
+                };
+                if !visible {
+                    continue;
+                }
+                let view = CellView {
+                    p: map.probability(cell).unwrap_or(0.5),
+                    unknown: !map.is_observed(cell).unwrap_or(false),
+                };
+                let bin = ((bearing / bin_width).round() as i64).rem_euclid(p.bins as i64);
+                self.scores[bin as usize] +=
+                    p.kind
+                        .cell_utility(view, weight, remaining, p.obstacle_thresh);
+                #[cfg(test)]
+                self.seen.push(i);
+                if dedupe {
+                    self.counted[i] = true;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Puts every occupied cell of the window (but the viewer's own) into the occlusion buffer.
+    fn fill_occlusion(
+        &mut self,
+        map: &LogOddsGrid,
+        viewpoint: [f64; 2],
+        own: Option<CellIndex>,
+        [x0, x1, y0, y1]: [usize; 4],
+    ) {
         let (res, origin) = (map.resolution(), map.origin());
-        // The cells whose squares can hold a centre within range: a bounding box, clamped to the
-        // grid (a float → usize cast saturates, so a viewpoint far outside gives an empty box).
+        self.occlusion.reset(res, self.params.range);
+        let width = map.width();
+        for y in y0..y1 {
+            let ys = [
+                origin[1] + y as f64 * res - viewpoint[1],
+                origin[1] + (y + 1) as f64 * res - viewpoint[1],
+            ];
+            for x in x0..x1 {
+                let cell = CellIndex::new(x, y);
+                if map.state(cell) != Some(Cell::Occupied) || Some(cell) == own {
+                    continue;
+                }
+                let xs = [
+                    origin[0] + x as f64 * res - viewpoint[0],
+                    origin[0] + (x + 1) as f64 * res - viewpoint[0],
+                ];
+                self.occlusion.add(y * width + x, xs, ys);
+            }
+        }
+    }
+}
+
+/// The cells whose squares can hold a centre within `range` of `viewpoint`: `[x0, x1, y0, y1]`
+/// (half-open), a bounding box clamped to the grid (a float → usize cast saturates, so a
+/// viewpoint far outside gives an empty box).
+fn window(map: &LogOddsGrid, viewpoint: [f64; 2], range: f64) -> [usize; 4] {
+    let (res, origin) = (map.resolution(), map.origin());
+    let lo = |v: f64, o: f64| ((v - range - o) / res).floor().max(0.0) as usize;
+    let hi = |v: f64, o: f64, n: usize| {
+        (((v + range - o) / res).floor().max(-1.0) + 1.0).min(n as f64) as usize
+    };
+    [
+        lo(viewpoint[0], origin[0]),
+        hi(viewpoint[0], origin[0], map.width()),
+        lo(viewpoint[1], origin[1]),
+        hi(viewpoint[1], origin[1], map.height()),
+    ]
+}
+
+/// The implementation before the occlusion buffer (a ray cast per cell), kept as the reference
+/// the buffer must reproduce bit for bit.
+#[cfg(test)]
+mod reference {
+    use super::*;
+
+    /// The old `accumulate`: the scores and, in order, the flat indices of the cells counted.
+    pub(super) fn scores(
+        p: UtilityParams,
+        counted: Option<&mut [bool]>,
+        map: &LogOddsGrid,
+        viewpoint: [f64; 2],
+        at: PathPosition,
+    ) -> (Vec<f64>, Vec<usize>) {
+        let mut scores = vec![0.0; p.bins];
+        let mut seen = Vec::new();
+        let mut counted = counted;
+        let weight = (-p.lambda * at.dist).exp();
+        let remaining = at.length - at.dist;
+        let bin_width = TAU / p.bins as f64;
+        let (res, origin) = (map.resolution(), map.origin());
         let lo = |v: f64, o: f64| ((v - p.range - o) / res).floor().max(0.0) as usize;
         let hi = |v: f64, o: f64, n: usize| {
             (((v + p.range - o) / res).floor().max(-1.0) + 1.0).min(n as f64) as usize
@@ -201,7 +331,7 @@ impl DirectionUtility {
             for x in x0..x1 {
                 let cell = CellIndex::new(x, y);
                 let i = y * width + x;
-                if dedupe && self.counted[i] {
+                if counted.as_ref().is_some_and(|c| c[i]) {
                     continue;
                 }
                 let c = map.geometry().cell_center(cell);
@@ -218,14 +348,217 @@ impl DirectionUtility {
                     unknown: !map.is_observed(cell).unwrap_or(false),
                 };
                 let bin = ((dy.atan2(dx) / bin_width).round() as i64).rem_euclid(p.bins as i64);
-                self.scores[bin as usize] +=
+                scores[bin as usize] +=
                     p.kind
                         .cell_utility(view, weight, remaining, p.obstacle_thresh);
-                if dedupe {
-                    self.counted[i] = true;
+                seen.push(i);
+                if let Some(c) = counted.as_mut() {
+                    c[i] = true;
                 }
             }
         }
-        Ok(())
+        (scores, seen)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mapping::LogOddsParams;
+
+    /// SplitMix64: a seeded, portable generator.
+    struct Rng(u64);
+
+    impl Rng {
+        fn next(&mut self) -> u64 {
+            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            z ^ (z >> 31)
+        }
+
+        /// Uniform in [0, 1).
+        fn unit(&mut self) -> f64 {
+            (self.next() >> 11) as f64 / (1u64 << 53) as f64
+        }
+
+        fn below(&mut self, n: usize) -> usize {
+            (self.next() % n as u64) as usize
+        }
+    }
+
+    /// A random w × h map: each cell occupied with `p_occ`, unknown with `p_unknown`, else free;
+    /// plus a few straight walls so that long shadows and corners appear.
+    fn random_map(rng: &mut Rng, w: usize, h: usize, res: f64, p_occ: f64) -> LogOddsGrid {
+        let origin = [-(w as f64) * res * 0.37, -(h as f64) * res * 0.61];
+        let mut map = LogOddsGrid::new(w, h, res, origin, LogOddsParams::default()).unwrap();
+        let mut wall = vec![false; w * h];
+        for _ in 0..rng.below(8) {
+            let (x, y) = (rng.below(w), rng.below(h));
+            let (len, horizontal) = (1 + rng.below(w / 2), rng.below(2) == 0);
+            for k in 0..len {
+                let (cx, cy) = if horizontal { (x + k, y) } else { (x, y + k) };
+                if cx < w && cy < h {
+                    wall[cy * w + cx] = true;
+                }
+            }
+        }
+        for y in 0..h {
+            for x in 0..w {
+                let r = rng.unit();
+                let cell = CellIndex::new(x, y);
+                let updates = 1 + rng.below(6);
+                if wall[y * w + x] || r < p_occ {
+                    for _ in 0..updates {
+                        map.update_cell(cell, true);
+                    }
+                } else if r < p_occ + 0.2 {
+                    // unknown
+                } else {
+                    for _ in 0..updates {
+                        map.update_cell(cell, false);
+                    }
+                    if rng.below(8) == 0 {
+                        // A mixed cell, near the occupancy threshold.
+                        map.update_cell(cell, true);
+                    }
+                }
+            }
+        }
+        map
+    }
+
+    /// Viewpoints of every awkward kind: anywhere, on cell centres, on grid lines, on grid
+    /// corners, just off a line, outside the map.
+    fn viewpoint(rng: &mut Rng, map: &LogOddsGrid) -> [f64; 2] {
+        let (res, o) = (map.resolution(), map.origin());
+        let (w, h) = (map.width() as f64 * res, map.height() as f64 * res);
+        let free = [o[0] + rng.unit() * w, o[1] + rng.unit() * h];
+        let snap = |v: f64, o: f64, off: f64| o + (((v - o) / res).floor() + off) * res;
+        match rng.below(7) {
+            0 | 1 => free,
+            2 => [snap(free[0], o[0], 0.5), snap(free[1], o[1], 0.5)],
+            3 => [snap(free[0], o[0], 0.0), free[1]],
+            4 => [snap(free[0], o[0], 0.0), snap(free[1], o[1], 0.0)],
+            5 => [snap(free[0], o[0], 1e-7), snap(free[1], o[1], 0.5 + 1e-12)],
+            _ => [o[0] - 1.0 + rng.unit() * (w + 2.0), o[1] - 1.5],
+        }
+    }
+
+    fn compare(
+        rng: &mut Rng,
+        map: &LogOddsGrid,
+        params: UtilityParams,
+        views: usize,
+    ) -> [usize; 3] {
+        let mut u = DirectionUtility::new(params).unwrap();
+        for _ in 0..views {
+            let vp = viewpoint(rng, map);
+            let at = PathPosition {
+                dist: rng.unit() * 8.0,
+                length: 8.0,
+            };
+            let fast = u.scores(map, vp, at).unwrap().to_vec();
+            let (slow, seen) = reference::scores(params, None, map, vp, at);
+            assert_eq!(u.seen, seen, "viewpoint {vp:?}");
+            assert_eq!(fast, slow, "viewpoint {vp:?}");
+        }
+        u.tally
+    }
+
+    #[test]
+    fn the_occlusion_buffer_gives_the_ray_casts_scores_bit_for_bit() {
+        let mut rng = Rng(0x0051_57E1);
+        let mut tally = [0; 3];
+        for (res, w, h, p_occ) in [
+            (0.05, 200, 180, 0.001),
+            (0.05, 180, 200, 0.01),
+            (0.1, 90, 100, 0.005),
+            (0.25, 40, 36, 0.05),
+            (1.0, 12, 11, 0.15),
+        ] {
+            for _ in 0..3 {
+                let map = random_map(&mut rng, w, h, res, p_occ);
+                for kind in [UtilityKind::Shannon, UtilityKind::NumberOfCells] {
+                    let params = UtilityParams {
+                        kind,
+                        ..UtilityParams::default()
+                    };
+                    let t = compare(&mut rng, &map, params, 12);
+                    for (a, b) in tally.iter_mut().zip(t) {
+                        *a += b;
+                    }
+                }
+            }
+        }
+        // Every verdict was exercised, the ray caster decided a minority of cells.
+        println!("visible, hidden, unsure: {tally:?}");
+        assert!(tally.iter().all(|&n| n > 0), "{tally:?}");
+        assert!(tally[2] * 4 < tally[0] + tally[1], "{tally:?}");
+    }
+
+    #[test]
+    fn along_a_path_the_same_cells_are_counted_in_the_same_order() {
+        let mut rng = Rng(7);
+        let map = random_map(&mut rng, 160, 160, 0.05, 0.03);
+        let params = UtilityParams::default();
+        let mut u = DirectionUtility::new(params).unwrap();
+        let mut counted = vec![false; 160 * 160];
+        u.start_path(&map);
+        let mut p = viewpoint(&mut rng, &map);
+        for k in 0..8 {
+            let at = PathPosition {
+                dist: k as f64,
+                length: 8.0,
+            };
+            let fast = u.scores_along_path(&map, p, at).unwrap().to_vec();
+            let (slow, seen) = reference::scores(params, Some(&mut counted), &map, p, at);
+            assert_eq!(u.seen, seen);
+            assert_eq!(fast, slow);
+            assert_eq!(u.counted, counted);
+            p = [p[0] + 0.7 * rng.unit(), p[1] + 0.7 * rng.unit()];
+        }
+    }
+
+    /// The example's apartment (4 × 4 m rooms, 0.1 m walls, 1 m doors), known west of x = 0.
+    fn apartment() -> LogOddsGrid {
+        let wall = |x: f64, y: f64| {
+            let on_wall = |v: f64| !(0.05..=3.95).contains(&(v + 12.0).rem_euclid(4.0));
+            let in_door = |v: f64| ((v + 12.0).rem_euclid(4.0) - 2.0).abs() < 0.5;
+            let edge = x.abs() > 11.95 || y.abs() > 7.95;
+            edge || (on_wall(x) && !in_door(y)) || (on_wall(y) && !in_door(x))
+        };
+        let mut g =
+            LogOddsGrid::new(400, 400, 0.05, [-12.0, -10.0], LogOddsParams::default()).unwrap();
+        for y in 0..400 {
+            for x in 0..400 {
+                let c = CellIndex::new(x, y);
+                let [px, py] = g.geometry().cell_center(c);
+                if px < 0.0 && py.abs() <= 8.0 {
+                    for _ in 0..20 {
+                        g.update_cell(c, wall(px, py));
+                    }
+                }
+            }
+        }
+        g
+    }
+
+    #[test]
+    fn on_an_apartment_the_ray_caster_decides_almost_no_cell() {
+        let map = apartment();
+        let params = UtilityParams::default();
+        let mut u = DirectionUtility::new(params).unwrap();
+        for k in 0..24 {
+            let vp = [-9.0 + 0.37 * k as f64, -5.0 + 0.29 * k as f64];
+            let at = PathPosition::default();
+            let fast = u.scores(&map, vp, at).unwrap().to_vec();
+            let (slow, seen) = reference::scores(params, None, &map, vp, at);
+            assert_eq!((fast, &u.seen), (slow, &seen), "viewpoint {vp:?}");
+        }
+        let [visible, hidden, unsure] = u.tally;
+        assert!(visible > 0 && hidden > 0);
+        assert!(unsure * 100 < visible + hidden, "{:?}", u.tally);
     }
 }

@@ -1,0 +1,219 @@
+//! A polar occlusion buffer: from one viewpoint, which cell centres are certainly visible, which
+//! certainly hidden, and which need the exact ray cast ([`line_of_sight`](super::sight)).
+//!
+//! The rule being sped up is [`line_of_sight`](super::sight::line_of_sight): a centre is hidden
+//! iff the ray caster touches an occupied cell other than the target and the viewer's own cell
+//! before it. That is decided here only where it is clear by a margin; everything close to a
+//! tie goes to the ray caster, so the answer is the same bit for bit.
+//!
+//! Every occupied cell `O` within range (not the viewer's own) is an occluder with
+//! - its angular interval `[a₀, a₁]`, the bearings of the rays that touch its closed square (from
+//!   its corners; under π wide, as the square does not hold the viewpoint);
+//! - `r_min`, the distance to the nearest point of the square: no ray enters `O` sooner;
+//! - `r_entry`, the largest distance to an end of an edge that faces the viewpoint: a ray that
+//!   enters `O` does so through such an edge, and the distance along an edge is largest at an
+//!   end, so every ray through `O` enters it by `r_entry`.
+//!
+//! The circle is cut into `n` equal bins, several per cell at the far end of the range. Per bin
+//! the buffer keeps the smallest `r_min` of the occluders whose interval, widened by a margin,
+//! meets the bin (`near`), and the smallest `r_entry` of those whose interval, narrowed by the
+//! margin, holds the whole bin (`far`); with each, the cell that set it and the runner-up from
+//! another cell, so that the target itself can be left out. For a target centre at distance `d`
+//! in bin `k` (leaving the target out):
+//! - `near[k] ≥ d + margin`: no occupied cell the ray comes near is reached before `d`, so the
+//!   ray caster (which touches only cells within its snap, 10⁻⁹ cells, of the ray) finds none
+//!   → **visible**;
+//! - `far[k] < d − margin`: the ray passes through the inside of an occupied cell, well clear of
+//!   its corners, and enters it before `d` → **hidden**;
+//! - otherwise → ask the ray caster.
+//!
+//! If an occupied cell other than the own one comes within a hair of the viewpoint (the
+//! viewpoint on its boundary) the buffer gives up: every cell goes to the ray caster.
+
+use std::f64::consts::{PI, TAU};
+
+/// What the buffer knows about a target centre.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Verdict {
+    Visible,
+    Hidden,
+    /// Too close to call: use the ray caster.
+    Unsure,
+}
+
+/// Bins per (resolution / range) of angle: a cell at the far end of the range spans this many.
+const BINS_PER_FAR_CELL: f64 = 16.0;
+/// Bounds on the bin count.
+const MIN_BINS: usize = 64;
+const MAX_BINS: usize = 1 << 16;
+/// Distance and sideways margin, in cells: far above the ray caster's snap (10⁻⁹ cells) and
+/// rounding.
+const MARGIN_CELLS: f64 = 1e-6;
+/// Added to the distance margin, m: above `line_of_sight`'s 10⁻⁹ m face snap at any resolution.
+const MARGIN_M: f64 = 1e-8;
+/// An occupied cell nearer than this to the viewpoint, in cells, disables the buffer.
+const NEAR_CELLS: f64 = 1e-4;
+/// Added to every angular margin, rad: above the rounding of `atan2` and of the bin arithmetic.
+const ANGLE_SLACK: f64 = 1e-9;
+
+/// One bin's best value, the cell that set it, and the best value set by any other cell.
+#[derive(Debug, Clone, Copy)]
+struct Best {
+    value: f64,
+    cell: usize,
+    other: f64,
+}
+
+impl Best {
+    const EMPTY: Self = Self {
+        value: f64::INFINITY,
+        cell: usize::MAX,
+        other: f64::INFINITY,
+    };
+
+    fn offer(&mut self, value: f64, cell: usize) {
+        if value < self.value {
+            self.other = self.value;
+            self.value = value;
+            self.cell = cell;
+        } else if value < self.other {
+            self.other = value;
+        }
+    }
+
+    /// The best value among cells other than `cell`.
+    fn without(&self, cell: usize) -> f64 {
+        if self.cell == cell {
+            self.other
+        } else {
+            self.value
+        }
+    }
+}
+
+/// The buffer; reused from viewpoint to viewpoint (it allocates only when the bin count changes).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Occlusion {
+    near: Vec<Best>,
+    far: Vec<Best>,
+    /// Bins per radian.
+    scale: f64,
+    margin: f64,
+    lateral: f64,
+    near_limit: f64,
+    /// An occupied cell touches the viewpoint: every verdict is [`Verdict::Unsure`].
+    disabled: bool,
+}
+
+impl Occlusion {
+    /// Empties the buffer for a new viewpoint on a map of `resolution` seen up to `range`.
+    pub(crate) fn reset(&mut self, resolution: f64, range: f64) {
+        let n = (TAU * BINS_PER_FAR_CELL * range / resolution).ceil();
+        let n = if n.is_finite() {
+            (n as usize).clamp(MIN_BINS, MAX_BINS)
+        } else {
+            MAX_BINS
+        };
+        if self.near.len() != n {
+            self.near = vec![Best::EMPTY; n];
+            self.far = vec![Best::EMPTY; n];
+        } else {
+            self.near.fill(Best::EMPTY);
+            self.far.fill(Best::EMPTY);
+        }
+        self.scale = n as f64 / TAU;
+        self.margin = MARGIN_CELLS * resolution + MARGIN_M;
+        self.lateral = MARGIN_CELLS * resolution;
+        self.near_limit = NEAR_CELLS * resolution;
+        self.disabled = false;
+    }
+
+    /// The bin position of a bearing in (−π − 2π, π + 2π): bin `k` covers `[k, k + 1)`.
+    fn position(&self, angle: f64) -> f64 {
+        (angle + PI) * self.scale
+    }
+
+    fn bin(&self, k: i64) -> usize {
+        k.rem_euclid(self.near.len() as i64) as usize
+    }
+
+    /// Adds the occupied cell `cell` whose square, relative to the viewpoint, is
+    /// `[x0, x1] × [y0, y1]`.
+    pub(crate) fn add(&mut self, cell: usize, [x0, x1]: [f64; 2], [y0, y1]: [f64; 2]) {
+        if self.disabled {
+            return;
+        }
+        let gap = |lo: f64, hi: f64| {
+            if lo > 0.0 {
+                lo
+            } else if hi < 0.0 {
+                -hi
+            } else {
+                0.0
+            }
+        };
+        let r_min = gap(x0, x1).hypot(gap(y0, y1));
+        if r_min < self.near_limit {
+            self.disabled = true;
+            return;
+        }
+        // The bearing interval from the corners, relative to the centre's bearing (the square
+        // subtends less than π, so the relative angles do not wrap).
+        let centre = (0.5 * (y0 + y1)).atan2(0.5 * (x0 + x1));
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for (x, y) in [(x0, y0), (x1, y0), (x0, y1), (x1, y1)] {
+            let mut a = y.atan2(x) - centre;
+            if a > PI {
+                a -= TAU;
+            } else if a < -PI {
+                a += TAU;
+            }
+            lo = lo.min(a);
+            hi = hi.max(a);
+        }
+        let (a0, a1) = (centre + lo, centre + hi);
+        // r_entry: the far ends of the edges facing the viewpoint (an edge on the viewpoint's
+        // line counts too, which only makes the bound larger).
+        let mut r_entry: f64 = 0.0;
+        let mut edge = |faces: bool, ends: [(f64, f64); 2]| {
+            if faces {
+                for (x, y) in ends {
+                    r_entry = r_entry.max(x.hypot(y));
+                }
+            }
+        };
+        edge(x0 >= 0.0, [(x0, y0), (x0, y1)]);
+        edge(x1 <= 0.0, [(x1, y0), (x1, y1)]);
+        edge(y0 >= 0.0, [(x0, y0), (x1, y0)]);
+        edge(y1 <= 0.0, [(x0, y1), (x1, y1)]);
+        // A sideways miss of `lateral` at distance ≥ r_min is at most this angle.
+        let slack = self.lateral / r_min + ANGLE_SLACK;
+        let (u0, u1) = (self.position(a0 - slack), self.position(a1 + slack));
+        for k in u0.floor() as i64..=u1.floor() as i64 {
+            let b = self.bin(k);
+            self.near[b].offer(r_min, cell);
+        }
+        let (u0, u1) = (self.position(a0 + slack), self.position(a1 - slack));
+        // Bins [k, k + 1] inside [u0, u1].
+        for k in u0.ceil() as i64..u1.floor() as i64 {
+            let b = self.bin(k);
+            self.far[b].offer(r_entry, cell);
+        }
+    }
+
+    /// The verdict on the centre of `cell` at bearing `angle` (from `atan2`, in [−π, π]) and
+    /// distance `d`.
+    pub(crate) fn verdict(&self, cell: usize, angle: f64, d: f64) -> Verdict {
+        if self.disabled {
+            return Verdict::Unsure;
+        }
+        let b = self.bin(self.position(angle).floor() as i64);
+        if self.near[b].without(cell) >= d + self.margin {
+            Verdict::Visible
+        } else if self.far[b].without(cell) < d - self.margin {
+            Verdict::Hidden
+        } else {
+            Verdict::Unsure
+        }
+    }
+}
