@@ -6,15 +6,17 @@
 //! before it. That is decided here only where it is clear by a margin; everything close to a
 //! tie goes to the ray caster, so the answer is the same bit for bit.
 //!
-//! Every occupied cell `O` within range (not the viewer's own) is an occluder with
-//! - its angular interval `[a₀, a₁]`, the bearings of the rays that touch its closed square (from
-//!   its corners; under π wide, as the square does not hold the viewpoint);
+//! Bearings are handled as the pseudo-angle [`pseudo_angle`] (monotone in the bearing, no
+//! `atan2`). Every occupied cell `O` within range (not the viewer's own) is an occluder with
+//! - its pseudo-angle interval `[a₀, a₁]`, the bearings of the rays that touch its closed square
+//!   (from its corners; under π wide, as the square does not hold the viewpoint);
 //! - `r_min`, the distance to the nearest point of the square: no ray enters `O` sooner;
 //! - `r_entry`, the largest distance to an end of an edge that faces the viewpoint: a ray that
 //!   enters `O` does so through such an edge, and the distance along an edge is largest at an
 //!   end, so every ray through `O` enters it by `r_entry`.
 //!
-//! The circle is cut into `n` equal bins, several per cell at the far end of the range. Per bin
+//! The circle is cut into `n` equal pseudo-angle bins, several per cell at the far end of the
+//! range. Per bin
 //! the buffer keeps the smallest `r_min` of the occluders whose interval, widened by a margin,
 //! meets the bin (`near`), and the smallest `r_entry` of those whose interval, narrowed by the
 //! margin, holds the whole bin (`far`); with each, the cell that set it and the runner-up from
@@ -30,8 +32,6 @@
 //! If an occupied cell other than the own one comes within a hair of the viewpoint (the
 //! viewpoint on its boundary) the buffer gives up: every cell goes to the ray caster.
 
-use std::f64::consts::{PI, TAU};
-
 /// What the buffer knows about a target centre.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Verdict {
@@ -41,7 +41,8 @@ pub(crate) enum Verdict {
     Unsure,
 }
 
-/// Bins per (resolution / range) of angle: a cell at the far end of the range spans this many.
+/// Bins per (resolution / range) of bearing, at the least: a cell at the far end of the range
+/// spans this many or more.
 const BINS_PER_FAR_CELL: f64 = 16.0;
 /// Bounds on the bin count.
 const MIN_BINS: usize = 64;
@@ -53,7 +54,7 @@ const MARGIN_CELLS: f64 = 1e-6;
 const MARGIN_M: f64 = 1e-8;
 /// An occupied cell nearer than this to the viewpoint, in cells, disables the buffer.
 const NEAR_CELLS: f64 = 1e-4;
-/// Added to every angular margin, rad: above the rounding of `atan2` and of the bin arithmetic.
+/// Added to every angular margin: above the rounding of the pseudo-angle and of the bins.
 const ANGLE_SLACK: f64 = 1e-9;
 
 /// One bin's best value, the cell that set it, and the best value set by any other cell.
@@ -96,7 +97,7 @@ impl Best {
 pub(crate) struct Occlusion {
     near: Vec<Best>,
     far: Vec<Best>,
-    /// Bins per radian.
+    /// Bins per unit of pseudo-angle.
     scale: f64,
     margin: f64,
     lateral: f64,
@@ -108,7 +109,8 @@ pub(crate) struct Occlusion {
 impl Occlusion {
     /// Empties the buffer for a new viewpoint on a map of `resolution` seen up to `range`.
     pub(crate) fn reset(&mut self, resolution: f64, range: f64) {
-        let n = (TAU * BINS_PER_FAR_CELL * range / resolution).ceil();
+        // A pseudo-angle bin of 4/n spans at most 8/n rad (the pseudo-angle's slope is ½…1).
+        let n = (8.0 * BINS_PER_FAR_CELL * range / resolution).ceil();
         let n = if n.is_finite() {
             (n as usize).clamp(MIN_BINS, MAX_BINS)
         } else {
@@ -121,16 +123,17 @@ impl Occlusion {
             self.near.fill(Best::EMPTY);
             self.far.fill(Best::EMPTY);
         }
-        self.scale = n as f64 / TAU;
+        self.scale = n as f64 / 4.0;
         self.margin = MARGIN_CELLS * resolution + MARGIN_M;
         self.lateral = MARGIN_CELLS * resolution;
         self.near_limit = NEAR_CELLS * resolution;
         self.disabled = false;
     }
 
-    /// The bin position of a bearing in (−π − 2π, π + 2π): bin `k` covers `[k, k + 1)`.
+    /// The bin position of a pseudo-angle (any real, taken modulo 4): bin `k` covers
+    /// `[k, k + 1)` modulo `n`.
     fn position(&self, angle: f64) -> f64 {
-        (angle + PI) * self.scale
+        angle * self.scale
     }
 
     fn bin(&self, k: i64) -> usize {
@@ -157,16 +160,17 @@ impl Occlusion {
             self.disabled = true;
             return;
         }
-        // The bearing interval from the corners, relative to the centre's bearing (the square
-        // subtends less than π, so the relative angles do not wrap).
-        let centre = (0.5 * (y0 + y1)).atan2(0.5 * (x0 + x1));
+        // The interval from the corners, relative to the centre's pseudo-angle (the square
+        // subtends less than π, i.e. less than 2 in pseudo-angle, so the relative angles do not
+        // wrap).
+        let centre = pseudo_angle(0.5 * (x0 + x1), 0.5 * (y0 + y1));
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
         for (x, y) in [(x0, y0), (x1, y0), (x0, y1), (x1, y1)] {
-            let mut a = y.atan2(x) - centre;
-            if a > PI {
-                a -= TAU;
-            } else if a < -PI {
-                a += TAU;
+            let mut a = pseudo_angle(x, y) - centre;
+            if a > 2.0 {
+                a -= 4.0;
+            } else if a < -2.0 {
+                a += 4.0;
             }
             lo = lo.min(a);
             hi = hi.max(a);
@@ -186,22 +190,19 @@ impl Occlusion {
         edge(x1 <= 0.0, [(x1, y0), (x1, y1)]);
         edge(y0 >= 0.0, [(x0, y0), (x1, y0)]);
         edge(y1 <= 0.0, [(x0, y1), (x1, y1)]);
-        // A sideways miss of `lateral` at distance ≥ r_min is at most this angle.
+        // A sideways miss of `lateral` at distance ≥ r_min is at most this angle, rad, and the
+        // pseudo-angle moves no faster than the bearing.
         let slack = self.lateral / r_min + ANGLE_SLACK;
         let (u0, u1) = (self.position(a0 - slack), self.position(a1 + slack));
-        for k in u0.floor() as i64..=u1.floor() as i64 {
-            let b = self.bin(k);
-            self.near[b].offer(r_min, cell);
-        }
+        let (k0, k1) = (u0.floor() as i64, u1.floor() as i64 + 1);
+        offer(&mut self.near, k0, k1, r_min, cell);
         let (u0, u1) = (self.position(a0 + slack), self.position(a1 - slack));
         // Bins [k, k + 1] inside [u0, u1].
-        for k in u0.ceil() as i64..u1.floor() as i64 {
-            let b = self.bin(k);
-            self.far[b].offer(r_entry, cell);
-        }
+        let (k0, k1) = (u0.ceil() as i64, u1.floor() as i64);
+        offer(&mut self.far, k0, k1, r_entry, cell);
     }
 
-    /// The verdict on the centre of `cell` at bearing `angle` (from `atan2`, in [−π, π]) and
+    /// The verdict on the centre of `cell` at pseudo-angle `angle` (from [`pseudo_angle`]) and
     /// distance `d`.
     pub(crate) fn verdict(&self, cell: usize, angle: f64, d: f64) -> Verdict {
         if self.disabled {
@@ -215,5 +216,39 @@ impl Occlusion {
         } else {
             Verdict::Unsure
         }
+    }
+}
+
+/// Offers `value` from `cell` to the bins `k0..k1` (taken modulo the bin count; fewer than it).
+fn offer(bins: &mut [Best], k0: i64, k1: i64, value: f64, cell: usize) {
+    if k1 <= k0 {
+        return;
+    }
+    let n = bins.len();
+    let start = k0.rem_euclid(n as i64) as usize;
+    let count = ((k1 - k0) as usize).min(n);
+    let head = count.min(n - start);
+    for b in &mut bins[start..start + head] {
+        b.offer(value, cell);
+    }
+    for b in &mut bins[..count - head] {
+        b.offer(value, cell);
+    }
+}
+
+/// A monotone stand-in for the bearing of `(x, y)` ≠ 0: 0 along +x, 1 along +y, 2 along −x, 3
+/// along −y, in [0, 4] (4 only as the limit from below +x). Its slope is 1/(|cos θ| + |sin θ|)²,
+/// between ½ and 1 per radian, and `pseudo_angle(−x, −y) = pseudo_angle(x, y) ± 2`.
+pub(crate) fn pseudo_angle(x: f64, y: f64) -> f64 {
+    if y >= 0.0 {
+        if x >= 0.0 {
+            y / (x + y)
+        } else {
+            1.0 - x / (y - x)
+        }
+    } else if x < 0.0 {
+        2.0 - y / (-x - y)
+    } else {
+        3.0 + x / (x - y)
     }
 }

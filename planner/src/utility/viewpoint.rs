@@ -14,7 +14,7 @@ use model::grid::{Cell, CellIndex};
 
 use super::error::{UtilityError, check, check_point};
 use super::kind::{CellView, UtilityKind};
-use super::occlusion::{Occlusion, Verdict};
+use super::occlusion::{Occlusion, Verdict, pseudo_angle};
 use super::sight::line_of_sight;
 use crate::mapping::LogOddsGrid;
 
@@ -109,6 +109,11 @@ pub struct DirectionUtility {
     scores: Vec<f64>,
     counted: Vec<bool>,
     occlusion: Occlusion,
+    /// Per row of the window, the columns `[from, to)` worth a look.
+    rows: Vec<(usize, usize)>,
+    /// The occupancy probability of every window cell in those columns if observed, else NaN
+    /// (row-major over the window).
+    probs: Vec<f64>,
     /// Verdicts given: visible, hidden, unsure; and the cells the last call counted, in order
     /// (tests only).
     #[cfg(test)]
@@ -125,6 +130,8 @@ impl DirectionUtility {
             scores: vec![0.0; params.bins],
             counted: Vec::new(),
             occlusion: Occlusion::default(),
+            rows: Vec::new(),
+            probs: Vec::new(),
             #[cfg(test)]
             tally: [0; 3],
             #[cfg(test)]
@@ -197,11 +204,12 @@ impl DirectionUtility {
         let remaining = at.length - at.dist;
         let bin_width = TAU / p.bins as f64;
         let [x0, x1, y0, y1] = window(map, viewpoint, p.range);
-        let own = map.geometry().cell_of(viewpoint);
-        self.fill_occlusion(map, viewpoint, own, [x0, x1, y0, y1]);
+        self.survey(map, viewpoint, [x0, x1, y0, y1]);
         let width = map.width();
         for y in y0..y1 {
-            for x in x0..x1 {
+            let (from, to) = self.rows[y - y0];
+            let row = (y - y0) * (x1 - x0);
+            for x in from..to {
                 let cell = CellIndex::new(x, y);
                 let i = y * width + x;
                 if dedupe && self.counted[i] {
@@ -209,12 +217,16 @@ impl DirectionUtility {
                 }
                 let c = map.geometry().cell_center(cell);
                 let (dx, dy) = (c[0] - viewpoint[0], c[1] - viewpoint[1]);
-                let d = dx.hypot(dy);
+                // √(dx² + dy²) is within a few ulps of `hypot`; near a limit, take `hypot`
+                // itself, so that exactly the same cells are in range as with it.
+                let mut d = (dx * dx + dy * dy).sqrt();
+                if (d - p.range).abs() <= TIE || (d - p.min_dist).abs() <= TIE {
+                    d = dx.hypot(dy);
+                }
                 if d <= p.min_dist || d > p.range {
                     continue;
                 }
-                let bearing = dy.atan2(dx);
-                let verdict = self.occlusion.verdict(i, bearing, d);
+                let verdict = self.occlusion.verdict(i, pseudo_angle(dx, dy), d);
                 #[cfg(test)]
                 {
                     self.tally[verdict as usize] += 1;
@@ -227,11 +239,19 @@ impl DirectionUtility {
                 if !visible {
                     continue;
                 }
-                let view = CellView {
-                    p: map.probability(cell).unwrap_or(0.5),
-                    unknown: !map.is_observed(cell).unwrap_or(false),
+                let known = self.probs[row + x - x0];
+                let view = if known.is_nan() {
+                    CellView {
+                        p: map.probability(cell).unwrap_or(0.5),
+                        unknown: true,
+                    }
+                } else {
+                    CellView {
+                        p: known,
+                        unknown: false,
+                    }
                 };
-                let bin = ((bearing / bin_width).round() as i64).rem_euclid(p.bins as i64);
+                let bin = ((dy.atan2(dx) / bin_width).round() as i64).rem_euclid(p.bins as i64);
                 self.scores[bin as usize] +=
                     p.kind
                         .cell_utility(view, weight, remaining, p.obstacle_thresh);
@@ -245,25 +265,52 @@ impl DirectionUtility {
         Ok(())
     }
 
-    /// Puts every occupied cell of the window (but the viewer's own) into the occlusion buffer.
-    fn fill_occlusion(
-        &mut self,
-        map: &LogOddsGrid,
-        viewpoint: [f64; 2],
-        own: Option<CellIndex>,
-        [x0, x1, y0, y1]: [usize; 4],
-    ) {
+    /// Reads the window: per row the columns whose squares come within range (every centre in
+    /// range is among them, and every cell that could hide one), their probabilities, and every
+    /// occupied one but the viewer's own into the occlusion buffer.
+    fn survey(&mut self, map: &LogOddsGrid, viewpoint: [f64; 2], [x0, x1, y0, y1]: [usize; 4]) {
         let (res, origin) = (map.resolution(), map.origin());
         self.occlusion.reset(res, self.params.range);
-        let width = map.width();
+        let (range, width) = (self.params.range, map.width());
+        let threshold = map.params().occupied_thresh;
+        let own = map.geometry().cell_of(viewpoint);
+        self.rows.clear();
+        self.probs.resize((x1 - x0) * (y1 - y0), f64::NAN);
         for y in y0..y1 {
             let ys = [
                 origin[1] + y as f64 * res - viewpoint[1],
                 origin[1] + (y + 1) as f64 * res - viewpoint[1],
             ];
-            for x in x0..x1 {
+            // Only squares with a point within range can hide a centre within range; the row's
+            // are among these (widened by a cell).
+            let gap = if ys[0] > 0.0 {
+                ys[0]
+            } else if ys[1] < 0.0 {
+                -ys[1]
+            } else {
+                0.0
+            };
+            let Some(half) = chord(range, gap) else {
+                self.rows.push((x0, x0));
+                continue;
+            };
+            let from = ((viewpoint[0] - half - origin[0]) / res).floor() - 1.0;
+            let to = ((viewpoint[0] + half - origin[0]) / res).floor() + 2.0;
+            let (from, to) = (clamp(from, x0, x1), clamp(to, x0, x1));
+            self.rows.push((from, to));
+            let row = (y - y0) * (x1 - x0);
+            for x in from..to {
                 let cell = CellIndex::new(x, y);
-                if map.state(cell) != Some(Cell::Occupied) || Some(cell) == own {
+                // `LogOddsGrid::state`'s rule: occupied if observed and above the threshold.
+                let p = if map.is_observed(cell) == Some(true) {
+                    map.probability(cell).unwrap_or(f64::NAN)
+                } else {
+                    f64::NAN
+                };
+                self.probs[row + x - x0] = p;
+                let occupied = p > threshold;
+                debug_assert_eq!(occupied, map.state(cell) == Some(Cell::Occupied));
+                if !occupied || Some(cell) == own {
                     continue;
                 }
                 let xs = [
@@ -274,6 +321,20 @@ impl DirectionUtility {
             }
         }
     }
+}
+
+/// Distances this close to `range` or `min_dist` are recomputed with `hypot`, m.
+const TIE: f64 = 1e-9;
+
+/// Half the chord of a circle of `radius` at `offset` from its centre (a little more), `None` if
+/// the line misses the circle by more than [`TIE`].
+fn chord(radius: f64, offset: f64) -> Option<f64> {
+    (offset <= radius + TIE).then(|| (radius * radius - offset * offset).max(0.0).sqrt() + TIE)
+}
+
+/// A cell coordinate rounded down, clamped to `[lo, hi]`.
+fn clamp(v: f64, lo: usize, hi: usize) -> usize {
+    (v.max(lo as f64) as usize).min(hi)
 }
 
 /// The cells whose squares can hold a centre within `range` of `viewpoint`: `[x0, x1, y0, y1]`
