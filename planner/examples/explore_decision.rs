@@ -53,9 +53,12 @@ fn build_map() -> LogOddsGrid {
     g
 }
 
-fn percentiles(name: &str, mut d: Vec<Duration>) {
+/// Prints the percentiles of `d`, each divided by `per` (1 for the plain figures).
+fn percentiles(name: &str, mut d: Vec<Duration>, per: usize) {
     d.sort();
-    let at = |q: f64| d[((d.len() - 1) as f64 * q).round() as usize].as_secs_f64() * 1e3;
+    let at = |q: f64| {
+        d[((d.len() - 1) as f64 * q).round() as usize].as_secs_f64() * 1e3 / per.max(1) as f64
+    };
     println!(
         "{name:<28} p50 {:8.2} ms   p90 {:8.2} ms   max {:8.2} ms",
         at(0.5),
@@ -76,6 +79,7 @@ fn main() {
     let mut stages: [Vec<Duration>; 5] = Default::default();
     let mut whole = Vec::new();
     let mut summary = String::new();
+    let mut viewpoints = 0;
     for _ in 0..runs {
         let t = Instant::now();
         let trinary = grid.to_occupancy_grid();
@@ -123,6 +127,7 @@ fn main() {
             .iter()
             .map(|c| c.waypoints.len().div_ceil(2))
             .sum();
+        viewpoints = evaluated;
         summary = format!(
             "{} frontiers, {} candidates ({} viewpoints scored, lengths {:?} m), {} unreachable; \
              chose #{} → goal ({:.2}, {:.2}), {} waypoints, {:?}",
@@ -173,10 +178,11 @@ fn main() {
     println!(
         "level 2 on the unchanged map, |Δheading| at waypoints 2, 4, … (deg): {diffs:?}; {per:.1} ms each"
     );
-    percentiles("trinary + costmap", stages[0].clone());
-    percentiles("Dijkstra from the robot", stages[1].clone());
-    percentiles("frontiers", stages[2].clone());
-    percentiles("candidate paths + waypoints", stages[3].clone());
-    percentiles("utility scoring", stages[4].clone());
-    percentiles("Explorer::step (new goal)", whole);
+    percentiles("trinary + costmap", stages[0].clone(), 1);
+    percentiles("Dijkstra from the robot", stages[1].clone(), 1);
+    percentiles("frontiers", stages[2].clone(), 1);
+    percentiles("candidate paths + waypoints", stages[3].clone(), 1);
+    percentiles("utility scoring", stages[4].clone(), 1);
+    percentiles("  per viewpoint", stages[4].clone(), viewpoints);
+    percentiles("Explorer::step (new goal)", whole, 1);
 }
