@@ -252,3 +252,53 @@ pub(crate) fn pseudo_angle(x: f64, y: f64) -> f64 {
         3.0 + x / (x - y)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_pseudo_angle_rises_with_the_bearing_no_faster_than_it() {
+        assert_eq!(pseudo_angle(1.0, 0.0), 0.0);
+        assert_eq!(pseudo_angle(0.0, 2.0), 1.0);
+        assert_eq!(pseudo_angle(-3.0, 0.0), 2.0);
+        assert_eq!(pseudo_angle(0.0, -0.5), 3.0);
+        assert_eq!(pseudo_angle(1.0, -1.0), 3.5);
+        let n = 100_000;
+        let mut last = pseudo_angle(1.0, 0.0);
+        for k in 1..n {
+            let (t0, t1) = (
+                std::f64::consts::TAU * (k - 1) as f64 / n as f64,
+                std::f64::consts::TAU * k as f64 / n as f64,
+            );
+            let p = pseudo_angle(2.5 * t1.cos(), 2.5 * t1.sin());
+            assert!(p > last, "{k}");
+            assert!(p - last <= (t1 - t0) * (1.0 + 1e-9), "{k}");
+            assert!(p - last >= 0.5 * (t1 - t0) * (1.0 - 1e-6), "{k}");
+            // Opposite directions are 2 apart.
+            let q = pseudo_angle(-2.5 * t1.cos(), -2.5 * t1.sin());
+            assert!(((q - p).rem_euclid(4.0) - 2.0).abs() < 1e-12, "{k}");
+            last = p;
+        }
+    }
+
+    #[test]
+    fn a_cell_in_front_hides_what_is_behind_it_and_not_what_is_beside_it() {
+        let mut o = Occlusion::default();
+        o.reset(0.1, 4.0);
+        // The square [1, 1.1] × [−0.05, 0.05], straight ahead.
+        o.add(7, [1.0, 1.1], [-0.05, 0.05]);
+        let v = |o: &Occlusion, x: f64, y: f64| o.verdict(0, pseudo_angle(x, y), x.hypot(y));
+        assert_eq!(v(&o, 2.0, 0.0), Verdict::Hidden);
+        assert_eq!(v(&o, 0.9, 0.0), Verdict::Visible);
+        assert_eq!(v(&o, 2.0, 0.5), Verdict::Visible);
+        // Through the square's corner: the ray caster decides.
+        assert_eq!(v(&o, 2.0, 0.1), Verdict::Unsure);
+        // The cell itself is not its own occluder.
+        let d = 1.05f64;
+        assert_eq!(o.verdict(7, pseudo_angle(d, 0.0), d), Verdict::Visible);
+        // A cell touching the viewpoint: nothing is certain.
+        o.add(8, [0.0, 0.1], [0.0, 0.1]);
+        assert_eq!(v(&o, 0.9, 0.0), Verdict::Unsure);
+    }
+}

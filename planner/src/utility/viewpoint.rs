@@ -450,16 +450,23 @@ mod tests {
     }
 
     /// A random w × h map: each cell occupied with `p_occ`, unknown with `p_unknown`, else free;
-    /// plus a few straight walls so that long shadows and corners appear.
+    /// plus a few straight walls so that long shadows, corners and sealed diagonals appear.
     fn random_map(rng: &mut Rng, w: usize, h: usize, res: f64, p_occ: f64) -> LogOddsGrid {
         let origin = [-(w as f64) * res * 0.37, -(h as f64) * res * 0.61];
         let mut map = LogOddsGrid::new(w, h, res, origin, LogOddsParams::default()).unwrap();
         let mut wall = vec![false; w * h];
         for _ in 0..rng.below(8) {
             let (x, y) = (rng.below(w), rng.below(h));
-            let (len, horizontal) = (1 + rng.below(w / 2), rng.below(2) == 0);
+            // Horizontal, vertical or diagonal (cells meeting only at corners, which the ray
+            // caster seals).
+            let (len, dir) = (1 + rng.below(w / 2), rng.below(4));
             for k in 0..len {
-                let (cx, cy) = if horizontal { (x + k, y) } else { (x, y + k) };
+                let (cx, cy) = match dir {
+                    0 => (x + k, y),
+                    1 => (x, y + k),
+                    2 => (x + k, y + k),
+                    _ => (x + k, y.wrapping_sub(k)),
+                };
                 if cx < w && cy < h {
                     wall[cy * w + cx] = true;
                 }
