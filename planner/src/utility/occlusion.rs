@@ -57,22 +57,24 @@ const NEAR_CELLS: f64 = 1e-4;
 /// Added to every angular margin: above the rounding of the pseudo-angle and of the bins.
 const ANGLE_SLACK: f64 = 1e-9;
 
-/// One bin's best value, the cell that set it, and the best value set by any other cell.
+/// One bin's best value, the cell that set it, and the best value set by any other cell. In
+/// `f32` (12 bytes a bin, so that the buffer stays in cache), rounded the safe way by the caller:
+/// down for a lower bound, up for an upper bound.
 #[derive(Debug, Clone, Copy)]
 struct Best {
-    value: f64,
-    cell: usize,
-    other: f64,
+    value: f32,
+    other: f32,
+    cell: u32,
 }
 
 impl Best {
     const EMPTY: Self = Self {
-        value: f64::INFINITY,
-        cell: usize::MAX,
-        other: f64::INFINITY,
+        value: f32::INFINITY,
+        other: f32::INFINITY,
+        cell: u32::MAX,
     };
 
-    fn offer(&mut self, value: f64, cell: usize) {
+    fn offer(&mut self, value: f32, cell: u32) {
         if value < self.value {
             self.other = self.value;
             self.value = value;
@@ -83,12 +85,12 @@ impl Best {
     }
 
     /// The best value among cells other than `cell`.
-    fn without(&self, cell: usize) -> f64 {
-        if self.cell == cell {
+    fn without(&self, cell: u32) -> f64 {
+        f64::from(if self.cell == cell {
             self.other
         } else {
             self.value
-        }
+        })
     }
 }
 
@@ -136,16 +138,17 @@ impl Occlusion {
         angle * self.scale
     }
 
-    fn bin(&self, k: i64) -> usize {
-        k.rem_euclid(self.near.len() as i64) as usize
-    }
-
     /// Adds the occupied cell `cell` whose square, relative to the viewpoint, is
     /// `[x0, x1] × [y0, y1]`.
     pub(crate) fn add(&mut self, cell: usize, [x0, x1]: [f64; 2], [y0, y1]: [f64; 2]) {
         if self.disabled {
             return;
         }
+        // Cells are named by u32 (u32::MAX: none); a larger map is not sped up.
+        let Some(cell) = u32::try_from(cell).ok().filter(|&c| c != u32::MAX) else {
+            self.disabled = true;
+            return;
+        };
         let gap = |lo: f64, hi: f64| {
             if lo > 0.0 {
                 lo
@@ -195,20 +198,22 @@ impl Occlusion {
         let slack = self.lateral / r_min + ANGLE_SLACK;
         let (u0, u1) = (self.position(a0 - slack), self.position(a1 + slack));
         let (k0, k1) = (u0.floor() as i64, u1.floor() as i64 + 1);
-        offer(&mut self.near, k0, k1, r_min, cell);
+        offer(&mut self.near, k0, k1, down(r_min), cell);
         let (u0, u1) = (self.position(a0 + slack), self.position(a1 - slack));
         // Bins [k, k + 1] inside [u0, u1].
         let (k0, k1) = (u0.ceil() as i64, u1.floor() as i64);
-        offer(&mut self.far, k0, k1, r_entry, cell);
+        offer(&mut self.far, k0, k1, up(r_entry), cell);
     }
 
     /// The verdict on the centre of `cell` at pseudo-angle `angle` (from [`pseudo_angle`]) and
     /// distance `d`.
     pub(crate) fn verdict(&self, cell: usize, angle: f64, d: f64) -> Verdict {
-        if self.disabled {
+        let Some(cell) = u32::try_from(cell).ok().filter(|_| !self.disabled) else {
             return Verdict::Unsure;
-        }
-        let b = self.bin(self.position(angle).floor() as i64);
+        };
+        // A pseudo-angle in [0, 4] is a position in [0, n]; n is bin 0 again.
+        let b = self.position(angle) as usize;
+        let b = if b >= self.near.len() { 0 } else { b };
         if self.near[b].without(cell) >= d + self.margin {
             Verdict::Visible
         } else if self.far[b].without(cell) < d - self.margin {
@@ -220,7 +225,7 @@ impl Occlusion {
 }
 
 /// Offers `value` from `cell` to the bins `k0..k1` (taken modulo the bin count; fewer than it).
-fn offer(bins: &mut [Best], k0: i64, k1: i64, value: f64, cell: usize) {
+fn offer(bins: &mut [Best], k0: i64, k1: i64, value: f32, cell: u32) {
     if k1 <= k0 {
         return;
     }
@@ -234,6 +239,18 @@ fn offer(bins: &mut [Best], k0: i64, k1: i64, value: f64, cell: usize) {
     for b in &mut bins[..count - head] {
         b.offer(value, cell);
     }
+}
+
+/// The largest `f32` ≤ `v`.
+fn down(v: f64) -> f32 {
+    let f = v as f32;
+    if f64::from(f) > v { f.next_down() } else { f }
+}
+
+/// The smallest `f32` ≥ `v`.
+fn up(v: f64) -> f32 {
+    let f = v as f32;
+    if f64::from(f) < v { f.next_up() } else { f }
 }
 
 /// A monotone stand-in for the bearing of `(x, y)` ≠ 0: 0 along +x, 1 along +y, 2 along −x, 3

@@ -202,7 +202,7 @@ impl DirectionUtility {
         let p = self.params;
         let weight = (-p.lambda * at.dist).exp();
         let remaining = at.length - at.dist;
-        let bin_width = TAU / p.bins as f64;
+        let (bins, bin_width) = (p.bins as i64, TAU / p.bins as f64);
         let [x0, x1, y0, y1] = window(map, viewpoint, p.range);
         self.survey(map, viewpoint, [x0, x1, y0, y1]);
         let width = map.width();
@@ -251,7 +251,10 @@ impl DirectionUtility {
                         unknown: false,
                     }
                 };
-                let bin = ((dy.atan2(dx) / bin_width).round() as i64).rem_euclid(p.bins as i64);
+                // round(θ/w) for θ in [−π, π] is in [−bins/2, bins/2]: one wrap at most.
+                let bin = (dy.atan2(dx) / bin_width).round() as i64;
+                let bin = if bin < 0 { bin + bins } else { bin };
+                let bin = if bin >= bins { bin - bins } else { bin };
                 self.scores[bin as usize] +=
                     p.kind
                         .cell_utility(view, weight, remaining, p.obstacle_thresh);
