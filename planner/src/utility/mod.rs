@@ -6,6 +6,7 @@
 //! bins in index order, and ties are broken by index, so the same map gives the same answer bit
 //! for bit.
 
+mod bearing;
 pub mod entropy;
 pub mod error;
 pub mod features;

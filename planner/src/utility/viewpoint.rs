@@ -12,6 +12,7 @@ use std::f64::consts::TAU;
 
 use model::grid::{Cell, CellIndex};
 
+use super::bearing::BearingBins;
 use super::error::{UtilityError, check, check_point};
 use super::kind::{CellView, UtilityKind};
 use super::occlusion::{Occlusion, Verdict, pseudo_angle};
@@ -109,6 +110,7 @@ pub struct DirectionUtility {
     scores: Vec<f64>,
     counted: Vec<bool>,
     occlusion: Occlusion,
+    bearing: BearingBins,
     /// Per row of the window, the columns `[from, to)` worth a look.
     rows: Vec<(usize, usize)>,
     /// The occupancy probability of every window cell in those columns if observed, else NaN
@@ -130,6 +132,7 @@ impl DirectionUtility {
             scores: vec![0.0; params.bins],
             counted: Vec::new(),
             occlusion: Occlusion::default(),
+            bearing: BearingBins::new(params.bins),
             rows: Vec::new(),
             probs: Vec::new(),
             #[cfg(test)]
@@ -202,7 +205,6 @@ impl DirectionUtility {
         let p = self.params;
         let weight = (-p.lambda * at.dist).exp();
         let remaining = at.length - at.dist;
-        let (bins, bin_width) = (p.bins as i64, TAU / p.bins as f64);
         let [x0, x1, y0, y1] = window(map, viewpoint, p.range);
         self.survey(map, viewpoint, [x0, x1, y0, y1]);
         let width = map.width();
@@ -226,7 +228,8 @@ impl DirectionUtility {
                 if d <= p.min_dist || d > p.range {
                     continue;
                 }
-                let verdict = self.occlusion.verdict(i, pseudo_angle(dx, dy), d);
+                let q = pseudo_angle(dx, dy);
+                let verdict = self.occlusion.verdict(i, q, d);
                 #[cfg(test)]
                 {
                     self.tally[verdict as usize] += 1;
@@ -251,13 +254,10 @@ impl DirectionUtility {
                         unknown: false,
                     }
                 };
-                // round(θ/w) for θ in [−π, π] is in [−bins/2, bins/2]: one wrap at most.
-                let bin = (dy.atan2(dx) / bin_width).round() as i64;
-                let bin = if bin < 0 { bin + bins } else { bin };
-                let bin = if bin >= bins { bin - bins } else { bin };
-                self.scores[bin as usize] +=
-                    p.kind
-                        .cell_utility(view, weight, remaining, p.obstacle_thresh);
+                let bin = self.bearing.bin(dx, dy, q);
+                self.scores[bin] += p
+                    .kind
+                    .cell_utility(view, weight, remaining, p.obstacle_thresh);
                 #[cfg(test)]
                 self.seen.push(i);
                 if dedupe {
