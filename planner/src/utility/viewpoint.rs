@@ -7,6 +7,16 @@
 //! nearest bin, as the reference rounds bearings to whole degrees. The reference weights a cell
 //! by e^(−λ·dist) with `dist` the distance *travelled along the path* to the waypoint, not the
 //! cell's distance from the camera; within one viewpoint that weight is the same for every cell.
+//!
+//! # Cost
+//! A ray cast per cell (about 20 000 cells within 4 m at 5 cm) took ~12 ms a viewpoint. Now the
+//! window is read once (one probability per cell), its occupied cells go into a polar occlusion
+//! buffer (`utility::occlusion`) that decides almost every centre as certainly visible or
+//! certainly hidden, and only the near ties (under 1 % of cells on an apartment map) are ray cast
+//! with `line_of_sight`; the bin comes from a table of edge pseudo-angles
+//! (`utility::bearing`), `atan2` only next to an edge. Cells are still visited in row-major
+//! order with the same per-cell arithmetic, so the scores are the same bit for bit: the old
+//! implementation is kept as the test reference and compared on seeded random maps.
 
 use std::f64::consts::TAU;
 
