@@ -359,11 +359,16 @@ fn window(map: &LogOddsGrid, viewpoint: [f64; 2], range: f64) -> [usize; 4] {
     let hi = |v: f64, o: f64, n: usize| {
         (((v + range - o) / res).floor().max(-1.0) + 1.0).min(n as f64) as usize
     };
-    [
-        lo(viewpoint[0], origin[0]),
+    let (x1, y1) = (
         hi(viewpoint[0], origin[0], map.width()),
-        lo(viewpoint[1], origin[1]),
         hi(viewpoint[1], origin[1], map.height()),
+    );
+    // Beyond the far side, `lo` saturates past `hi`: an empty box, not a negative one.
+    [
+        lo(viewpoint[0], origin[0]).min(x1),
+        x1,
+        lo(viewpoint[1], origin[1]).min(y1),
+        y1,
     ]
 }
 
@@ -517,13 +522,18 @@ mod tests {
         let (w, h) = (map.width() as f64 * res, map.height() as f64 * res);
         let free = [o[0] + rng.unit() * w, o[1] + rng.unit() * h];
         let snap = |v: f64, o: f64, off: f64| o + (((v - o) / res).floor() + off) * res;
-        match rng.below(7) {
+        match rng.below(8) {
             0 | 1 => free,
             2 => [snap(free[0], o[0], 0.5), snap(free[1], o[1], 0.5)],
             3 => [snap(free[0], o[0], 0.0), free[1]],
             4 => [snap(free[0], o[0], 0.0), snap(free[1], o[1], 0.0)],
             5 => [snap(free[0], o[0], 1e-7), snap(free[1], o[1], 0.5 + 1e-12)],
-            _ => [o[0] - 1.0 + rng.unit() * (w + 2.0), o[1] - 1.5],
+            6 => [o[0] - 1.0 + rng.unit() * (w + 2.0), o[1] - 1.5],
+            // Far outside, on any side (the window is empty or a sliver).
+            _ => {
+                let far = [1e300, -1e300, o[0] + w + 3.99, o[1] - 3.99, 0.5 * w];
+                [far[rng.below(5)], far[rng.below(5)]]
+            }
         }
     }
 
