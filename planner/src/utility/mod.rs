@@ -6,10 +6,12 @@
 //! bins in index order, and ties are broken by index, so the same map gives the same answer bit
 //! for bit.
 
+mod bearing;
 pub mod entropy;
 pub mod error;
 pub mod features;
 pub mod kind;
+mod occlusion;
 pub mod path_score;
 pub mod sight;
 pub mod viewpoint;
