@@ -39,9 +39,20 @@ fn a_realtime_run_completes_and_leaves_no_shared_memory() {
         let events = std::fs::read_to_string(dir.join("events.log")).unwrap();
         assert!(events.contains(&started), "{events}");
     }
-    for f in ["planner.mcap", "control.mcap", "config.toml", "route.toml"] {
+    // Exploring (no --route): the planner leaves its map and trajectory when it is stopped.
+    for f in [
+        "planner.mcap",
+        "control.mcap",
+        "config.toml",
+        "map.pgm",
+        "map.yaml",
+        "slam.tum",
+        "loops.csv",
+        "series.csv",
+    ] {
         assert!(dir.join(f).is_file(), "{f} missing");
     }
+    assert!(!dir.join("route.toml").exists());
     let json: serde_json::Value = {
         let mut s = String::new();
         std::io::Read::read_to_string(run.stdout.as_mut().unwrap(), &mut s).unwrap();
@@ -72,7 +83,16 @@ fn sigint_stops_everything_with_exit_130() {
 #[test]
 fn a_killed_planner_is_restarted_and_resumes_the_tour() {
     let dir = run_dir("restart");
-    let mut run = start_run(&dir, &["--realtime", "--duration", "8"]);
+    let mut run = start_run(
+        &dir,
+        &[
+            "--realtime",
+            "--duration",
+            "8",
+            "--route",
+            "configs/routes/apartment_tour.toml",
+        ],
+    );
     let p = wait_all_running(&dir);
     // Plan 1 is durable once its chunk is closed; wait for it before the kill.
     let first = dir.join("planner.mcap");
