@@ -35,15 +35,8 @@ pub fn covariance_radius(cov: &[f64; 4]) -> f64 {
 
 /// Fills `out` with at most [`MAX_OBSTACLES`] points for the NMPC and returns how many: each
 /// obstacle moved towards the robot by `inflation` (never past it), those then nearer than
-/// `discard_dist` held at `discard_dist` along their bearing, tracked (moving) ones first, then by
-/// distance; ties keep message order.
-///
-/// The reference drops the points nearer than its discard distance (§2.2) so the NMPC never
-/// fights a point it is already inside; but a dropped wall point is a wall the NMPC no longer
-/// sees, and exploration runs slid into walls that way once the linearised constraint let the
-/// robot a centimetre inside. Held at the discard distance (> min_dist, so the first stage stays
-/// feasible), the point still forbids coming closer and leaves moving away free. A point at the
-/// robot's own position has no bearing and is dropped.
+/// `discard_dist` dropped (the reference drops them rather than let the NMPC fight a point it is
+/// already inside), tracked (moving) ones first, then by distance; ties keep message order.
 pub fn select(
     obstacles: &Obstacles,
     robot_xy: [f64; 2],
@@ -60,11 +53,11 @@ pub fn select(
         if !d.is_finite() {
             continue;
         }
-        if d <= 1e-9 {
+        let shifted = (d - inflation.max(0.0)).max(0.0);
+        if shifted < discard_dist {
             continue;
         }
-        let shifted = (d - inflation.max(0.0)).max(discard_dist);
-        let k = shifted / d;
+        let k = if d > 0.0 { shifted / d } else { 1.0 };
         let p = ObstaclePoint {
             position: [robot_xy[0] + dx * k, robot_xy[1] + dy * k],
             velocity: if o.tracked != 0 { o.velocity } else { [0.0; 2] },
@@ -119,7 +112,7 @@ mod tests {
     }
 
     #[test]
-    fn moving_first_then_nearest_too_near_held_and_points_pulled_in() {
+    fn moving_first_then_nearest_too_near_dropped_and_points_pulled_in() {
         let m = message(&[
             ([3.0, 0.0], false),
             ([0.2, 0.0], false),
@@ -131,16 +124,11 @@ mod tests {
             velocity: [0.0; 2],
         }; MAX_OBSTACLES];
         let n = select(&m, [0.0, 0.0], 0.1, 0.25, &mut out);
-        assert_eq!(n, 4);
+        assert_eq!(n, 3);
         assert_eq!(out[0].position, [4.9, 0.0]);
         assert_eq!(out[0].velocity, [0.5, 0.0]);
-        // 0.2 m away, 0.1 m after the shift: held at 0.25 m on its bearing, not dropped.
-        assert!((out[1].position[0] - 0.25).abs() < 1e-12 && out[1].position[1] == 0.0);
-        assert!((out[2].position[1] - 1.9).abs() < 1e-12);
-        assert!((out[3].position[0] - 2.9).abs() < 1e-12);
-        assert_eq!(out[3].velocity, [0.0, 0.0]);
-        // A point on the robot has no bearing.
-        let on_robot = message(&[([0.0, 0.0], false)]);
-        assert_eq!(select(&on_robot, [0.0, 0.0], 0.0, 0.25, &mut out), 0);
+        assert!((out[1].position[1] - 1.9).abs() < 1e-12);
+        assert!((out[2].position[0] - 2.9).abs() < 1e-12);
+        assert_eq!(out[2].velocity, [0.0, 0.0]);
     }
 }

@@ -58,7 +58,7 @@ pub struct NmpcConfig {
     pub v_rot_max: f64,
     /// Smallest allowed distance to each obstacle point, m.
     pub min_dist: f64,
-    /// Obstacle points nearer than this are held at this distance along their bearing, m.
+    /// Obstacle points nearer than this are dropped from the obstacle list, m.
     pub obstacle_discard_dist: f64,
     /// Largest shift of an obstacle point towards the robot by the pose covariance radius, m.
     pub max_obstacle_inflation: f64,
