@@ -2,7 +2,6 @@
 //! minimum degree and natural order give the same poses, verdicts and errors, to rounding, on the
 //! drifting square loop of `tests/pose_graph.rs` and on randomised loopy graphs.
 
-use nalgebra::{Matrix3, Vector3};
 use planner::graph::{
     ClosureSettings, ClosureVerdict, Edge, EdgeKind, GraphError, OptimizeSettings, Pose2,
     PoseGraph, VariableOrdering,
@@ -10,7 +9,9 @@ use planner::graph::{
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
-use std::f64::consts::FRAC_PI_2;
+
+mod square_loop;
+use square_loop::{cov, ground_truth as square_truth};
 
 const ORDERS: [VariableOrdering; 2] = [
     VariableOrdering::ApproximateMinimumDegree,
@@ -18,28 +19,6 @@ const ORDERS: [VariableOrdering; 2] = [
 ];
 /// Two elimination orders round differently; anything beyond this would be a different answer.
 const TOLERANCE: f64 = 1e-9;
-
-fn cov(sxy: f64, sth: f64) -> Matrix3<f64> {
-    Matrix3::from_diagonal(&Vector3::new(sxy * sxy, sxy * sxy, sth * sth))
-}
-
-/// The square loop of `tests/pose_graph.rs`: 4 m × 5 m, a node every 0.25 m, back at the start.
-fn square_truth() -> Vec<Pose2> {
-    let corners: [(f64, f64); 5] = [(0.0, 0.0), (4.0, 0.0), (4.0, 5.0), (0.0, 5.0), (0.0, 0.0)];
-    let mut out = Vec::new();
-    for side in 0..4 {
-        let (x0, y0) = corners[side];
-        let (x1, y1) = corners[side + 1];
-        let heading = (y1 - y0).atan2(x1 - x0);
-        let steps = ((x1 - x0).hypot(y1 - y0) / 0.25).round() as usize;
-        for k in 0..steps {
-            let f = k as f64 / steps as f64;
-            out.push(Pose2::new(x0 + f * (x1 - x0), y0 + f * (y1 - y0), heading));
-        }
-    }
-    out.push(Pose2::new(0.0, 0.0, -FRAC_PI_2));
-    out
-}
 
 /// Dead reckoning along `truth` with a heading bias and noise (as in `tests/pose_graph.rs`).
 fn dead_reckoned(truth: &[Pose2], seed: u64, ordering: VariableOrdering) -> PoseGraph {

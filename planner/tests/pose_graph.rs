@@ -8,9 +8,10 @@ use planner::graph::{
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
-use std::f64::consts::FRAC_PI_2;
 
-const STEP: f64 = 0.25;
+mod square_loop;
+use square_loop::{cov, ground_truth};
+
 /// Injected drift: a constant heading bias per step plus white noise (what the odometry gets wrong).
 const HEADING_BIAS: f64 = 0.004;
 const HEADING_NOISE: f64 = 0.0003;
@@ -20,29 +21,6 @@ const ODOM_SIGMA_XY: f64 = 0.005;
 const ODOM_SIGMA_THETA: f64 = 0.01;
 const CLOSURE_SIGMA_XY: f64 = 0.02;
 const CLOSURE_SIGMA_THETA: f64 = 0.01;
-
-/// Ground truth around a 4 m × 5 m rectangle, one node every 0.25 m, ending back at the start
-/// (73 nodes, 72 odometry edges); each node faces along the side it starts.
-fn ground_truth() -> Vec<Pose2> {
-    let corners: [(f64, f64); 5] = [(0.0, 0.0), (4.0, 0.0), (4.0, 5.0), (0.0, 5.0), (0.0, 0.0)];
-    let mut out = Vec::new();
-    for side in 0..4 {
-        let (x0, y0) = corners[side];
-        let (x1, y1) = corners[side + 1];
-        let heading = (y1 - y0).atan2(x1 - x0);
-        let steps = ((x1 - x0).hypot(y1 - y0) / STEP).round() as usize;
-        for k in 0..steps {
-            let f = k as f64 / steps as f64;
-            out.push(Pose2::new(x0 + f * (x1 - x0), y0 + f * (y1 - y0), heading));
-        }
-    }
-    out.push(Pose2::new(0.0, 0.0, -FRAC_PI_2));
-    out
-}
-
-fn cov(sxy: f64, sth: f64) -> Matrix3<f64> {
-    Matrix3::from_diagonal(&nalgebra::Vector3::new(sxy * sxy, sxy * sxy, sth * sth))
-}
 
 /// A graph of dead-reckoned nodes; `uncertain_edge` reports a 10⁴× larger covariance.
 fn drifting_graph(seed: u64, uncertain_edge: Option<usize>) -> (PoseGraph, Vec<Pose2>) {
