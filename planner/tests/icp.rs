@@ -10,31 +10,9 @@ use rand_distr::{Distribution, Normal};
 
 type Segment = [[f64; 2]; 2];
 
-/// Counts heap allocations per thread, so a test can show that `align` makes none.
-struct CountingAlloc;
-
-thread_local! {
-    static ALLOCATIONS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
-}
-
-// SAFETY: forwards to the system allocator; the counter is a const-initialised thread local,
-// which does not allocate.
-unsafe impl std::alloc::GlobalAlloc for CountingAlloc {
-    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-        unsafe { std::alloc::System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
-        unsafe { std::alloc::System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: CountingAlloc = CountingAlloc;
-
-fn allocations() -> usize {
-    ALLOCATIONS.with(|c| c.get())
-}
+// The counting allocator lives with the synthetic scans; `align` must make no allocation.
+mod synthetic;
+use synthetic::allocations;
 
 /// An irregular room with a box, a slanted cabinet and a pillar.
 fn room() -> Vec<Segment> {
