@@ -64,12 +64,35 @@ fn exploring_the_apartment_maps_most_of_it_without_a_collision() {
     assert!(slam.len() > 100, "{} keyframes", slam.len());
     let loops = std::fs::read_to_string(dir.join("loops.csv")).unwrap();
     assert!(loops.starts_with("stamp_s,kind,from,to,accepted"));
-    let series = std::fs::read_to_string(dir.join("series.csv")).unwrap();
-    let rows: Vec<&str> = series.lines().skip(1).collect();
-    assert!(rows.len() >= 590, "{} map samples in 600 s", rows.len());
-    // The known area grows: the last sample knows far more than the first.
-    let area = |row: &str| row.split(',').nth(2).unwrap().parse::<f64>().unwrap();
-    assert!(area(rows[rows.len() - 1]) > 4.0 * area(rows[1]).max(1.0));
+    let samples = std::fs::read_to_string(dir.join("map_samples.csv")).unwrap();
+    assert!(samples.lines().count() > 590, "a map sample a second");
+    // series.csv: exactly the paper's 300 two-second buckets, none padded (the map is sampled
+    // from the first second), and the known area grows: the last knows far more than the first.
+    let series = eval::bucket::read_series_csv(std::io::BufReader::new(
+        std::fs::File::open(dir.join("series.csv")).unwrap(),
+    ))
+    .expect("series.csv reads back");
+    assert_eq!(series.len(), 300);
+    assert!(series.iter().all(|b| !b.padded));
+    assert_eq!(series[299].time_s, 600.0);
+    assert!(series[299].known_area_m2 > 4.0 * series[0].known_area_m2.max(1.0));
+    assert_eq!(
+        metrics["normalized_entropy"].as_f64().unwrap(),
+        series[299].normalized_entropy
+    );
+    let wheels = metrics["wheel_rotation_per_metre"].as_f64().unwrap();
+    assert!(
+        (20.0..150.0).contains(&wheels),
+        "wheel rotation {wheels} rad/m: a 0.04 m wheel turns 25 rad per metre rolled"
+    );
+    for picture in [
+        "map.png",
+        "entropy_vs_time.svg",
+        "entropy_vs_path.svg",
+        "explored_vs_time.svg",
+    ] {
+        assert!(dir.join(picture).is_file(), "{picture} missing");
+    }
 }
 
 #[test]

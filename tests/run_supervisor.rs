@@ -48,7 +48,7 @@ fn a_realtime_run_completes_and_leaves_no_shared_memory() {
         "map.yaml",
         "slam.tum",
         "loops.csv",
-        "series.csv",
+        "map_samples.csv",
     ] {
         assert!(dir.join(f).is_file(), "{f} missing");
     }

@@ -6,10 +6,16 @@
 
 pub mod ate;
 pub mod bac;
+pub mod bucket;
+pub mod entropy;
 pub mod explored;
 pub mod frame;
 pub mod loops;
 pub mod metrics;
+pub mod rotation;
+pub mod run_dir;
+pub mod run_files;
+pub mod truth;
 pub mod tum;
 
 pub use ate::{Association, AteError, AteStats, associate, ate};
@@ -17,4 +23,5 @@ pub use bac::{Bac, BacError, bac};
 pub use explored::{Explored, ExploredError, explored};
 pub use loops::{LoopsError, loops_per_metre, path_length_m};
 pub use metrics::RunMetrics;
+pub use run_dir::{RunEvalError, RunEvaluation, evaluate_run, write_evaluation};
 pub use tum::{TumError, TumPose, parse_tum, read_tum, to_tum_string, write_tum};

@@ -1,5 +1,6 @@
-//! A run's metrics as written to `metrics.json` (DESIGN §7): the four measured so far, each with
-//! the numbers it was computed from, so a table can be re-derived without re-reading the run.
+//! A run's metrics as written to `metrics.json` (DESIGN §7): every number of the paper's tables
+//! and the quantities they were computed from, so a table can be re-derived without re-reading
+//! the run.
 
 use serde::{Deserialize, Serialize};
 
@@ -11,16 +12,37 @@ use crate::explored::Explored;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RunMetrics {
+    /// Simulated time the ground truth covers, s.
+    pub simulated_s: f64,
     /// ATE of `slam.tum` against `ground_truth.tum`, m (the table reports `ate.rmse`).
     pub ate: AteStats,
     /// BAC of `map.pgm` against the world's ground-truth grid.
     pub bac: Bac,
     pub explored: Explored,
-    /// Accepted loop closures over the run.
+    /// Accepted loop closures over the run: global (visual) + local (proximity).
     pub loop_closures: u64,
+    pub loop_closures_visual: u64,
+    pub loop_closures_proximity: u64,
     /// Planar ground-truth path length, m.
     pub path_length_m: f64,
-    pub loops_per_metre: f64,
+    /// Loop closures per metre (`None`: the robot did not move).
+    pub loops_per_metre: Option<f64>,
+    /// Σ over the 3 wheels of their |rotation|, rad.
+    pub wheel_rotation_rad: f64,
+    /// The paper's energy measure, rad/m.
+    pub wheel_rotation_per_metre: Option<f64>,
+    /// Σ|Δθ| of the base per metre, rad/m.
+    pub robot_rotation_per_metre: Option<f64>,
+    /// The camera joint's |rotation| per metre, rad/m (ECMR's camera yaw per metre).
+    pub camera_rotation_per_metre: Option<f64>,
+    /// Σ|Δψ| of the camera's world heading per metre, rad/m.
+    pub camera_heading_rotation_per_metre: Option<f64>,
+    /// Normalised entropy of the map (mean bits per known cell) in the last 2 s bucket.
+    pub normalized_entropy: f64,
+    /// Known area in the last bucket, m².
+    pub final_known_area_m2: f64,
+    /// Contacts of the base with an obstacle.
+    pub collisions: u64,
 }
 
 impl RunMetrics {

@@ -53,6 +53,7 @@ fn loops_per_metre_on_a_square() {
 #[test]
 fn run_metrics_round_trip_through_json() {
     let m = RunMetrics {
+        simulated_s: 600.0,
         ate: AteStats {
             rmse: 0.05,
             mean: 0.04,
@@ -79,8 +80,18 @@ fn run_metrics_round_trip_through_json() {
             free_coverage: Some(0.8),
         },
         loop_closures: 12,
+        loop_closures_visual: 5,
+        loop_closures_proximity: 7,
         path_length_m: 40.0,
-        loops_per_metre: 0.3,
+        loops_per_metre: Some(0.3),
+        wheel_rotation_rad: 2400.0,
+        wheel_rotation_per_metre: Some(60.0),
+        robot_rotation_per_metre: Some(1.5),
+        camera_rotation_per_metre: Some(2.0),
+        camera_heading_rotation_per_metre: None,
+        normalized_entropy: 0.2,
+        final_known_area_m2: 150.0,
+        collisions: 1,
     };
     let json = m.to_json().unwrap();
     for key in [

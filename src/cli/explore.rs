@@ -2,10 +2,11 @@
 //! planner explores (SLAM + iRotate) unless `--route FILE` makes it follow a route.
 //!
 //! Writes into the run directory: `config.toml` (resolved), `control.mcap` (every control tick:
-//! inputs, outputs, record), `ground_truth.tum` (the camera's true trajectory, TUM) and
-//! `summary.json`; exploring, also `map.pgm` + `map.yaml`, `slam.tum`, `loops.csv`, `series.csv`
-//! and `metrics.json` (BAC, ATE, loops per metre, explored share, through `eval`); in route mode
-//! `route.toml`. With `--json` the summary is also the one JSON object on stdout. A live progress
+//! inputs, outputs, record), `ground_truth.tum` (the camera's true trajectory, TUM), `truth.csv`
+//! (true pose, path length and rotations every 100 ms) and `summary.json`; exploring, also the
+//! planner's `map.pgm` + `map.yaml`, `slam.tum`, `loops.csv`, `plans.csv`, `map_samples.csv`, and
+//! the evaluation's `metrics.json`, `series.csv` (2 s buckets), `map.png` and plots (through
+//! [`crate::evaluation`]); in route mode `route.toml`. With `--json` the summary is also the one JSON object on stdout. A live progress
 //! line goes to stderr when it is a terminal.
 
 use std::io::{IsTerminal, Write};
@@ -22,15 +23,10 @@ use publishers::msg::ground_truth::GroundTruth;
 use publishers::transport::RunId;
 use rt_core::executive::{DEFAULT_RING_BYTES, TickRecorder};
 use serde::Serialize;
-use sim_bridge::ground_truth::{TumFrame, write_tum};
 
 use super::scene::{Scene, SceneArgs};
 use super::{EXIT_BAD_INPUT, EXIT_RUNTIME, say};
 use crate::lockstep::{LockstepRun, PlannerMode};
-
-/// Largest stamp difference for associating a SLAM keyframe with a ground-truth pose, s (the
-/// truth is published at 100 Hz, so the nearest one is at most 5 ms away).
-const ATE_MAX_DIFFERENCE_S: f64 = 0.01;
 
 /// Run the robot in the in-process lockstep executive (simulated time, deterministic)
 #[derive(clap::Args)]
@@ -136,7 +132,7 @@ fn closing_line(s: &Summary) -> String {
             m.bac.bac,
             m.ate.rmse,
             m.loop_closures,
-            m.loops_per_metre
+            m.loops_per_metre.unwrap_or(0.0)
         );
     }
     if let (Some(v), Some(n)) = (s.waypoints_visited, s.waypoints) {
@@ -211,25 +207,14 @@ fn explore(scene: &Scene, world_name: &str, out: Option<&Path>) -> Result<Summar
     let recorder_dropped = lockstep.control().recorder_dropped();
     let collisions = lockstep.sim().node().counters().collisions;
 
-    let tum = dir.join("ground_truth.tum");
-    let mut file = std::io::BufWriter::new(
-        std::fs::File::create(&tum).map_err(|e| format!("{}: {e}", tum.display()))?,
-    );
-    write_tum(&mut file, &truth, TumFrame::Camera)
-        .and_then(|()| file.flush())
-        .map_err(|e| format!("{}: {e}", tum.display()))?;
-    let travelled = Travelled::new(&truth);
+    crate::evaluation::write_truth_files(&dir, &truth)?;
+    let path_length_m = path_length(&truth);
 
     let (planner, metrics) = match lockstep.planner_mut() {
         PlannerProcess::Explore(p) => {
             let node = p.planner_mut();
-            write_run_outputs(node, now_ns, &dir, Some(&|t| travelled.at(t)))
-                .map_err(|e| e.to_string())?;
-            let metrics = run_metrics(node, &dir, scene, travelled.total())?;
-            write(
-                "metrics.json",
-                &metrics.to_json().map_err(|e| e.to_string())?,
-            )?;
+            write_run_outputs(node, now_ns, &dir).map_err(|e| e.to_string())?;
+            let metrics = crate::evaluation::evaluate(&dir, scene.world.grid(), scene.duration_s)?;
             (Some(planner_summary(node)), Some(metrics))
         }
         PlannerProcess::Route(_) => (None, None),
@@ -263,7 +248,7 @@ fn explore(scene: &Scene, world_name: &str, out: Option<&Path>) -> Result<Summar
             .map(|r| visited(&r.route, &truth, tolerance)),
         waypoints: scene.route.as_ref().map(|r| r.route.waypoints.len()),
         waypoints_reached: reached.count,
-        path_length_m: travelled.total(),
+        path_length_m,
         collisions,
         collision_at: collision_places(&truth),
         planner,
@@ -275,33 +260,6 @@ fn explore(scene: &Scene, world_name: &str, out: Option<&Path>) -> Result<Summar
     let json = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
     write("summary.json", &json)?;
     Ok(summary)
-}
-
-/// The metrics of an exploring run from the files it wrote and the world's ground truth.
-fn run_metrics(
-    node: &ActivePlanner,
-    dir: &Path,
-    scene: &Scene,
-    path_length_m: f64,
-) -> Result<eval::RunMetrics, String> {
-    let map = model::map_io::load(&dir.join("map.yaml")).map_err(|e| e.to_string())?;
-    let truth_grid = scene.world.grid();
-    let bac = eval::bac(&map.grid, truth_grid).map_err(|e| e.to_string())?;
-    let explored = eval::explored(&map.grid, truth_grid, None).map_err(|e| e.to_string())?;
-    let slam = eval::read_tum(&dir.join("slam.tum")).map_err(|e| e.to_string())?;
-    let truth = eval::read_tum(&dir.join("ground_truth.tum")).map_err(|e| e.to_string())?;
-    let ate = eval::ate(&truth, &slam, ATE_MAX_DIFFERENCE_S).map_err(|e| format!("ATE: {e}"))?;
-    let (visual, proximity) = node.slam().accepted_closures();
-    let loop_closures = u64::from(visual) + u64::from(proximity);
-    let loops_per_metre = eval::loops_per_metre(loop_closures, path_length_m).unwrap_or(0.0);
-    Ok(eval::RunMetrics {
-        ate,
-        bac,
-        explored,
-        loop_closures,
-        path_length_m,
-        loops_per_metre,
-    })
 }
 
 fn planner_summary(node: &ActivePlanner) -> PlannerSummary {
@@ -400,39 +358,12 @@ fn collision_places(truth: &[GroundTruth]) -> Vec<[f64; 3]> {
         .collect()
 }
 
-/// The true path length over time, for `series.csv` and the loops per metre.
-struct Travelled {
-    stamps: Vec<u64>,
-    cumulative: Vec<f64>,
-}
-
-impl Travelled {
-    fn new(truth: &[GroundTruth]) -> Self {
-        let mut stamps = Vec::with_capacity(truth.len());
-        let mut cumulative = Vec::with_capacity(truth.len());
-        let mut total = 0.0;
-        for (i, g) in truth.iter().enumerate() {
-            if i > 0 {
-                let p = &truth[i - 1].pose;
-                total += (g.pose[0] - p[0]).hypot(g.pose[1] - p[1]);
-            }
-            stamps.push(g.header.stamp_ns);
-            cumulative.push(total);
-        }
-        Self { stamps, cumulative }
-    }
-
-    /// Path length up to `t_ns`.
-    fn at(&self, t_ns: u64) -> f64 {
-        match self.stamps.partition_point(|&s| s <= t_ns) {
-            0 => 0.0,
-            k => self.cumulative[k - 1],
-        }
-    }
-
-    fn total(&self) -> f64 {
-        self.cumulative.last().copied().unwrap_or(0.0)
-    }
+/// Planar true path length, m (every ground-truth sample).
+fn path_length(truth: &[GroundTruth]) -> f64 {
+    truth
+        .windows(2)
+        .map(|w| (w[1].pose[0] - w[0].pose[0]).hypot(w[1].pose[1] - w[0].pose[1]))
+        .sum()
 }
 
 /// Counts the waypoints the control node reported reached (each (plan, waypoint) once).

@@ -5,7 +5,10 @@
 //! Without `--route` the planner explores; with it, it follows the route (route mode). Writes into
 //! the run directory `config.toml` (resolved), `route.toml` (route mode), `processes.json`,
 //! `events.log`, and whatever each process writes there (recordings, latency reports, and in
-//! exploration the planner's map, `slam.tum`, `loops.csv` and `series.csv`).
+//! exploration the planner's map, `slam.tum`, `loops.csv`, `plans.csv` and `map_samples.csv`).
+//! An exploring run that completed is then evaluated like `swivel explore`'s: the ground truth
+//! is read back from sim-bridge's recordings into `ground_truth.tum` and `truth.csv`, and
+//! `metrics.json`, `series.csv`, `map.png` and the plots are written.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -14,7 +17,7 @@ use std::process::ExitCode;
 use publishers::transport::RunId;
 use serde::Serialize;
 
-use super::scene::SceneArgs;
+use super::scene::{Scene, SceneArgs};
 use super::{EXIT_BAD_INPUT, EXIT_RUNTIME, say};
 use crate::supervisor::{ChildSpec, supervise};
 
@@ -51,6 +54,8 @@ struct Report {
     /// Lockstep only, and only meaningful without restarts: rt-core's fingerprint of every
     /// command, state and status it published (`control.json`), comparable with `swivel explore`'s.
     control_hash: Option<String>,
+    /// An exploring run that completed: the metrics of `metrics.json`.
+    metrics: Option<eval::RunMetrics>,
 }
 
 /// The binary `name` next to this executable.
@@ -70,7 +75,7 @@ fn sibling(name: &str) -> Result<PathBuf, String> {
 
 pub fn run(args: &Args) -> ExitCode {
     let prepared = prepare(args);
-    let (run, dir, children) = match prepared {
+    let (run, dir, children, scene) = match prepared {
         Ok(p) => p,
         Err(message) => {
             say(&format!("swivel run: {message}"));
@@ -110,6 +115,22 @@ pub fn run(args: &Args) -> ExitCode {
         outcome.wall_s,
         dir.display()
     ));
+    let metrics = match (&scene.route, outcome.completed) {
+        (None, true) => match evaluate(&dir, &scene) {
+            Ok(m) => {
+                say(&format!(
+                    "swivel run: BAC {:.3}, ATE {:.3} m, {} closures, {:.1} m driven, {} collisions",
+                    m.bac.bac, m.ate.rmse, m.loop_closures, m.path_length_m, m.collisions
+                ));
+                Some(m)
+            }
+            Err(message) => {
+                say(&format!("swivel run: evaluation: {message}"));
+                return ExitCode::from(EXIT_RUNTIME);
+            }
+        },
+        _ => None,
+    };
     if args.json {
         let report = Report {
             run_dir: dir.display().to_string(),
@@ -131,6 +152,7 @@ pub fn run(args: &Args) -> ExitCode {
                 .ok()
                 .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
                 .and_then(|v| v["output_hash"].as_str().map(str::to_owned)),
+            metrics,
         };
         let line = serde_json::to_string(&report).unwrap_or_default();
         let _ = writeln!(std::io::stdout().lock(), "{line}");
@@ -138,9 +160,16 @@ pub fn run(args: &Args) -> ExitCode {
     ExitCode::from(outcome.exit_code)
 }
 
+/// The evaluation of a completed exploring run from the files the three processes left.
+fn evaluate(dir: &Path, scene: &Scene) -> Result<eval::RunMetrics, String> {
+    let truth = crate::evaluation::recorded_truth(dir)?;
+    crate::evaluation::write_truth_files(dir, &truth)?;
+    crate::evaluation::evaluate(dir, scene.world.grid(), scene.duration_s)
+}
+
 /// Checks the input, makes the run directory and writes its config and route; returns the
-/// children to start.
-fn prepare(args: &Args) -> Result<(RunId, PathBuf, Vec<ChildSpec>), String> {
+/// children to start and the resolved scene.
+fn prepare(args: &Args) -> Result<(RunId, PathBuf, Vec<ChildSpec>, Scene), String> {
     // Every file of the run (the supervisor's and, inherited, the children's) is owner-only.
     // SAFETY: umask only changes this process's file-creation mask.
     unsafe { libc::umask(0o077) };
@@ -243,6 +272,7 @@ fn prepare(args: &Args) -> Result<(RunId, PathBuf, Vec<ChildSpec>), String> {
             spec("rt-core", rt, rt_args, false),
             spec("planner", planner, planner_args, false),
         ],
+        scene,
     ))
 }
 

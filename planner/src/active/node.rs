@@ -79,13 +79,13 @@ pub struct ActiveOutputs {
     pub fix: Option<LocFix>,
 }
 
-/// The map statistics of one second (the paper's entropy curves, DESIGN §7 `series.csv`).
+/// The map statistics of one second (`map_samples.csv`, bucketed into DESIGN §7's `series.csv`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MapSample {
     pub stamp_ns: u64,
     /// Area of the cells observed at least once, m².
     pub known_area_m2: f64,
-    /// Total binary entropy of the grid's cells, bits (unknown cells count 1).
+    /// Total binary entropy of the observed cells, bits (unknown cells are left out).
     pub entropy_bits: f64,
     /// Entropy of the known cells over their number (the paper's normalised entropy).
     pub normalized_entropy: f64,

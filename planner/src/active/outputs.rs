@@ -1,7 +1,8 @@
 //! What a finished exploring run leaves in its directory (DESIGN §7): `map.pgm` + `map.yaml`
 //! (the grid re-assembled at the final optimised poses), `slam.tum` (optimised keyframe poses),
-//! `loops.csv` (every closure attempt), `plans.csv` (every plan and why) and `series.csv` (map
-//! statistics every second).
+//! `loops.csv` (every closure attempt), `plans.csv` (every plan and why) and `map_samples.csv`
+//! (the grid's statistics every second, which `eval` buckets into `series.csv` with the true path
+//! length the planner does not see).
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -27,19 +28,16 @@ pub enum OutputError {
     Slam(#[from] crate::slam::SlamError),
 }
 
-/// The header of `series.csv`.
-pub const SERIES_HEADER: &str =
-    "time_s,path_length_m,known_area_m2,entropy_bits,normalized_entropy,keyframes,closures";
+/// The header of `map_samples.csv`.
+pub const MAP_SAMPLES_HEADER: &str =
+    "time_s,known_area_m2,entropy_bits,normalized_entropy,keyframes,closures";
 
-/// Writes the map, `slam.tum`, `loops.csv`, `plans.csv` and `series.csv` into `dir`. `path_length_m(t_ns)` is
-/// the robot's path length up to that time (from ground truth, which the planner does not see;
-/// `None` leaves the column empty). The map is re-assembled first at `now_ns` if a closure moved
-/// keyframes since the last assembly.
+/// Writes the map, `slam.tum`, `loops.csv`, `plans.csv` and `map_samples.csv` into `dir`. The
+/// map is re-assembled first at `now_ns` if a closure moved keyframes since the last assembly.
 pub fn write_run_outputs(
     planner: &mut ActivePlanner,
     now_ns: u64,
     dir: &Path,
-    path_length_m: Option<&dyn Fn(u64) -> f64>,
 ) -> Result<(), OutputError> {
     let grid = planner.slam_mut().grid(now_ns, true)?.to_occupancy_grid();
     write_map(
@@ -54,8 +52,8 @@ pub fn write_run_outputs(
         write_loops_csv(planner.slam().closures(), w)
     })?;
     write_file(dir, "plans.csv", |w| write_plans(planner.plan_log(), w))?;
-    write_file(dir, "series.csv", |w| {
-        write_series(planner.series(), path_length_m, w)
+    write_file(dir, "map_samples.csv", |w| {
+        write_map_samples(planner.series(), w)
     })
 }
 
@@ -83,18 +81,13 @@ pub fn write_plans(plans: &[PlanLogEntry], out: &mut impl Write) -> std::io::Res
     Ok(())
 }
 
-/// `series.csv`: one row per [`MapSample`], fixed formatting.
-pub fn write_series(
-    samples: &[MapSample],
-    path_length_m: Option<&dyn Fn(u64) -> f64>,
-    out: &mut impl Write,
-) -> std::io::Result<()> {
-    writeln!(out, "{SERIES_HEADER}")?;
+/// `map_samples.csv`: one row per [`MapSample`], fixed formatting.
+pub fn write_map_samples(samples: &[MapSample], out: &mut impl Write) -> std::io::Result<()> {
+    writeln!(out, "{MAP_SAMPLES_HEADER}")?;
     for s in samples {
-        let path = path_length_m.map_or(String::new(), |f| format!("{:.4}", f(s.stamp_ns)));
         writeln!(
             out,
-            "{:.3},{path},{:.4},{:.3},{:.6},{},{}",
+            "{:.3},{:.4},{:.3},{:.6},{},{}",
             s.stamp_ns as f64 * 1e-9,
             s.known_area_m2,
             s.entropy_bits,
@@ -126,7 +119,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn series_rows_have_fixed_formatting() {
+    fn map_sample_rows_have_fixed_formatting() {
         let samples = [MapSample {
             stamp_ns: 2_000_000_000,
             known_area_m2: 12.5,
@@ -136,17 +129,10 @@ mod tests {
             closures: 1,
         }];
         let mut out = Vec::new();
-        write_series(&samples, Some(&|t| t as f64 * 1e-9 * 0.5), &mut out).unwrap();
+        write_map_samples(&samples, &mut out).unwrap();
         assert_eq!(
             String::from_utf8(out).unwrap(),
-            format!("{SERIES_HEADER}\n2.000,1.0000,12.5000,1000.000,0.250000,7,1\n")
-        );
-        let mut out = Vec::new();
-        write_series(&samples, None, &mut out).unwrap();
-        assert!(
-            String::from_utf8(out)
-                .unwrap()
-                .contains("\n2.000,,12.5000,")
+            format!("{MAP_SAMPLES_HEADER}\n2.000,12.5000,1000.000,0.250000,7,1\n")
         );
     }
 }

@@ -3,7 +3,7 @@
 //! (`--realtime`, the default) until `--duration` or SIGINT/SIGTERM, or at the simulation's clock
 //! barrier (`--lockstep`) until the run's end or a signal, and records what it publishes to
 //! `planner.mcap` (`planner.K.mcap` for incarnation K) in the run directory. Exploring, it writes
-//! the map, `slam.tum`, `loops.csv` and `series.csv` there when it stops. In route mode an
+//! the map, `slam.tum`, `loops.csv`, `plans.csv` and `map_samples.csv` there when it stops. In route mode an
 //! incarnation K > 0 continues the tour from the last plan its predecessors recorded; exploring,
 //! a restarted planner starts a new map (as RTAB-Map starts a new session), in the frame the
 //! control node kept.
@@ -429,7 +429,7 @@ fn run(args: Args) -> Result<String, Failure> {
         }
         PlannerProcess::Explore(p) => {
             let node = p.planner_mut();
-            write_run_outputs(node, last_now_ns, &args.out, None).map_err(runtime)?;
+            write_run_outputs(node, last_now_ns, &args.out).map_err(runtime)?;
             let (visual, proximity) = node.slam().accepted_closures();
             let finished = node.finished().map_or(String::new(), |f| {
                 format!(", exploration complete ({})", f.as_str())
