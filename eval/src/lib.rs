@@ -15,6 +15,7 @@ pub mod metrics;
 pub mod rotation;
 pub mod run_dir;
 pub mod run_files;
+pub mod trial;
 pub mod truth;
 pub mod tum;
 
