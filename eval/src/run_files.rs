@@ -92,7 +92,7 @@ impl Table {
     }
 }
 
-fn field<'a>(row: &'a (usize, Vec<String>), k: usize) -> Result<&'a str, RunFileError> {
+fn field(row: &(usize, Vec<String>), k: usize) -> Result<&str, RunFileError> {
     row.1.get(k).map(String::as_str).ok_or(RunFileError::Parse {
         line: row.0,
         message: format!("expected at least {} fields, got {}", k + 1, row.1.len()),

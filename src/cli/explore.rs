@@ -39,6 +39,10 @@ pub struct Args {
     /// Print the summary as one JSON object on stdout
     #[arg(long)]
     json: bool,
+    /// Do not record the control ticks (`control.mcap`, about 10 MB per simulated minute); a
+    /// sweep's trials run this way
+    #[arg(long)]
+    no_record: bool,
 }
 
 /// What a run did, as `summary.json` and `--json` print it.
@@ -104,7 +108,12 @@ pub fn run(args: &Args) -> ExitCode {
             return ExitCode::from(EXIT_BAD_INPUT);
         }
     };
-    match explore(&scene, &args.scene.world, args.out.as_deref()) {
+    match explore(
+        &scene,
+        &args.scene.world,
+        args.out.as_deref(),
+        !args.no_record,
+    ) {
         Ok(summary) => {
             say(&closing_line(&summary));
             if args.json {
@@ -141,7 +150,12 @@ fn closing_line(s: &Summary) -> String {
     line + &format!("; control hash {} -> {}", s.control_hash, s.run_dir)
 }
 
-fn explore(scene: &Scene, world_name: &str, out: Option<&Path>) -> Result<Summary, String> {
+fn explore(
+    scene: &Scene,
+    world_name: &str,
+    out: Option<&Path>,
+    record: bool,
+) -> Result<Summary, String> {
     let run = RunId::unique("explore").map_err(|e| e.to_string())?;
     let dir = out.map_or_else(
         || PathBuf::from("runs").join(run.as_str()),
@@ -162,15 +176,20 @@ fn explore(scene: &Scene, world_name: &str, out: Option<&Path>) -> Result<Summar
     };
 
     let recording = dir.join("control.mcap");
-    let (recorder, handle) = TickRecorder::start(&recording, DEFAULT_RING_BYTES)
-        .map_err(|e| format!("{}: {e}", recording.display()))?;
+    let (recorder, handle) = if record {
+        let (recorder, handle) = TickRecorder::start(&recording, DEFAULT_RING_BYTES)
+            .map_err(|e| format!("{}: {e}", recording.display()))?;
+        (Some(recorder), Some(handle))
+    } else {
+        (None, None)
+    };
     let mut lockstep = LockstepRun::new(
         &scene.config,
         &scene.world,
         scene.start,
         scene.seed,
         mode,
-        Some(recorder),
+        recorder,
     )
     .map_err(|e| e.to_string())?;
 
@@ -220,9 +239,11 @@ fn explore(scene: &Scene, world_name: &str, out: Option<&Path>) -> Result<Summar
         PlannerProcess::Route(_) => (None, None),
     };
     drop(lockstep);
-    handle
-        .finish()
-        .map_err(|e| format!("{}: {e}", recording.display()))?;
+    if let Some(handle) = handle {
+        handle
+            .finish()
+            .map_err(|e| format!("{}: {e}", recording.display()))?;
+    }
 
     let tolerance = scene.config.nmpc.dist_tolerance;
     let simulated_s = now_ns as f64 * 1e-9;

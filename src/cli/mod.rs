@@ -4,6 +4,7 @@ mod check;
 mod explore;
 mod run;
 mod scene;
+mod sweep;
 
 use std::io::Write;
 use std::process::ExitCode;
@@ -30,6 +31,7 @@ struct Cli {
 enum Command {
     Explore(explore::Args),
     Run(run::Args),
+    Sweep(sweep::Args),
     Check(check::Args),
 }
 
@@ -37,6 +39,7 @@ pub fn run() -> ExitCode {
     match Cli::parse().command {
         Command::Explore(args) => explore::run(&args),
         Command::Run(args) => run::run(&args),
+        Command::Sweep(args) => sweep::run(&args),
         Command::Check(args) => check::run(&args),
     }
 }
