@@ -1,0 +1,45 @@
+//! The picture outputs of a run and of a sweep report; for now `map.png`: the estimated map with
+//! the ground-truth and estimated paths and the accepted loop closures.
+//!
+//! Everything here is deterministic (the same input gives the same bytes), so that pictures can be
+//! diffed between runs, and total: no input panics; what cannot be drawn is a [`PlotError`], and
+//! what can be drawn in part (non-finite or off-map points) is drawn without it.
+
+mod map_image;
+pub mod palette;
+
+use std::path::{Path, PathBuf};
+
+use thiserror::Error;
+
+pub use map_image::{
+    CLOSURE_COLOUR, ESTIMATE_COLOUR, FREE_COLOUR, MAX_PIXELS, MapLayers, OCCUPIED_COLOUR, RgbImage,
+    TRUTH_COLOUR, UNKNOWN_COLOUR, encode_png, render_map, write_map_png,
+};
+
+/// Why a picture could not be made or written.
+#[derive(Debug, Error)]
+pub enum PlotError {
+    #[error("writing {}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("map scale must be at least 1 pixel per cell, got {0}")]
+    Scale(u32),
+    #[error("a {width}×{height} pixel image is more than the {MAX_PIXELS} pixels allowed")]
+    TooLarge { width: u64, height: u64 },
+    #[error("a {width}×{height} image needs {} pixels, got {got}", u64::from(*width) * u64::from(*height))]
+    ImageSize { width: u32, height: u32, got: usize },
+    #[error("encoding the PNG: {0}")]
+    Png(#[from] png::EncodingError),
+}
+
+/// Writes `bytes` to `path`, naming the path in the error.
+fn write_file(path: &Path, bytes: &[u8]) -> Result<(), PlotError> {
+    std::fs::write(path, bytes).map_err(|source| PlotError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
