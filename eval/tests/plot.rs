@@ -1,11 +1,13 @@
-//! map.png: pixels at hand-computed places on a hand-made grid, clipping, and the PNG round trip.
+//! map.png and the SVG line charts: pixels at hand-computed places on a hand-made grid, the PNG
+//! round trip, and the elements, clipping and determinism of the charts.
 
 use std::io::Cursor;
 use std::path::PathBuf;
 
 use eval::plot::{
-    CLOSURE_COLOUR, ESTIMATE_COLOUR, FREE_COLOUR, MapLayers, OCCUPIED_COLOUR, PlotError, RgbImage,
-    TRUTH_COLOUR, UNKNOWN_COLOUR, encode_png, render_map, write_map_png,
+    Band, BandPoint, CHART_SIZE, CLOSURE_COLOUR, ESTIMATE_COLOUR, FREE_COLOUR, LineChart,
+    MapLayers, OCCUPIED_COLOUR, PlotError, RgbImage, TRUTH_COLOUR, UNKNOWN_COLOUR, encode_png,
+    line_chart_svg, render_map, write_line_chart_svg, write_map_png,
 };
 use model::grid::{Cell, OccupancyGrid};
 
@@ -304,4 +306,384 @@ fn scratch(what: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("eval-plot-{what}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     dir
+}
+
+fn series(name: &str, n: usize, offset: f64, std: Option<f64>) -> Band {
+    Band {
+        name: name.to_string(),
+        points: (0..n)
+            .map(|i| {
+                let x = i as f64 * 10.0;
+                BandPoint {
+                    x,
+                    mean: offset + 100.0 * (-x / 200.0).exp(),
+                    std: std.map(|s| s * (1.0 + x / 100.0)),
+                }
+            })
+            .collect(),
+    }
+}
+
+fn chart<'a>(series: &'a [Band], y_range: Option<(f64, f64)>) -> LineChart<'a> {
+    LineChart {
+        title: "Map entropy",
+        x_label: "time [s]",
+        y_label: "entropy [bits]",
+        series,
+        y_range,
+    }
+}
+
+/// The `points` lists of every `<tag …>` element, as pixel pairs.
+fn element_points(svg: &str, tag: &str) -> Vec<Vec<(f64, f64)>> {
+    elements(svg, tag, "")
+}
+
+/// The series' lines and legend samples: the chart's only 2 px polylines (axes and ticks are 1 px).
+fn data_lines(svg: &str) -> Vec<Vec<(f64, f64)>> {
+    elements(svg, "polyline", r#"stroke-width="2""#)
+}
+
+/// The `points` lists of every `<tag …>` element whose attributes contain `needle`.
+fn elements(svg: &str, tag: &str, needle: &str) -> Vec<Vec<(f64, f64)>> {
+    svg.split(&format!("<{tag} "))
+        .skip(1)
+        .map(|element| &element[..element.find('>').unwrap()])
+        .filter(|element| element.contains(needle))
+        .map(|element| {
+            let list = element.split("points=\"").nth(1).unwrap();
+            let list = &list[..list.find('"').unwrap()];
+            list.split_whitespace()
+                .map(|p| {
+                    let (x, y) = p.split_once(',').unwrap();
+                    (x.parse().unwrap(), y.parse().unwrap())
+                })
+                .collect()
+        })
+        .collect()
+}
+
+fn on_canvas(svg: &str) -> bool {
+    let (w, h) = (f64::from(CHART_SIZE.0), f64::from(CHART_SIZE.1));
+    ["polyline", "polygon"].iter().all(|tag| {
+        element_points(svg, tag)
+            .iter()
+            .flatten()
+            .all(|&(x, y)| (0.0..=w).contains(&x) && (0.0..=h).contains(&y))
+    })
+}
+
+#[test]
+fn chart_has_lines_bands_legend_and_texts() {
+    let s = [
+        series("active (ours)", 30, 0.0, Some(4.0)),
+        series("random walk", 30, 20.0, Some(6.0)),
+        series("frontier, no std", 30, 40.0, None),
+    ];
+    let svg = line_chart_svg(&chart(&s, None)).unwrap();
+    assert!(svg.starts_with("<svg"), "{}", &svg[..40]);
+    assert!(svg.trim_end().ends_with("</svg>"));
+    assert!(svg.contains(r#"width="800" height="500""#));
+    for text in [
+        "active (ours)",
+        "random walk",
+        "frontier, no std",
+        "Map entropy",
+        "time [s]",
+        "entropy [bits]",
+    ] {
+        assert!(
+            svg.contains(&format!(">\n{text}\n</text>")),
+            "no text {text}"
+        );
+    }
+    // One band per series with a std, in its colour at the band opacity.
+    let polygons = element_points(&svg, "polygon");
+    assert_eq!(polygons.len(), 2);
+    assert_eq!(
+        svg.matches(r##"<polygon opacity="0.18" fill="#1F77B4""##)
+            .count(),
+        1
+    );
+    assert_eq!(
+        svg.matches(r##"<polygon opacity="0.18" fill="#FF7F0E""##)
+            .count(),
+        1
+    );
+    // Each band has both edges: 30 points up and 30 back.
+    assert!(
+        polygons.iter().all(|p| p.len() == 60),
+        "{:?}",
+        polygons.iter().map(Vec::len).collect::<Vec<_>>()
+    );
+    // A line per series and a legend sample per series, each in the series' colour.
+    assert_eq!(data_lines(&svg).len(), 6);
+    for colour in ["#1F77B4", "#FF7F0E", "#2CA02C"] {
+        assert_eq!(
+            svg.matches(&format!(r#"stroke="{colour}" stroke-width="2""#))
+                .count(),
+            2,
+            "{colour}"
+        );
+    }
+    assert!(on_canvas(&svg));
+    assert_eq!(line_chart_svg(&chart(&s, None)).unwrap(), svg);
+}
+
+#[test]
+fn band_gaps_split_bands_and_nan_points_are_skipped() {
+    let mut s = series("gappy", 20, 0.0, Some(3.0));
+    s.points[5].std = None;
+    s.points[12].std = Some(f64::NAN);
+    s.points[8].mean = f64::NAN;
+    s.points[9].x = f64::INFINITY;
+    let svg = line_chart_svg(&chart(std::slice::from_ref(&s), None)).unwrap();
+    // Runs 0..5, 6..12 (points 6, 7, 10 and 11: 8 and 9 are dropped) and 13..20.
+    let polygons = element_points(&svg, "polygon");
+    assert_eq!(
+        polygons.iter().map(Vec::len).collect::<Vec<_>>(),
+        [10, 8, 14]
+    );
+    // The line goes on across all of that: 18 finite points; then the legend sample.
+    let lines = data_lines(&svg);
+    assert_eq!(lines.iter().map(Vec::len).collect::<Vec<_>>(), [18, 2]);
+}
+
+#[test]
+fn fixed_y_range_clips_and_bad_ranges_are_errors() {
+    let s = [
+        series("high", 30, 0.0, Some(30.0)),
+        series("far off", 5, 1e6, Some(1.0)),
+    ];
+    let svg = line_chart_svg(&chart(&s, Some((0.0, 60.0)))).unwrap();
+    assert!(on_canvas(&svg));
+    // "far off" is wholly above the range: only its legend sample remains, and no band.
+    assert_eq!(element_points(&svg, "polygon").len(), 1);
+    assert_eq!(svg.matches(r##"stroke="#FF7F0E""##).count(), 1);
+    // Clipping keeps the band inside the plot: its top edge is flat where it was cut.
+    let band = &element_points(&svg, "polygon")[0];
+    let top = band.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+    assert!(band.iter().filter(|p| p.1 == top).count() >= 2);
+
+    // A vast segment wholly below the range: rounding in the clip once kept its end (4·10⁸ spans
+    // below the frame), on which plotters overflowed.
+    let vast = [Band {
+        name: "vast".into(),
+        points: vec![
+            BandPoint {
+                x: -f64::MAX,
+                mean: -f64::MAX,
+                std: None,
+            },
+            BandPoint {
+                x: 0.0,
+                mean: -3.1e16,
+                std: None,
+            },
+        ],
+    }];
+    let svg = line_chart_svg(&chart(&vast, Some((-4.5e7, -0.05)))).unwrap();
+    assert!(on_canvas(&svg));
+    assert_eq!(data_lines(&svg).len(), 1, "only the legend sample");
+
+    for bad in [
+        (1.0, 1.0),
+        (2.0, 1.0),
+        (f64::NAN, 1.0),
+        (0.0, f64::INFINITY),
+        (-f64::MAX, f64::MAX),
+    ] {
+        assert!(
+            matches!(
+                line_chart_svg(&chart(&s, Some(bad))),
+                Err(PlotError::YRange(..))
+            ),
+            "{bad:?}"
+        );
+    }
+}
+
+#[test]
+fn empty_and_degenerate_charts_do_not_panic() {
+    // No series: empty axes.
+    let svg = line_chart_svg(&chart(&[], None)).unwrap();
+    assert!(svg.starts_with("<svg"));
+    assert!(!svg.contains("<polygon") && data_lines(&svg).is_empty());
+
+    // All NaN: empty axes, the series still in the legend (its sample the only polyline).
+    let nan = Band {
+        name: "all NaN".into(),
+        points: vec![
+            BandPoint {
+                x: f64::NAN,
+                mean: 1.0,
+                std: Some(1.0),
+            },
+            BandPoint {
+                x: 1.0,
+                mean: f64::NAN,
+                std: None,
+            },
+        ],
+    };
+    let svg = line_chart_svg(&chart(std::slice::from_ref(&nan), None)).unwrap();
+    assert!(svg.contains(">\nall NaN\n</text>"));
+    assert_eq!(data_lines(&svg).len(), 1);
+    assert!(!svg.contains("<polygon"));
+
+    let one = |x: f64, mean: f64, std: Option<f64>| Band {
+        name: "one".into(),
+        points: vec![BandPoint { x, mean, std }],
+    };
+    let flat = Band {
+        name: "flat".into(),
+        points: (0..4)
+            .map(|_| BandPoint {
+                x: 2.0,
+                mean: 0.0,
+                std: Some(0.0),
+            })
+            .collect(),
+    };
+    let cases = [
+        vec![one(3.0, 5.0, Some(1.0))],
+        vec![one(0.0, 0.0, None)],
+        vec![flat],
+        vec![one(1e300, -1e300, Some(1e300))],
+        vec![one(1e-300, 1e-300, Some(f64::MAX))],
+        vec![series("a", 3, 0.0, Some(-2.0)), one(5.0, 1e15, None)],
+    ];
+    for case in &cases {
+        let svg = line_chart_svg(&chart(case, None)).unwrap();
+        assert!(svg.starts_with("<svg") && on_canvas(&svg));
+    }
+    // Fixed ranges tiny, vast or far from zero.
+    let s = [series("a", 5, 0.0, Some(1.0))];
+    for range in [
+        (0.0, 1e-300),
+        (5e-324, 1e-323),
+        (1e15, 1e15 + 0.125),
+        (1e9, 1e9 + 1e-6),
+        (-1e300, 1e300),
+        (1e300, 1.0000001e300),
+    ] {
+        let svg = line_chart_svg(&chart(&s, Some(range))).unwrap();
+        assert!(on_canvas(&svg), "{range:?}");
+    }
+    // A lone point is drawn as a dot.
+    assert!(
+        line_chart_svg(&chart(&cases[0], None))
+            .unwrap()
+            .contains("<circle")
+    );
+    // A span that overflows cannot be scaled.
+    let wide = [Band {
+        name: "wide".into(),
+        points: vec![
+            BandPoint {
+                x: -f64::MAX,
+                mean: 0.0,
+                std: None,
+            },
+            BandPoint {
+                x: f64::MAX,
+                mean: 0.0,
+                std: None,
+            },
+        ],
+    }];
+    assert!(matches!(
+        line_chart_svg(&chart(&wide, None)),
+        Err(PlotError::DataRange { axis: "x", .. })
+    ));
+}
+
+#[test]
+fn names_are_escaped_and_charts_written() {
+    let s = [series("a<b & \"c\"", 5, 0.0, Some(1.0))];
+    let svg = line_chart_svg(&chart(&s, None)).unwrap();
+    assert!(svg.contains("a&lt;b &amp; &quot;c&quot;"));
+    let dir = scratch("svg");
+    let path = dir.join("entropy_vs_time.svg");
+    write_line_chart_svg(&path, &chart(&s, None)).unwrap();
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), svg);
+    let missing = dir.join("none").join("x.svg");
+    assert!(matches!(
+        write_line_chart_svg(&missing, &chart(&s, None)),
+        Err(PlotError::Io { path, .. }) if path == missing
+    ));
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// Random series, ranges and paths, with NaN, ±∞, ±MAX, subnormals and everything between:
+/// never a panic, and whatever is drawn stays on the canvas.
+#[test]
+fn random_inputs_never_panic() {
+    let mut state: u64 = 0x1234_5678_9abc_def0;
+    let mut next = move || {
+        // xorshift64
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    const SPECIAL: [f64; 16] = [
+        0.0,
+        -0.0,
+        1.0,
+        -1.0,
+        0.5,
+        3.0,
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::MAX,
+        -f64::MAX,
+        f64::MIN_POSITIVE,
+        5e-324,
+        1e15,
+        1e-15,
+        1e300,
+    ];
+    // A special value one time in four, else any sign and magnitude from 1e-20 to 1e20.
+    let value = |r: u64| {
+        if r.is_multiple_of(4) {
+            SPECIAL[(r >> 8) as usize % SPECIAL.len()]
+        } else {
+            ((r >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 10f64.powi(((r >> 3) % 40) as i32 - 20)
+        }
+    };
+    let g = grid();
+    let mut drawn = 0;
+    for _ in 0..2000 {
+        let series: Vec<Band> = (0..next() % 6)
+            .map(|k| Band {
+                name: format!("s{k}"),
+                points: (0..next() % 12)
+                    .map(|_| BandPoint {
+                        x: value(next()),
+                        mean: value(next()),
+                        std: (!next().is_multiple_of(3)).then(|| value(next())),
+                    })
+                    .collect(),
+            })
+            .collect();
+        let y_range = next()
+            .is_multiple_of(3)
+            .then(|| (value(next()), value(next())));
+        if let Ok(svg) = line_chart_svg(&chart(&series, y_range)) {
+            assert!(on_canvas(&svg), "{y_range:?} {series:?}");
+            drawn += 1;
+        }
+        let path: Vec<[f64; 2]> = (0..next() % 8)
+            .map(|_| [value(next()) * 0.1, value(next())])
+            .collect();
+        let closures: Vec<_> = path.windows(2).map(|w| (w[0], w[1])).collect();
+        let scale = 1 + (next() % 5) as u32;
+        let image = render_map(&layers(&g, &path, &path, &closures), scale).unwrap();
+        assert_eq!(image.pixels.len(), 40 * 24 * (scale * scale) as usize / 16);
+        encode_png(&image).unwrap();
+    }
+    // Most inputs draw (the rest are bad y ranges or overflowing spans).
+    assert!(drawn > 800, "{drawn} of 2000 drawn");
 }
