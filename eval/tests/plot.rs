@@ -687,3 +687,96 @@ fn random_inputs_never_panic() {
     // Most inputs draw (the rest are bad y ranges or overflowing spans).
     assert!(drawn > 800, "{drawn} of 2000 drawn");
 }
+
+/// Writes a sample map and chart for looking at:
+/// `cargo test -p eval --test plot -- --ignored`, then open `$TMPDIR/eval-plot-samples/`.
+#[test]
+#[ignore = "writes sample pictures to look at"]
+fn write_samples() {
+    let dir = std::env::temp_dir().join("eval-plot-samples");
+    std::fs::create_dir_all(&dir).unwrap();
+    // A 60×40 room at 5 cm with walls, an unknown corner and an L-shaped truth.
+    let (w, h) = (60, 40);
+    let mut g = OccupancyGrid::new(w, h, 0.05, [-1.0, -0.5], Cell::Free).unwrap();
+    for x in 0..w {
+        for y in 0..h {
+            let cell = if x == 0 || y == 0 || x == w - 1 || y == h - 1 || (x == 30 && y < 25) {
+                Cell::Occupied
+            } else if x > 45 && y > 28 {
+                Cell::Unknown
+            } else {
+                continue;
+            };
+            g.set(model::grid::CellIndex::new(x, y), cell);
+        }
+    }
+    // Starts bottom-left, goes up the left half (y up: towards the image top), then right.
+    let truth: Vec<[f64; 2]> = (0..=40)
+        .map(|i| {
+            let t = f64::from(i) / 40.0;
+            if t < 0.5 {
+                [-0.75, -0.25 + 3.0 * t]
+            } else {
+                [-0.75 + 3.0 * (t - 0.5) * 2.0 / 3.0 * 1.5, 1.25]
+            }
+        })
+        .collect();
+    let estimate: Vec<[f64; 2]> = truth
+        .iter()
+        .enumerate()
+        .step_by(4)
+        .map(|(i, p)| [p[0] + 0.004 * i as f64, p[1] - 0.003 * i as f64])
+        .collect();
+    let closures = [(estimate[2], estimate[8])];
+    write_map_png(
+        &dir.join("map.png"),
+        &layers(&g, &truth, &estimate, &closures),
+        4,
+    )
+    .unwrap();
+    let s = [
+        series("active (ours)", 40, 0.0, Some(4.0)),
+        series("random walk", 40, 20.0, Some(6.0)),
+        series("frontier", 40, 40.0, Some(3.0)),
+    ];
+    write_line_chart_svg(&dir.join("chart.svg"), &chart(&s, None)).unwrap();
+    // A sweep report's eight rising curves with bands, and a run's explored share.
+    let rising: Vec<Band> = (0..8)
+        .map(|k| Band {
+            name: format!("planner {k}, camera {}", ["fixed", "active"][k % 2]),
+            points: (0..=60)
+                .map(|i| {
+                    let x = f64::from(i) * 5.0;
+                    let rate = 0.004 + 0.0015 * k as f64;
+                    BandPoint {
+                        x,
+                        mean: 1.0 - (-rate * x).exp(),
+                        std: Some(0.02 + 0.01 * (k % 3) as f64),
+                    }
+                })
+                .collect(),
+        })
+        .collect();
+    let report = LineChart {
+        title: "E1, small house: explored share",
+        x_label: "time [s]",
+        y_label: "explored",
+        series: &rising,
+        y_range: None,
+    };
+    write_line_chart_svg(&dir.join("report.svg"), &report).unwrap();
+    let one = [Band {
+        name: "explored".into(),
+        points: rising[3]
+            .points
+            .iter()
+            .map(|p| BandPoint { std: None, ..*p })
+            .collect(),
+    }];
+    let explored = LineChart {
+        series: &one,
+        y_range: Some((0.0, 1.0)),
+        ..report
+    };
+    write_line_chart_svg(&dir.join("explored_vs_time.svg"), &explored).unwrap();
+}
