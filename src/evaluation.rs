@@ -87,5 +87,146 @@ pub fn evaluate(
 ) -> Result<eval::RunMetrics, String> {
     let evaluation = eval::evaluate_run(dir, truth_grid, duration_s).map_err(|e| e.to_string())?;
     eval::write_evaluation(dir, &evaluation).map_err(|e| e.to_string())?;
+    write_pictures(dir, &evaluation)?;
     Ok(evaluation.metrics)
+}
+
+/// Pixels per map cell in `map.png` (0.05 m cells: 40 px per metre).
+const MAP_PNG_SCALE: u32 = 2;
+
+/// Unknown border kept around the known cells and the trajectories in `map.png`, cells (1 m).
+const MAP_PNG_MARGIN_CELLS: usize = 20;
+
+/// The part of `grid` holding its known cells and `points`, with `margin` cells around them: the
+/// planner's map is a fixed 32 m square, mostly unknown, and the picture is about the known part.
+fn crop<'a>(
+    grid: &OccupancyGrid,
+    points: impl Iterator<Item = &'a [f64; 2]>,
+    margin: usize,
+) -> OccupancyGrid {
+    use model::grid::{Cell, CellIndex};
+    let (w, h) = (grid.width(), grid.height());
+    let mut lo = [usize::MAX; 2];
+    let mut hi = [0usize; 2];
+    let mut see = |x: usize, y: usize| {
+        lo = [lo[0].min(x), lo[1].min(y)];
+        hi = [hi[0].max(x), hi[1].max(y)];
+    };
+    for (i, c) in grid.cells().iter().enumerate() {
+        if *c != Cell::Unknown {
+            see(i % w, i / w);
+        }
+    }
+    for p in points {
+        if let Some(c) = grid.cell_of(*p) {
+            see(c.x, c.y);
+        }
+    }
+    if lo[0] > hi[0] {
+        return grid.clone();
+    }
+    let (x0, y0) = (lo[0].saturating_sub(margin), lo[1].saturating_sub(margin));
+    let (x1, y1) = ((hi[0] + margin).min(w - 1), (hi[1] + margin).min(h - 1));
+    let mut cells = Vec::with_capacity((x1 - x0 + 1) * (y1 - y0 + 1));
+    for y in y0..=y1 {
+        for x in x0..=x1 {
+            cells.push(grid.get(CellIndex::new(x, y)).unwrap_or(Cell::Unknown));
+        }
+    }
+    let r = grid.resolution();
+    let [ox, oy] = grid.origin();
+    OccupancyGrid::from_cells(
+        x1 - x0 + 1,
+        y1 - y0 + 1,
+        r,
+        [ox + x0 as f64 * r, oy + y0 as f64 * r],
+        cells,
+    )
+    .unwrap_or_else(|_| grid.clone())
+}
+
+/// `map.png` (the final map with the true and the SLAM trajectories and the accepted loop
+/// closures) and the three curves of the run as SVG.
+fn write_pictures(dir: &Path, evaluation: &eval::RunEvaluation) -> Result<(), String> {
+    use eval::plot::{Band, BandPoint, LineChart, MapLayers, write_line_chart_svg, write_map_png};
+
+    let named =
+        |name: &str, e: &dyn std::fmt::Display| format!("{}: {e}", dir.join(name).display());
+    let map = model::map_io::load(&dir.join("map.yaml")).map_err(|e| named("map.yaml", &e))?;
+    let slam: Vec<[f64; 2]> = eval::read_tum(&dir.join("slam.tum"))
+        .map_err(|e| named("slam.tum", &e))?
+        .iter()
+        .map(|p| [p.p[0], p.p[1]])
+        .collect();
+    let loops = std::fs::File::open(dir.join("loops.csv"))
+        .map_err(|e| named("loops.csv", &e))
+        .and_then(|f| {
+            eval::run_files::read_loops_csv(std::io::BufReader::new(f))
+                .map_err(|e| named("loops.csv", &e))
+        })?;
+    let closures: Vec<([f64; 2], [f64; 2])> = loops
+        .iter()
+        .filter(|l| l.accepted)
+        .filter_map(|l| Some((*slam.get(l.from)?, *slam.get(l.to)?)))
+        .collect();
+    let truth: Vec<[f64; 2]> = evaluation.truth.iter().map(|r| [r.x, r.y]).collect();
+    let grid = crop(&map.grid, truth.iter().chain(&slam), MAP_PNG_MARGIN_CELLS);
+    let layers = MapLayers {
+        grid: &grid,
+        truth: &truth,
+        estimate: &slam,
+        closures: &closures,
+    };
+    write_map_png(&dir.join("map.png"), &layers, MAP_PNG_SCALE)
+        .map_err(|e| named("map.png", &e))?;
+
+    let curve = |name: &str,
+                 x: &dyn Fn(&eval::bucket::Bucket) -> f64,
+                 y: &dyn Fn(&eval::bucket::Bucket) -> f64| Band {
+        name: name.to_owned(),
+        points: evaluation
+            .series
+            .iter()
+            .map(|b| BandPoint {
+                x: x(b),
+                mean: y(b),
+                std: None,
+            })
+            .collect(),
+    };
+    let charts = [
+        (
+            "entropy_vs_time.svg",
+            "Normalised map entropy over time",
+            "time (s)",
+            "normalised entropy (bits per known cell)",
+            curve("entropy", &|b| b.time_s, &|b| b.normalized_entropy),
+        ),
+        (
+            "entropy_vs_path.svg",
+            "Normalised map entropy over the path travelled",
+            "path length (m)",
+            "normalised entropy (bits per known cell)",
+            curve("entropy", &|b| b.path_length_m, &|b| b.normalized_entropy),
+        ),
+        (
+            "explored_vs_time.svg",
+            "Explored (known) area over time",
+            "time (s)",
+            "known area (m²)",
+            curve("known area", &|b| b.time_s, &|b| b.known_area_m2),
+        ),
+    ];
+    for (file, title, x_label, y_label, band) in charts {
+        let series = [band];
+        let chart = LineChart {
+            title,
+            x_label,
+            y_label,
+            series: &series,
+            y_range: None,
+        };
+        write_line_chart_svg(&dir.join(file), &chart).map_err(|e| named(file, &e))?;
+    }
+    Ok(())
 }

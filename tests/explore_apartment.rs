@@ -127,8 +127,19 @@ fn exploring_in_three_processes_is_bit_identical_to_in_process() {
         control["output_hash"], explore["control_hash"],
         "the three-process exploring run's control outputs differ from the in-process run's"
     );
-    // The planner process wrote its map and trajectory too, identical to the in-process ones.
-    for file in ["slam.tum", "loops.csv", "map.pgm"] {
+    // The planner process wrote its map and trajectory too, identical to the in-process ones; and
+    // the evaluation of the three-process run (its truth read back from sim-bridge's recording)
+    // scores it exactly as the in-process run.
+    for file in [
+        "slam.tum",
+        "loops.csv",
+        "map.pgm",
+        "map_samples.csv",
+        "ground_truth.tum",
+        "truth.csv",
+        "series.csv",
+        "metrics.json",
+    ] {
         let a = std::fs::read(explore_dir.join(file)).unwrap();
         let b = std::fs::read(dir.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
         assert!(a == b, "{file} differs between the executives");
