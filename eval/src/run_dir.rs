@@ -103,6 +103,18 @@ pub fn evaluate_run(
             entropy_bits: s.entropy_bits.max(0.0),
         })
         .collect();
+    // A run that ended early (exploration complete) keeps its last map until the requested
+    // duration: the curve is forward-filled to its end, not padded in front as a late start is.
+    let mut samples = samples;
+    if let Some(last) = samples.last().copied() {
+        let end_s = duration_s - 1e-6;
+        if end_s > last.time_s {
+            samples.push(MapSample {
+                time_s: end_s,
+                ..last
+            });
+        }
+    }
     let series = bucket(
         &samples,
         BUCKET_S,

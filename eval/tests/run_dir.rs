@@ -110,6 +110,14 @@ fn every_metric_comes_from_the_files() {
     // The bucket's path length is the truth's at the sample's time (9.01 s → the 9 s row).
     assert!((e.series[4].path_length_m - 0.54).abs() < 1e-9);
 
+    // Ended early (at 10 s of a requested 14 s): the last map holds to the end, forward-filled
+    // into the last buckets, not padded in front.
+    let long = eval::evaluate_run(&dir, &truth_grid(), 14.0).unwrap();
+    assert_eq!(long.series.len(), 7);
+    assert!(long.series.iter().all(|b| !b.padded));
+    assert_eq!(long.series[6].known_area_m2, long.series[4].known_area_m2);
+    assert_eq!(long.series[6].time_s, 14.0);
+
     eval::write_evaluation(&dir, &e).unwrap();
     let json = std::fs::read_to_string(dir.join("metrics.json")).unwrap();
     assert_eq!(eval::RunMetrics::from_json(&json).unwrap(), m);
