@@ -12,6 +12,7 @@ pub mod explored;
 pub mod frame;
 pub mod loops;
 pub mod metrics;
+pub mod report;
 pub mod rotation;
 pub mod run_dir;
 pub mod run_files;
