@@ -1,5 +1,5 @@
 //! `eval::report` on small hand-made sweeps: the tables' statistics, incomplete and duplicate
-//! trials, sharded sweeps, the embedded paper numbers, the directions and the figures' bands.
+//! trials, sharded sweeps, the embedded paper numbers, the directions, the figures and their bands.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -229,6 +229,7 @@ fn table_has_mean_and_population_std() {
         ),
         "{md}"
     );
+    let _ = std::fs::remove_dir_all(&root);
 }
 
 #[test]
@@ -269,6 +270,7 @@ fn incomplete_trial_is_counted_and_left_out() {
     assert_eq!(hh["n"], "3");
     assert!((field(&hh, "bac_mean") - 0.75).abs() < 1e-6);
     assert!(summary.markdown.contains("1 incomplete trial (no"));
+    let _ = std::fs::remove_dir_all(&root);
 }
 
 #[test]
@@ -293,7 +295,17 @@ fn sharded_sweep_reports_the_same_bytes_as_one_directory() {
     assert_eq!((b.complete, b.incomplete), (6, 1));
     assert_eq!(a.markdown, b.markdown);
     let (fa, fb) = (files(&out_all), files(&out_shards));
-    assert!(fa.contains_key("report.md") && fa.contains_key("table_cafe.csv"));
+    for name in [
+        "report.md",
+        "table_cafe.csv",
+        "comparison.csv",
+        "directions.csv",
+        "entropy_vs_path_cafe.svg",
+        "entropy_vs_time_cafe.svg",
+        "known_area_vs_time_cafe.svg",
+    ] {
+        assert!(fa.contains_key(name), "{name} missing: {:?}", fa.keys());
+    }
     assert_eq!(fa.keys().collect::<Vec<_>>(), fb.keys().collect::<Vec<_>>());
     for (name, bytes) in &fa {
         assert!(fb[name] == *bytes, "{name} differs");
@@ -302,6 +314,7 @@ fn sharded_sweep_reports_the_same_bytes_as_one_directory() {
     let again = root.join("out-again");
     write_report(&[two, one], &again).unwrap();
     assert_eq!(files(&again), fb);
+    let _ = std::fs::remove_dir_all(&root);
 }
 
 #[test]
@@ -315,6 +328,7 @@ fn a_trial_unfinished_in_one_shard_and_complete_in_another_is_not_incomplete() {
     let c = collect(&[one, two]).unwrap();
     assert_eq!(c.records.len(), 1);
     assert_eq!(c.incomplete, 1);
+    let _ = std::fs::remove_dir_all(&root);
 }
 
 #[test]
@@ -352,6 +366,7 @@ fn equal_duplicates_are_kept_once_and_different_ones_are_an_error() {
         "{text}"
     );
     assert!(text.contains(&other.display().to_string()), "{text}");
+    let _ = std::fs::remove_dir_all(&root);
 }
 
 #[test]
@@ -401,6 +416,7 @@ fn malformed_and_missing_files_are_errors_naming_the_file() {
         err.to_string().contains(&missing.display().to_string()),
         "{err}"
     );
+    let _ = std::fs::remove_dir_all(&root);
 }
 
 #[test]
@@ -465,6 +481,7 @@ fn comparison_gives_the_relative_difference_to_the_paper() {
     // `b` is not one of the paper's scenarios: not compared.
     assert!(!csv.contains("small_house,b,"));
     assert!(summary.markdown.contains("Table III"));
+    let _ = std::fs::remove_dir_all(&root);
 }
 
 /// A hand-made table row with the given means (std 0, n 3) for the given metrics.
@@ -587,4 +604,53 @@ fn band_is_the_mean_and_population_std_at_each_bucket() {
     assert!((area[0].x - 2.0).abs() < 1e-12);
     assert!((area[0].mean - 15.0).abs() < 1e-12);
     assert!((area[0].std - 5.0).abs() < 1e-12);
+}
+
+#[test]
+fn report_writes_and_links_one_figure_per_curve_and_world() {
+    let root = temp_dir("figures");
+    for (scenario, trial, m) in sweep_trials() {
+        write_trial(
+            &root,
+            "w",
+            scenario,
+            trial,
+            &m,
+            &series(0.3, 1.0, 1.0),
+            true,
+        );
+        write_trial(
+            &root,
+            "v x",
+            scenario,
+            trial,
+            &m,
+            &series(0.3, 1.0, 1.0),
+            true,
+        );
+    }
+    let out = root.join("out");
+    let summary = write_report(std::slice::from_ref(&root), &out).unwrap();
+    assert_eq!(summary.worlds, ["v x", "w"]);
+    for label in ["v_x", "w"] {
+        for stem in ["entropy_vs_path", "entropy_vs_time", "known_area_vs_time"] {
+            let name = format!("{stem}_{label}.svg");
+            let path = out.join(&name);
+            assert!(
+                summary.written.contains(&path),
+                "{name} not in {:?}",
+                summary.written
+            );
+            let svg = std::fs::read_to_string(&path).unwrap();
+            assert!(svg.starts_with("<svg"), "{name}");
+            // The legend names both scenarios.
+            assert!(svg.contains("hh") && svg.contains("\nb\n"), "{name}");
+            assert!(
+                summary.markdown.contains(&format!("]({name})")),
+                "{name} not linked"
+            );
+        }
+        assert!(out.join(format!("table_{label}.csv")).is_file());
+    }
+    let _ = std::fs::remove_dir_all(&root);
 }

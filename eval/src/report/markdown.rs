@@ -5,6 +5,7 @@ use std::fmt::Write;
 
 use super::bands::Curve;
 use super::directions::DirectionRow;
+use super::figures::figure_file_name;
 use super::metric::Metric;
 use super::paper::{ComparisonRow, paper_table};
 use super::stats::Stat;
@@ -249,9 +250,9 @@ pub fn render(input: &MarkdownInput) -> String {
             for curve in Curve::ALL {
                 let _ = writeln!(
                     out,
-                    "- [{}]({}_{label}.svg)",
+                    "- [{}]({})",
                     curve.describe(),
-                    curve.stem()
+                    figure_file_name(curve, label)
                 );
             }
             out.push('\n');

@@ -19,6 +19,7 @@ pub mod bands;
 pub mod collect;
 mod csv;
 pub mod directions;
+pub mod figures;
 pub mod markdown;
 pub mod metric;
 pub mod paper;
@@ -150,6 +151,9 @@ pub fn write_report(dirs: &[PathBuf], out: &Path) -> Result<ReportSummary, Repor
             &mut written,
         )?;
     }
+    for (world, label) in worlds.iter().zip(&labels) {
+        written.extend(figures::write_world_figures(&collected, world, label, out)?);
+    }
     write(
         out,
         "comparison.csv",
@@ -170,7 +174,7 @@ pub fn write_report(dirs: &[PathBuf], out: &Path) -> Result<ReportSummary, Repor
         comparison: &comparison_rows,
         directions: &direction_rows,
         file_labels: &labels,
-        figures: false,
+        figures: true,
     });
     write(out, "report.md", &markdown, &mut written)?;
 
