@@ -13,6 +13,7 @@ pub mod frame;
 pub mod loops;
 pub mod metrics;
 pub mod plot;
+pub mod report;
 pub mod rotation;
 pub mod run_dir;
 pub mod run_files;
