@@ -2,6 +2,7 @@
 
 mod check;
 mod explore;
+mod report;
 mod run;
 mod scene;
 mod sweep;
@@ -32,6 +33,7 @@ enum Command {
     Explore(explore::Args),
     Run(run::Args),
     Sweep(sweep::Args),
+    Report(report::Args),
     Check(check::Args),
 }
 
@@ -40,6 +42,7 @@ pub fn run() -> ExitCode {
         Command::Explore(args) => explore::run(&args),
         Command::Run(args) => run::run(&args),
         Command::Sweep(args) => sweep::run(&args),
+        Command::Report(args) => report::run(&args),
         Command::Check(args) => check::run(&args),
     }
 }
