@@ -318,7 +318,11 @@ fn help_lists_the_subcommands_in_design_order() {
         .take_while(|line| !line.is_empty())
         .filter_map(|line| line.split_whitespace().next())
         .collect();
-    assert_eq!(commands, ["explore", "run", "check", "help"], "{help}");
+    assert_eq!(
+        commands,
+        ["explore", "run", "sweep", "report", "check", "help"],
+        "{help}"
+    );
 }
 
 #[test]

@@ -76,10 +76,9 @@ fn exploring_the_apartment_maps_most_of_it_without_a_collision() {
     assert!(series.iter().all(|b| !b.padded));
     assert_eq!(series[299].time_s, 600.0);
     assert!(series[299].known_area_m2 > 4.0 * series[0].known_area_m2.max(1.0));
-    assert_eq!(
-        metrics["normalized_entropy"].as_f64().unwrap(),
-        series[299].normalized_entropy
-    );
+    // series.csv prints 9 decimals.
+    let entropy = metrics["normalized_entropy"].as_f64().unwrap();
+    assert!((entropy - series[299].normalized_entropy).abs() < 1e-8);
     let wheels = metrics["wheel_rotation_per_metre"].as_f64().unwrap();
     assert!(
         (20.0..150.0).contains(&wheels),
