@@ -22,6 +22,8 @@ use std::io::{BufRead, Write};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use crate::csv_table::{CsvError, Table};
+
 /// One map sample of a run: the planner's grid statistics at one instant, with the true path
 /// length up to then.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -64,10 +66,8 @@ pub enum BucketError {
     CellArea(f64),
     #[error("sample {index} has a negative or non-finite time or value")]
     BadSample { index: usize },
-    #[error("line {line}: {message}")]
-    Parse { line: usize, message: String },
     #[error("{0}")]
-    Io(#[from] std::io::Error),
+    Csv(#[from] CsvError),
 }
 
 /// Normalised entropy of a total over an area: `entropy_bits / (known_area_m2 / cell_area_m2)`,
@@ -183,48 +183,36 @@ pub fn write_series_csv(buckets: &[Bucket], out: &mut impl Write) -> std::io::Re
 
 /// Reads `series.csv` as [`write_series_csv`] wrote it.
 pub fn read_series_csv(input: impl BufRead) -> Result<Vec<Bucket>, BucketError> {
-    let mut out = Vec::new();
-    for (i, line) in input.lines().enumerate() {
-        let line = line?;
-        let n = i + 1;
-        if i == 0 {
-            if line.trim() != SERIES_HEADER {
-                return Err(BucketError::Parse {
-                    line: n,
-                    message: format!("expected the header `{SERIES_HEADER}`"),
-                });
-            }
-            continue;
-        }
-        if line.trim().is_empty() {
-            continue;
-        }
-        let f: Vec<&str> = line.split(',').collect();
-        let bad = |message: String| BucketError::Parse { line: n, message };
-        if f.len() != 7 {
-            return Err(bad(format!("expected 7 fields, got {}", f.len())));
-        }
-        let num = |k: usize| -> Result<f64, BucketError> {
-            f[k].trim()
-                .parse::<f64>()
-                .map_err(|e| bad(format!("field {}: {e}", k + 1)))
-        };
-        out.push(Bucket {
-            bin: f[0]
-                .trim()
-                .parse()
-                .map_err(|e| bad(format!("field 1: {e}")))?,
-            time_s: num(1)?,
-            path_length_m: num(2)?,
-            known_area_m2: num(3)?,
-            entropy_bits: num(4)?,
-            normalized_entropy: num(5)?,
-            padded: match f[6].trim() {
-                "0" => false,
-                "1" => true,
-                other => return Err(bad(format!("field 7: expected 0 or 1, got `{other}`"))),
-            },
-        });
-    }
-    Ok(out)
+    let t = Table::read(input)?;
+    let [bin, time, path, area, entropy, normalized, padded] = t.columns([
+        "bin",
+        "time_s",
+        "path_length_m",
+        "known_area_m2",
+        "entropy_bits",
+        "normalized_entropy",
+        "padded",
+    ])?;
+    t.rows
+        .iter()
+        .map(|row| {
+            Ok(Bucket {
+                bin: row.parse(bin)?,
+                time_s: row.number(time)?,
+                path_length_m: row.number(path)?,
+                known_area_m2: row.number(area)?,
+                entropy_bits: row.number(entropy)?,
+                normalized_entropy: row.number(normalized)?,
+                padded: match row.text(padded)? {
+                    "0" => false,
+                    "1" => true,
+                    other => {
+                        return Err(row
+                            .error(format!("padded: expected 0 or 1, got `{other}`"))
+                            .into());
+                    }
+                },
+            })
+        })
+        .collect()
 }

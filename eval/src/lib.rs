@@ -7,6 +7,7 @@
 pub mod ate;
 pub mod bac;
 pub mod bucket;
+pub mod csv_table;
 pub mod entropy;
 pub mod explored;
 pub mod frame;

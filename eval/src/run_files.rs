@@ -1,23 +1,13 @@
 //! Readers for the planner's files in a run directory that the metrics are computed from:
 //! `loops.csv` (every closure attempt) and `map_samples.csv` (the grid's statistics every
-//! second). Columns are found by their header names, so added columns do not break them.
+//! second), through [`crate::csv_table`].
 
 use std::io::BufRead;
 
-use thiserror::Error;
+use crate::csv_table::Table;
 
 /// Why a run file could not be read.
-#[derive(Debug, Error)]
-pub enum RunFileError {
-    #[error("line {line}: {message}")]
-    Parse { line: usize, message: String },
-    #[error("missing column `{0}` in the header")]
-    MissingColumn(&'static str),
-    #[error("empty file (no header)")]
-    Empty,
-    #[error("{0}")]
-    Io(#[from] std::io::Error),
-}
+pub use crate::csv_table::CsvError as RunFileError;
 
 /// One row of `loops.csv`.
 #[derive(Debug, Clone, PartialEq)]
@@ -57,95 +47,20 @@ pub fn count_accepted(rows: &[LoopRow]) -> ClosureCounts {
     c
 }
 
-/// A CSV file's header split into names, and each data line split into fields.
-struct Table {
-    columns: Vec<String>,
-    rows: Vec<(usize, Vec<String>)>,
-}
-
-impl Table {
-    fn read(input: impl BufRead) -> Result<Self, RunFileError> {
-        let mut lines = input.lines().enumerate();
-        let header = match lines.next() {
-            Some((_, line)) => line?,
-            None => return Err(RunFileError::Empty),
-        };
-        let columns = header.split(',').map(|c| c.trim().to_owned()).collect();
-        let mut rows = Vec::new();
-        for (i, line) in lines {
-            let line = line?;
-            if !line.trim().is_empty() {
-                rows.push((
-                    i + 1,
-                    line.split(',').map(|f| f.trim().to_owned()).collect(),
-                ));
-            }
-        }
-        Ok(Self { columns, rows })
-    }
-
-    fn column(&self, name: &'static str) -> Result<usize, RunFileError> {
-        self.columns
-            .iter()
-            .position(|c| c == name)
-            .ok_or(RunFileError::MissingColumn(name))
-    }
-}
-
-fn field(row: &(usize, Vec<String>), k: usize) -> Result<&str, RunFileError> {
-    row.1.get(k).map(String::as_str).ok_or(RunFileError::Parse {
-        line: row.0,
-        message: format!("expected at least {} fields, got {}", k + 1, row.1.len()),
-    })
-}
-
-fn number(row: &(usize, Vec<String>), k: usize) -> Result<f64, RunFileError> {
-    let text = field(row, k)?;
-    text.parse::<f64>()
-        .ok()
-        .filter(|v| v.is_finite())
-        .ok_or(RunFileError::Parse {
-            line: row.0,
-            message: format!("field {}: not a finite number: `{text}`", k + 1),
-        })
-}
-
-fn integer(row: &(usize, Vec<String>), k: usize) -> Result<usize, RunFileError> {
-    let text = field(row, k)?;
-    text.parse::<usize>().map_err(|e| RunFileError::Parse {
-        line: row.0,
-        message: format!("field {}: `{text}`: {e}", k + 1),
-    })
-}
-
 /// Reads `loops.csv`.
 pub fn read_loops_csv(input: impl BufRead) -> Result<Vec<LoopRow>, RunFileError> {
     let t = Table::read(input)?;
-    let (stamp, kind, from, to, accepted) = (
-        t.column("stamp_s")?,
-        t.column("kind")?,
-        t.column("from")?,
-        t.column("to")?,
-        t.column("accepted")?,
-    );
+    let [stamp, kind, from, to, accepted] =
+        t.columns(["stamp_s", "kind", "from", "to", "accepted"])?;
     t.rows
         .iter()
         .map(|row| {
             Ok(LoopRow {
-                stamp_s: number(row, stamp)?,
-                kind: field(row, kind)?.to_owned(),
-                from: integer(row, from)?,
-                to: integer(row, to)?,
-                accepted: match field(row, accepted)? {
-                    "true" => true,
-                    "false" => false,
-                    other => {
-                        return Err(RunFileError::Parse {
-                            line: row.0,
-                            message: format!("accepted: expected true or false, got `{other}`"),
-                        });
-                    }
-                },
+                stamp_s: row.number(stamp)?,
+                kind: row.text(kind)?.to_owned(),
+                from: row.parse(from)?,
+                to: row.parse(to)?,
+                accepted: row.parse(accepted)?,
             })
         })
         .collect()
@@ -162,18 +77,14 @@ pub struct MapSampleRow {
 /// Reads `map_samples.csv`.
 pub fn read_map_samples_csv(input: impl BufRead) -> Result<Vec<MapSampleRow>, RunFileError> {
     let t = Table::read(input)?;
-    let (time, area, entropy) = (
-        t.column("time_s")?,
-        t.column("known_area_m2")?,
-        t.column("entropy_bits")?,
-    );
+    let [time, area, entropy] = t.columns(["time_s", "known_area_m2", "entropy_bits"])?;
     t.rows
         .iter()
         .map(|row| {
             Ok(MapSampleRow {
-                time_s: number(row, time)?,
-                known_area_m2: number(row, area)?,
-                entropy_bits: number(row, entropy)?,
+                time_s: row.number(time)?,
+                known_area_m2: row.number(area)?,
+                entropy_bits: row.number(entropy)?,
             })
         })
         .collect()

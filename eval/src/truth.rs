@@ -11,7 +11,8 @@ use std::io::{BufRead, Write};
 
 use model::angle::wrap;
 use serde::{Deserialize, Serialize};
-use thiserror::Error;
+
+use crate::csv_table::Table;
 
 /// One ground-truth sample as the simulator reports it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -130,13 +131,7 @@ camera_heading_rotation_rad,joint_rotation_rad,wheel0_rotation_rad,wheel1_rotati
 wheel2_rotation_rad,collisions";
 
 /// Why `truth.csv` could not be read.
-#[derive(Debug, Error)]
-pub enum TruthError {
-    #[error("line {line}: {message}")]
-    Parse { line: usize, message: String },
-    #[error("{0}")]
-    Io(#[from] std::io::Error),
-}
+pub use crate::csv_table::CsvError as TruthError;
 
 /// Writes rows as `truth.csv`, fixed formatting.
 pub fn write_truth_csv(rows: &[TruthRow], out: &mut impl Write) -> std::io::Result<()> {
@@ -165,50 +160,31 @@ pub fn write_truth_csv(rows: &[TruthRow], out: &mut impl Write) -> std::io::Resu
 
 /// Reads `truth.csv` as [`write_truth_csv`] wrote it.
 pub fn read_truth_csv(input: impl BufRead) -> Result<Vec<TruthRow>, TruthError> {
-    let mut rows = Vec::new();
-    for (i, line) in input.lines().enumerate() {
-        let line = line?;
-        let n = i + 1;
-        let bad = |message: String| TruthError::Parse { line: n, message };
-        if i == 0 {
-            if line.trim() != TRUTH_HEADER {
-                return Err(bad("expected the truth.csv header".to_owned()));
-            }
-            continue;
-        }
-        if line.trim().is_empty() {
-            continue;
-        }
-        let f: Vec<&str> = line.split(',').map(str::trim).collect();
-        if f.len() != 13 {
-            return Err(bad(format!("expected 13 fields, got {}", f.len())));
-        }
-        let mut v = [0.0; 12];
-        for (k, slot) in v.iter_mut().enumerate() {
-            *slot = f[k]
-                .parse::<f64>()
-                .ok()
-                .filter(|x| x.is_finite())
-                .ok_or_else(|| bad(format!("field {}: not a finite number: `{}`", k + 1, f[k])))?;
-        }
-        let collisions = f[12]
-            .parse::<u64>()
-            .map_err(|e| bad(format!("field 13: {e}")))?;
-        rows.push(TruthRow {
-            time_s: v[0],
-            x: v[1],
-            y: v[2],
-            yaw: v[3],
-            camera_angle: v[4],
-            path_length_m: v[5],
-            robot_rotation_rad: v[6],
-            camera_heading_rotation_rad: v[7],
-            joint_rotation_rad: v[8],
-            wheel_rotation_rad: [v[9], v[10], v[11]],
-            collisions,
-        });
+    let t = Table::read(input)?;
+    let columns: Vec<&str> = TRUTH_HEADER.split(',').collect();
+    let mut k = [0usize; 13];
+    for (slot, name) in k.iter_mut().zip(&columns) {
+        *slot = t.column(name)?;
     }
-    Ok(rows)
+    t.rows
+        .iter()
+        .map(|row| {
+            let n = |i: usize| row.number(k[i]);
+            Ok(TruthRow {
+                time_s: n(0)?,
+                x: n(1)?,
+                y: n(2)?,
+                yaw: n(3)?,
+                camera_angle: n(4)?,
+                path_length_m: n(5)?,
+                robot_rotation_rad: n(6)?,
+                camera_heading_rotation_rad: n(7)?,
+                joint_rotation_rad: n(8)?,
+                wheel_rotation_rad: [n(9)?, n(10)?, n(11)?],
+                collisions: row.parse(k[12])?,
+            })
+        })
+        .collect()
 }
 
 /// The path length at `time_s` from rows in time order: the last row at or before it (0 before
