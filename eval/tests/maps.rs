@@ -1,24 +1,13 @@
 //! BAC and explored share on hand-made grids with hand-counted confusion matrices.
 
+mod common;
+
 use eval::bac::bac;
 use eval::explored::{ExploredError, explored};
 use model::grid::{Cell, OccupancyGrid};
 
-/// A grid from rows written top row first (as drawn), 'F' free, 'O' occupied, '.' unknown.
 fn grid(rows: &[&str], resolution: f64, origin: [f64; 2]) -> OccupancyGrid {
-    let width = rows[0].len();
-    let cells = rows
-        .iter()
-        .rev()
-        .flat_map(|r| {
-            r.chars().map(|c| match c {
-                'F' => Cell::Free,
-                'O' => Cell::Occupied,
-                _ => Cell::Unknown,
-            })
-        })
-        .collect();
-    OccupancyGrid::from_cells(width, rows.len(), resolution, origin, cells).unwrap()
+    common::grid_from_rows(rows, resolution, origin)
 }
 
 // Truth: 4 free, 4 occupied, 8 unknown.

@@ -1,6 +1,8 @@
 //! map.png and the SVG line charts: pixels at hand-computed places on a hand-made grid, the PNG
 //! round trip, and the elements, clipping and determinism of the charts.
 
+mod common;
+
 use std::io::Cursor;
 use std::path::PathBuf;
 
@@ -28,18 +30,7 @@ const ROWS: [&str; 6] = [
 ];
 
 fn grid() -> OccupancyGrid {
-    let cells = ROWS
-        .iter()
-        .rev()
-        .flat_map(|r| {
-            r.chars().map(|c| match c {
-                'F' => Cell::Free,
-                'O' => Cell::Occupied,
-                _ => Cell::Unknown,
-            })
-        })
-        .collect();
-    OccupancyGrid::from_cells(10, 6, RES, ORIGIN, cells).unwrap()
+    common::grid_from_rows(&ROWS, RES, ORIGIN)
 }
 
 /// World centre of cell (x, y).

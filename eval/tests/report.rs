@@ -160,13 +160,12 @@ fn sweep_trials() -> Vec<(&'static str, u32, RunMetrics)> {
     ]
 }
 
-#[test]
-fn table_has_mean_and_population_std() {
-    let root = temp_dir("table");
+/// Writes [`sweep_trials`] as finished trials of `world` under `root`.
+fn write_sweep(root: &Path, world: &str) {
     for (scenario, trial, m) in sweep_trials() {
         write_trial(
-            &root,
-            "w",
+            root,
+            world,
             scenario,
             trial,
             &m,
@@ -174,6 +173,12 @@ fn table_has_mean_and_population_std() {
             true,
         );
     }
+}
+
+#[test]
+fn table_has_mean_and_population_std() {
+    let root = temp_dir("table");
+    write_sweep(&root, "w");
     let out = root.join("out");
     let summary = write_report(std::slice::from_ref(&root), &out).unwrap();
     assert_eq!(summary.complete, 6);
@@ -235,17 +240,7 @@ fn table_has_mean_and_population_std() {
 #[test]
 fn incomplete_trial_is_counted_and_left_out() {
     let root = temp_dir("incomplete");
-    for (scenario, trial, m) in sweep_trials() {
-        write_trial(
-            &root,
-            "w",
-            scenario,
-            trial,
-            &m,
-            &series(0.3, 1.0, 1.0),
-            true,
-        );
-    }
+    write_sweep(&root, "w");
     // A fourth hh trial with a BAC that would move the mean, but without summary.json.
     write_trial(
         &root,
@@ -335,9 +330,7 @@ fn a_trial_unfinished_in_one_shard_and_complete_in_another_is_not_incomplete() {
 fn equal_duplicates_are_kept_once_and_different_ones_are_an_error() {
     let root = temp_dir("duplicates");
     let (one, two, three) = (root.join("one"), root.join("two"), root.join("three"));
-    for (scenario, trial, m) in sweep_trials() {
-        write_trial(&one, "w", scenario, trial, &m, &series(0.3, 1.0, 1.0), true);
-    }
+    write_sweep(&one, "w");
     // `two` overlaps `one` on hh trial 1 with the same metrics.
     let (_, _, m1) = sweep_trials()[1];
     write_trial(&two, "w", "hh", 1, &m1, &series(0.3, 1.0, 1.0), true);
@@ -455,17 +448,7 @@ fn paper_results_parse_into_sixteen_rows() {
 fn comparison_gives_the_relative_difference_to_the_paper() {
     let root = temp_dir("comparison");
     // small_house hh: paper BAC 0.825; ours 0.75 ± … over three trials.
-    for (scenario, trial, m) in sweep_trials() {
-        write_trial(
-            &root,
-            "small_house",
-            scenario,
-            trial,
-            &m,
-            &series(0.3, 1.0, 1.0),
-            true,
-        );
-    }
+    write_sweep(&root, "small_house");
     let out = root.join("out");
     let summary = write_report(std::slice::from_ref(&root), &out).unwrap();
     let csv = std::fs::read_to_string(out.join("comparison.csv")).unwrap();
@@ -609,26 +592,8 @@ fn band_is_the_mean_and_population_std_at_each_bucket() {
 #[test]
 fn report_writes_and_links_one_figure_per_curve_and_world() {
     let root = temp_dir("figures");
-    for (scenario, trial, m) in sweep_trials() {
-        write_trial(
-            &root,
-            "w",
-            scenario,
-            trial,
-            &m,
-            &series(0.3, 1.0, 1.0),
-            true,
-        );
-        write_trial(
-            &root,
-            "v x",
-            scenario,
-            trial,
-            &m,
-            &series(0.3, 1.0, 1.0),
-            true,
-        );
-    }
+    write_sweep(&root, "w");
+    write_sweep(&root, "v x");
     let out = root.join("out");
     let summary = write_report(std::slice::from_ref(&root), &out).unwrap();
     assert_eq!(summary.worlds, ["v x", "w"]);
