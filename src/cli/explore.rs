@@ -2,7 +2,7 @@
 //! planner explores (SLAM + iRotate) unless `--route FILE` makes it follow a route.
 //!
 //! Writes into the run directory: `config.toml` (resolved), `control.mcap` (every control tick:
-//! inputs, outputs, record), `ground_truth.tum` (the camera's true trajectory, TUM), `truth.csv`
+//! inputs, outputs, record; not with `--no-record`), `ground_truth.tum` (the camera's true trajectory, TUM), `truth.csv`
 //! (true pose, path length and rotations every 100 ms) and `summary.json`; exploring, also the
 //! planner's `map.pgm` + `map.yaml`, `slam.tum`, `loops.csv`, `plans.csv`, `map_samples.csv`, and
 //! the evaluation's `metrics.json`, `series.csv` (2 s buckets), `map.png` and plots (through
