@@ -309,11 +309,16 @@ fn looked_at_a(b: &SlamBackend) -> Vec<u32> {
         .collect()
 }
 
+/// The closure attempts made against the keyframes that looked at A.
+fn closures_to_a(b: &SlamBackend) -> Vec<&ClosureRecord> {
+    let a = looked_at_a(b);
+    b.closures().iter().filter(|r| a.contains(&r.to)).collect()
+}
+
 #[test]
 fn the_same_words_arranged_differently_are_rejected_by_verification_and_logged() {
     let b = run_corridor(false);
-    let a = looked_at_a(&b);
-    let aliased: Vec<&ClosureRecord> = b.closures().iter().filter(|r| a.contains(&r.to)).collect();
+    let aliased = closures_to_a(&b);
     assert!(!aliased.is_empty(), "the look-alike stretch must be tried");
     for r in &aliased {
         assert_eq!(r.kind, ClosureKind::Visual);
@@ -345,8 +350,7 @@ fn the_same_words_arranged_differently_are_rejected_by_verification_and_logged()
 #[test]
 fn the_same_arrangement_at_another_place_is_rejected_as_too_far_and_logged() {
     let b = run_corridor(true);
-    let a = looked_at_a(&b);
-    let aliased: Vec<&ClosureRecord> = b.closures().iter().filter(|r| a.contains(&r.to)).collect();
+    let aliased = closures_to_a(&b);
     assert!(!aliased.is_empty(), "the copied stretch must be tried");
     // The features agree, so verification passes; the 8 m it would move the robot does not.
     assert!(

@@ -401,17 +401,9 @@ impl SlamBackend {
                 &self.settings.verify,
                 &mut rng,
             )?;
-            let mut record = ClosureRecord {
-                stamp_ns: self.keyframes[id as usize].stamp_ns,
-                kind: ClosureKind::Visual,
-                from: id,
-                to: older,
-                accepted: false,
-                reason: ClosureReason::Accepted,
-                score,
-                inliers: 0,
-                error_sigma: f64::NAN,
-            };
+            let stamp_ns = self.keyframes[id as usize].stamp_ns;
+            let mut record =
+                ClosureRecord::attempt(stamp_ns, ClosureKind::Visual, id, older, score, 0);
             match verification {
                 Verification::Rejected(why) => {
                     record.reason = match why {
@@ -468,17 +460,14 @@ impl SlamBackend {
             let result = self
                 .icp
                 .align(&old_scan.points, &new_scan.points, to_se2(&prior));
-            let mut record = ClosureRecord {
-                stamp_ns: self.keyframes[id as usize].stamp_ns,
-                kind: ClosureKind::Proximity,
-                from: id,
-                to: older,
-                accepted: false,
-                reason: ClosureReason::Accepted,
-                score: result.inlier_ratio,
-                inliers: u32::try_from(result.inliers).unwrap_or(u32::MAX),
-                error_sigma: f64::NAN,
-            };
+            let mut record = ClosureRecord::attempt(
+                self.keyframes[id as usize].stamp_ns,
+                ClosureKind::Proximity,
+                id,
+                older,
+                result.inlier_ratio,
+                result.inliers,
+            );
             let failed = match result.status {
                 IcpStatus::Converged => None,
                 IcpStatus::Degenerate { .. } => Some(ClosureReason::IcpDegenerate),

@@ -96,6 +96,31 @@ pub struct ClosureRecord {
     pub error_sigma: f64,
 }
 
+impl ClosureRecord {
+    /// The record of an attempt before its outcome is known: not accepted, nothing optimised yet
+    /// (`reason` and `accepted` are set when it is decided).
+    pub fn attempt(
+        stamp_ns: u64,
+        kind: ClosureKind,
+        from: u32,
+        to: u32,
+        score: f64,
+        inliers: usize,
+    ) -> Self {
+        Self {
+            stamp_ns,
+            kind,
+            from,
+            to,
+            accepted: false,
+            reason: ClosureReason::Accepted,
+            score,
+            inliers: u32::try_from(inliers).unwrap_or(u32::MAX),
+            error_sigma: f64::NAN,
+        }
+    }
+}
+
 /// Header of `loops.csv`.
 pub const LOOPS_CSV_HEADER: &str = "stamp_s,kind,from,to,accepted,reason,score,inliers,error_sigma";
 
