@@ -17,7 +17,7 @@ use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
 use crate::config::robot::RobotConfig;
 
 /// Geometry of the base and camera joint.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct OmniKinematics {
     /// Wheel radius r, m.
     wheel_radius: f64,

@@ -8,3 +8,4 @@ pub mod harness;
 pub mod nmpc;
 pub mod node;
 pub mod obstacle_select;
+pub mod replay;

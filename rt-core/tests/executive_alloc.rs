@@ -35,9 +35,10 @@ use publishers::transport::ipc::IpcTransport;
 use publishers::transport::local::LocalTransport;
 use publishers::transport::{RunId, Transport};
 use rt_core::executive::{
-    ControlLoop, DEFAULT_RING_BYTES, RtAllocCounts, RtAllocator, RunLimit, TickHook, TickRecord,
-    TickRecorder, TickStart, WARM_UP_TICKS, current_thread_counts,
+    ControlLoop, DEFAULT_RING_BYTES, RecordedClock, RecordingInfo, RtAllocCounts, RtAllocator,
+    RunLimit, TickHook, TickRecord, TickRecorder, TickStart, WARM_UP_TICKS, current_thread_counts,
 };
+use rt_core::executive::keyframe::KEYFRAME_TOPIC;
 use rt_core::nmpc::CLARABEL_ALLOCATIONS_PER_SOLVE;
 use rt_core::node::ControlNode;
 
@@ -87,6 +88,8 @@ static GLOBAL: RtAllocator<CountingSystem> = RtAllocator::new(CountingSystem);
 const IOX2_ALLOCATIONS_PER_SEND: u64 = 1;
 
 const TICKS: usize = 300;
+/// Ticks between keyframes in these runs: 0, 100 and 200.
+const KEYFRAME_EVERY: u64 = 100;
 const WARM_UP: usize = WARM_UP_TICKS as usize;
 
 /// One tick, from the end of the previous one.
@@ -153,9 +156,12 @@ fn assert_no_system_allocator_call_after_warm_up<Tr: Transport>(
     let config = Config::default();
     let node = ControlNode::new(&config, start_pose(), 0.0).unwrap();
     let dir = temp_dir(label);
+    let info = RecordingInfo::new(&config, RecordedClock::Wall, start_pose(), 0.0, 0);
     let (recorder, handle) =
-        TickRecorder::start(&dir.join("control.mcap"), DEFAULT_RING_BYTES).unwrap();
+        TickRecorder::start(&dir.join("control.mcap"), DEFAULT_RING_BYTES, &info).unwrap();
     let mut control = ControlLoop::new(&config, node, transport, Some(recorder)).unwrap();
+    // Keyframes after warm-up too (ticks 100 and 200), so that taking one is checked as well.
+    control.set_keyframe_interval(KEYFRAME_EVERY);
     let feed = PlantFeed::new(&config, transport);
     let mut hook = Counted {
         driver: Driver::new(Some(feed), TICKS),
@@ -175,7 +181,15 @@ fn assert_no_system_allocator_call_after_warm_up<Tr: Transport>(
     );
     COUNTING.with(|c| c.set(false));
     let stats = handle.finish().unwrap();
+    let recording = publishers::recorder::Recording::open(dir.join("control.mcap")).unwrap();
     std::fs::remove_dir_all(&dir).ok();
+    let keyframes: Vec<u64> = recording
+        .messages
+        .iter()
+        .filter(|m| m.topic == KEYFRAME_TOPIC)
+        .map(|m| m.seq)
+        .collect();
+    assert_eq!(keyframes, [0, 100, 200], "{label}: keyframes recorded");
 
     assert_eq!(hook.per_tick.len(), TICKS);
     let c = report.counters;

@@ -21,7 +21,7 @@ use planner::process::PlannerProcess;
 use publishers::msg::control::ControlState;
 use publishers::msg::ground_truth::GroundTruth;
 use publishers::transport::RunId;
-use rt_core::executive::{DEFAULT_RING_BYTES, TickRecorder};
+use rt_core::executive::{DEFAULT_RING_BYTES, RecordedClock, RecordingInfo, TickRecorder};
 use serde::Serialize;
 
 use super::scene::{Scene, SceneArgs};
@@ -177,7 +177,9 @@ fn explore(
 
     let recording = dir.join("control.mcap");
     let (recorder, handle) = if record {
-        let (recorder, handle) = TickRecorder::start(&recording, DEFAULT_RING_BYTES)
+        let start = [scene.start.x, scene.start.y, scene.start.yaw];
+        let info = RecordingInfo::new(&scene.config, RecordedClock::Simulated, start, 0.0, 0);
+        let (recorder, handle) = TickRecorder::start(&recording, DEFAULT_RING_BYTES, &info)
             .map_err(|e| format!("{}: {e}", recording.display()))?;
         (Some(recorder), Some(handle))
     } else {

@@ -81,6 +81,23 @@ pub(crate) fn load(sources: &ConfigSources) -> Result<Config, ConfigError> {
     resolve(base, overlay)
 }
 
+/// The compiled-in sections with the resolved configuration `text` as the overlay.
+pub(crate) fn load_resolved(name: &str, text: &str) -> Result<Config, ConfigError> {
+    let base = Section::ALL
+        .into_iter()
+        .map(|section| Source::embedded(embedded::section(section)))
+        .collect();
+    let overlay = Overlay {
+        source: Source {
+            name: name.to_owned(),
+            text: Cow::Owned(text.to_owned()),
+            user: true,
+        },
+        expected: None,
+    };
+    resolve(base, Some(overlay))
+}
+
 /// `base` holds one source per section, in [`Section::ALL`] order.
 pub(crate) fn resolve(base: Vec<Source>, overlay: Option<Overlay>) -> Result<Config, ConfigError> {
     let mut tree = Tree::default();

@@ -72,6 +72,12 @@ impl Config {
         loader::load(sources)
     }
 
+    /// A configuration [`to_toml_string`](Self::to_toml_string) wrote (kept in a recording, say),
+    /// loaded over the compiled-in defaults as a scenario file; errors name it `name`.
+    pub fn from_resolved_toml(name: &str, text: &str) -> Result<Self, ConfigError> {
+        loader::load_resolved(name, text)
+    }
+
     /// The compiled-in defaults with `scenario`'s overlay.
     pub fn default_for(scenario: Scenario) -> Self {
         let sources = ConfigSources::default().with_scenario(ScenarioSource::Named(scenario));

@@ -19,8 +19,8 @@ use publishers::topic;
 use publishers::transport::RunId;
 use publishers::transport::ipc::IpcTransport;
 use rt_core::executive::{
-    ControlLoop, DEFAULT_RING_BYTES, LatencyReport, NoHook, RtAllocator, RunLimit, TickRecorder,
-    write_reports,
+    ControlLoop, DEFAULT_RING_BYTES, LatencyReport, NoHook, RecordedClock, RecordingInfo,
+    RtAllocator, RunLimit, TickRecorder, write_reports,
 };
 use rt_core::node::ControlNode;
 
@@ -187,7 +187,13 @@ fn run(args: Args) -> Result<String, Failure> {
 
     // The recorder's thread starts before the loop thread turns SCHED_FIFO, so it stays normal.
     let (recorder, recorder_handle) = if args.record {
-        let (r, h) = TickRecorder::start(&recording, DEFAULT_RING_BYTES).map_err(runtime)?;
+        let clock = if args.lockstep {
+            RecordedClock::Simulated
+        } else {
+            RecordedClock::Wall
+        };
+        let info = RecordingInfo::new(&config, clock, pose, camera_angle, args.incarnation);
+        let (r, h) = TickRecorder::start(&recording, DEFAULT_RING_BYTES, &info).map_err(runtime)?;
         (Some(r), Some(h))
     } else {
         (None, None)

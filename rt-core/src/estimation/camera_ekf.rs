@@ -44,7 +44,7 @@ pub enum CameraInput {
 }
 
 /// The constant-rate model.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CameraMotion {
     /// Q's diagonal (γ, γ̇), per second.
     q: [f64; 2],
@@ -69,7 +69,7 @@ impl ProcessModel<2> for CameraMotion {
 }
 
 /// The camera EKF.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CameraEkf {
     filter: Filter<2, CameraMotion>,
     encoder: Input<2>,

@@ -38,7 +38,7 @@ pub struct EncoderSample {
 }
 
 /// Differentiates camera-joint tick counts.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CameraEncoderRate {
     /// Radians per tick.
     tick: f64,

@@ -23,7 +23,7 @@ pub trait ProcessModel<const N: usize> {
 }
 
 /// One input stream of a filter: its fusion mask, its gate and its tallies.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Input<const M: usize> {
     pub selection: Selection<M>,
     /// Mahalanobis threshold squared; d² ≥ this is rejected.
@@ -49,12 +49,13 @@ impl<const M: usize> Input<M> {
 }
 
 /// An estimate with its time base and lag policy.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Filter<const N: usize, P> {
     estimate: Gaussian<N>,
     /// Newest stamp fused in order; `None` before the first measurement.
     time_ns: Option<u64>,
     max_lag_ns: u64,
+    #[serde(with = "serde_big_array::BigArray")]
     angles: [bool; N],
     model: P,
 }

@@ -33,7 +33,7 @@ pub enum FuseOutcome {
 
 /// Tallies of [`FuseOutcome`]s. `fused` and `late` are disjoint: the measurements that changed
 /// the filter are `fused + late`. `NothingToFuse` is not counted.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct EkfCounters {
     pub fused: u64,
     pub late: u64,
@@ -86,7 +86,7 @@ pub fn floored_variance(v: f64) -> f64 {
 const SYMMETRY_TOLERANCE: f64 = 1e-9;
 
 /// A state estimate: mean and covariance.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Gaussian<const N: usize> {
     pub mean: SVector<f64, N>,
     pub cov: SMatrix<f64, N, N>,
@@ -102,9 +102,11 @@ impl<const N: usize> Gaussian<N> {
 }
 
 /// Which state entries an input's `M` slots measure and which of them it fuses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Selection<const M: usize> {
+    #[serde(with = "serde_big_array::BigArray")]
     state_index: [usize; M],
+    #[serde(with = "serde_big_array::BigArray")]
     fused: [bool; M],
 }
 

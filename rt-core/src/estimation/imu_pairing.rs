@@ -19,21 +19,21 @@ use super::ring::Ring;
 /// Samples buffered per stream, and decided pairs awaiting `pop_pair` (≈ 0.2 s at 150 Hz).
 pub const CAPACITY: usize = 32;
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 struct BaseSample {
     stamp_ns: u64,
     rate: f64,
     paired: bool,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 struct CameraSample {
     stamp_ns: u64,
     rate: f64,
 }
 
 /// Pairs the two IMU streams.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DifferentialImu {
     tolerance_ns: u64,
     base: Ring<BaseSample, CAPACITY>,

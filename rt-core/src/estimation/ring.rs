@@ -1,8 +1,10 @@
 //! A fixed-capacity FIFO ring on the stack, for the estimators' sample buffers (no heap).
 
 /// Up to `C` items, oldest first; pushing onto a full ring evicts the oldest.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(bound(serialize = "T: serde::Serialize", deserialize = "T: serde::Deserialize<'de>"))]
 pub struct Ring<T: Copy, const C: usize> {
+    #[serde(with = "serde_big_array::BigArray")]
     buf: [T; C],
     head: usize,
     len: usize,

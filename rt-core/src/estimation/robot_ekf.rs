@@ -62,7 +62,7 @@ pub struct RobotEstimate {
 }
 
 /// The robot EKF.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RobotEkf {
     filter: Filter<{ m::N }, RobotMotion>,
     wheel_odom: Input<3>,

@@ -32,7 +32,7 @@ pub type State = SVector<f64, N>;
 pub type Jacobian = SMatrix<f64, N, N>;
 
 /// The motion model with its process noise.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RobotMotion {
     /// Diagonal of Q, squared state units per second (negative or non-finite values become 0).
     q: [f64; N],

@@ -14,7 +14,7 @@ use nalgebra::{Matrix3, Vector3};
 use publishers::msg::encoders::WheelEncoders;
 
 /// Differentiates wheel tick counts into the body twist.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct WheelOdometry {
     kinematics: OmniKinematics,
     /// Radians per tick.

@@ -17,17 +17,19 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use model::config::{Config, RtConfig};
-use publishers::msg::control::{ControlStatus, MotorCommand};
+use publishers::msg::control::ControlStatus;
 use publishers::transport::{Publisher, Transport, TransportError};
 
 use super::clock::{self, TickTime};
 use super::hook::{TickHook, TickStart};
 use super::inbox::Inbox;
+use super::keyframe::KEYFRAME_INTERVAL_TICKS;
 use super::latency::LatencyBook;
 use super::miss_policy::{MissPolicy, Mode};
 use super::output_hash::OutputHash;
 use super::ports::{ControlPorts, TransportCounters};
 use super::privileges::{Grants, RtSetup};
+use super::published::{DiagnosticsCounts, Published, publishable, rates};
 use super::recording::TickRecorder;
 use super::rt_alloc::{self, RtAllocCounts, RtArenaGuard};
 use super::schedule::Schedule;
@@ -151,6 +153,8 @@ pub struct ControlLoop<Tr: Transport> {
     output_hash: OutputHash,
     /// The status published by the last tick.
     last_status: ControlStatus,
+    /// Ticks between keyframes in the recording.
+    keyframe_interval: u64,
 }
 
 impl<Tr: Transport> ControlLoop<Tr> {
@@ -175,6 +179,7 @@ impl<Tr: Transport> ControlLoop<Tr> {
             held: [0.0; 4],
             output_hash: OutputHash::default(),
             last_status: bytemuck::Zeroable::zeroed(),
+            keyframe_interval: KEYFRAME_INTERVAL_TICKS,
         })
     }
 
@@ -317,6 +322,12 @@ impl<Tr: Transport> ControlLoop<Tr> {
         }
     }
 
+    /// Takes a keyframe every `ticks` ticks (at least 1) instead of every
+    /// [`KEYFRAME_INTERVAL_TICKS`].
+    pub fn set_keyframe_interval(&mut self, ticks: u64) {
+        self.keyframe_interval = ticks.max(1);
+    }
+
     /// The loop's counters so far.
     pub fn counters(&self) -> &LoopCounters {
         &self.counters
@@ -327,6 +338,11 @@ impl<Tr: Transport> ControlLoop<Tr> {
     fn tick(&mut self, start: &TickStart, time: TickTime) -> TickRecord {
         let mode = self.policy.mode();
         let mut record = TickRecord::zeroed_for(start, mode, self.policy.consecutive_misses());
+        if start.tick % self.keyframe_interval == 0
+            && let Some(r) = &mut self.recorder
+        {
+            r.push_keyframe(start.tick, start.release_ns, self.held, &self.node);
+        }
         self.counters.receive_errors +=
             u64::from(self.ports.drain(&mut self.inbox, &mut self.book, time));
         record.taken = self.inbox.taken;
@@ -354,27 +370,26 @@ impl<Tr: Transport> ControlLoop<Tr> {
             record.nmpc_deadline_ns = deadline_ns;
         }
 
-        let mut command = out.command;
-        match mode {
-            Mode::Normal => self.held = rates(&command),
-            Mode::Hold => set_rates(&mut command, self.held),
-            Mode::SafeStop => set_rates(&mut command, [0.0; 4]),
-        }
+        let transport = self.ports.counters();
+        record.counts = DiagnosticsCounts {
+            dropped: transport.dropped,
+            rejected: transport.rejected,
+            deadline_misses: self.counters.deadline_misses,
+        };
+        let Published {
+            command,
+            state,
+            status,
+            diagnostics,
+        } = publishable(&out, mode, &mut self.held, &record.counts);
         record.command = rates(&command);
-        self.output_hash.add(&command, &out.state, &out.status);
-        self.last_status = out.status;
-        let mut diagnostics = out.diagnostics;
-        if let Some(d) = &mut diagnostics {
-            let t = self.ports.counters();
-            d.dropped = t.dropped;
-            d.rejected += t.rejected;
-            d.deadline_misses = self.counters.deadline_misses;
-        }
+        self.output_hash.add(&command, &state, &status);
+        self.last_status = status;
         let p = &mut self.ports;
         let sent = [
             p.cmd_motors.send(&command),
-            p.state.send(&out.state),
-            p.control_status.send(&out.status),
+            p.state.send(&state),
+            p.control_status.send(&status),
         ]
         .map(|r| r.is_ok());
         let mut failed = sent.iter().filter(|ok| !**ok).count() as u64;
@@ -389,7 +404,7 @@ impl<Tr: Transport> ControlLoop<Tr> {
         self.counters.connection_errors += u64::from(p.update_connections());
         if let Some(r) = &mut self.recorder {
             r.push_inputs(&self.inbox);
-            r.push_outputs(&command, &out.state, &out.status, diagnostics.as_ref());
+            r.push_outputs(&command, &state, &status, diagnostics.as_ref());
         }
         record
     }
@@ -473,20 +488,6 @@ impl TickRecord {
         r.misses_before = u64::from(misses_before);
         r
     }
-}
-
-fn rates(c: &MotorCommand) -> [f64; 4] {
-    [
-        c.wheel_rates[0],
-        c.wheel_rates[1],
-        c.wheel_rates[2],
-        c.joint_rate,
-    ]
-}
-
-fn set_rates(c: &mut MotorCommand, r: [f64; 4]) {
-    c.wheel_rates = [r[0], r[1], r[2]];
-    c.joint_rate = r[3];
 }
 
 /// Touches [`STACK_PREFAULT_BYTES`] of stack below the caller.

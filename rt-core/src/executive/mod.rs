@@ -6,7 +6,8 @@
 //! One file per idea: [`clock`] (now, absolute sleep), [`privileges`] (SCHED_FIFO, mlockall,
 //! pinning, timer slack), [`schedule`] (releases, skipping), [`miss_policy`] (hold, safe stop),
 //! [`latency`] (the histograms), [`inbox`] and [`ports`] (bounded, non-blocking drain),
-//! [`tick_record`] and [`recording`] (the recorder ring), [`hook`] (tests and fault injection),
+//! [`tick_record`], [`keyframe`] and [`recording`] (the recorder ring), [`published`] (what a tick
+//! publishes, shared with replay), [`hook`] (tests and fault injection),
 //! [`control_loop`] (the tick), [`rt_alloc`] (the RT thread's allocation pool), [`report`] and
 //! [`hgrm`] (the outputs).
 
@@ -15,11 +16,13 @@ pub mod control_loop;
 pub mod hgrm;
 pub mod hook;
 pub mod inbox;
+pub mod keyframe;
 pub mod latency;
 pub mod miss_policy;
 pub mod output_hash;
 pub mod ports;
 pub mod privileges;
+pub mod published;
 pub mod recording;
 pub mod report;
 pub mod rt_alloc;
@@ -34,7 +37,8 @@ pub use latency::{INPUTS, Input, LatencyBook};
 pub use miss_policy::{MissPolicy, Mode};
 pub use output_hash::OutputHash;
 pub use privileges::{Grants, Privilege, RtSetup};
-pub use recording::{DEFAULT_RING_BYTES, RecorderTopics, TickRecorder};
+pub use keyframe::{KEYFRAME_INTERVAL_TICKS, Keyframe, RecordedClock, RecordingInfo};
+pub use recording::{DEFAULT_RING_BYTES, RecorderTopics, StartError, TickRecorder};
 pub use report::{LATENCY_JSON, LatencyReport, hgrm_file_name, write_reports};
 pub use rt_alloc::{
     RtAllocCounts, RtAllocError, RtAllocator, RtArenaGuard, arm_current_thread,

@@ -1,7 +1,9 @@
 //! The tick's record into the recorder ring: the inputs the node consumed, the outputs it
 //! published and the [`TickRecord`], in that order, so that a replay can collect a tick's inputs
-//! until its record arrives. Pushing copies bytes into a lock-free ring and never blocks; a full
-//! ring drops (and counts) the message.
+//! until its record arrives. A recording starts with the [`RecordingInfo`] and holds a
+//! [`Keyframe`] every [`KEYFRAME_INTERVAL_TICKS`](super::keyframe::KEYFRAME_INTERVAL_TICKS) ticks
+//! (see [`keyframe`](super::keyframe)). Pushing copies bytes into a lock-free ring and never
+//! blocks; a full ring drops (and counts) the message.
 
 use std::io::{Seek, Write};
 use std::path::Path;
@@ -16,8 +18,13 @@ use publishers::recorder::{
 use publishers::topic;
 
 use super::inbox::Inbox;
+use super::keyframe::{
+    INFO_TOPIC, INFO_TYPE_NAME, InfoError, InfoRecord, KEYFRAME_TOPIC, KEYFRAME_TYPE_NAME, Keyframe,
+    RecordingInfo,
+};
 use super::latency::{INPUT_COUNT, INPUTS, Input};
 use super::tick_record::{TICK_TOPIC, TICK_TYPE_NAME, TickRecord};
+use crate::node::ControlNode;
 
 /// Default recorder ring, bytes: at 100 Hz a tick takes a few KiB, so this holds seconds of
 /// ticks while the writer thread (polling every millisecond) is slow.
@@ -32,10 +39,21 @@ pub struct RecorderTopics {
     control_status: TopicId,
     diagnostics: TopicId,
     tick: TopicId,
+    keyframe: TopicId,
+    info: TopicId,
+}
+
+/// Why a control recording could not be started.
+#[derive(Debug, thiserror::Error)]
+pub enum StartError {
+    #[error(transparent)]
+    Recording(#[from] RecordingError),
+    #[error(transparent)]
+    Info(#[from] InfoError),
 }
 
 impl RecorderTopics {
-    /// Registers the input and output topics and `rt/tick` on `writer`.
+    /// Registers the input and output topics, `rt/tick`, `rt/keyframe` and `rt/info` on `writer`.
     pub fn register<W: Write + Seek>(w: &mut RecordingWriter<W>) -> Result<Self, RecordingError> {
         let mut inputs = Vec::with_capacity(INPUT_COUNT);
         for input in INPUTS {
@@ -62,6 +80,12 @@ impl RecorderTopics {
                 TICK_TYPE_NAME,
                 std::mem::size_of::<TickRecord>(),
             )?,
+            keyframe: w.add_topic(
+                KEYFRAME_TOPIC,
+                KEYFRAME_TYPE_NAME,
+                std::mem::size_of::<Keyframe>(),
+            )?,
+            info: w.add_topic(INFO_TOPIC, INFO_TYPE_NAME, std::mem::size_of::<InfoRecord>())?,
         })
     }
 }
@@ -70,25 +94,64 @@ impl RecorderTopics {
 pub struct TickRecorder {
     producer: RecorderProducer,
     topics: RecorderTopics,
+    /// Filled in place for each keyframe, so taking one allocates nothing.
+    keyframe: Box<Keyframe>,
+    /// Keyframes that could not be taken (the state outgrew the record).
+    keyframe_failures: u64,
 }
 
 impl TickRecorder {
-    /// Pushes into `producer`, whose writer registered `topics`.
-    pub fn new(producer: RecorderProducer, topics: RecorderTopics) -> Self {
-        Self { producer, topics }
+    /// Pushes into `producer`, whose writer registered `topics`, starting with `info`.
+    pub fn new(
+        producer: RecorderProducer,
+        topics: RecorderTopics,
+        info: &RecordingInfo,
+    ) -> Result<Self, InfoError> {
+        let record = InfoRecord::encode(info)?;
+        let mut recorder = Self {
+            producer,
+            topics,
+            keyframe: bytemuck::zeroed_box(),
+            keyframe_failures: 0,
+        };
+        recorder
+            .producer
+            .push(topics.info, 0, 0, bytemuck::bytes_of(&*record));
+        Ok(recorder)
     }
 
-    /// Creates the MCAP file at `path`, registers the topics and starts the writer thread with a
-    /// ring of `ring_bytes`. Call it before the real-time setup, so the writer thread does not
-    /// inherit SCHED_FIFO.
+    /// Creates the MCAP file at `path`, registers the topics, starts the writer thread with a
+    /// ring of `ring_bytes` and records `info`. Call it before the real-time setup, so the writer
+    /// thread does not inherit SCHED_FIFO.
     pub fn start(
         path: &Path,
         ring_bytes: usize,
-    ) -> Result<(TickRecorder, RecorderHandle), RecordingError> {
+        info: &RecordingInfo,
+    ) -> Result<(TickRecorder, RecorderHandle), StartError> {
         let mut writer = RecordingWriter::create(path)?;
         let topics = RecorderTopics::register(&mut writer)?;
         let (producer, handle) = Recorder::spawn(writer, ring_bytes)?;
-        Ok((Self::new(producer, topics), handle))
+        Ok((Self::new(producer, topics, info)?, handle))
+    }
+
+    /// Pushes a keyframe of `node` (and the executive's `held` command) before tick `tick`.
+    pub fn push_keyframe(&mut self, tick: u64, release_ns: u64, held: [f64; 4], node: &ControlNode) {
+        match self.keyframe.capture(tick, release_ns, held, node) {
+            Ok(()) => {
+                self.producer.push(
+                    self.topics.keyframe,
+                    release_ns,
+                    tick,
+                    bytemuck::bytes_of(&*self.keyframe),
+                );
+            }
+            Err(_) => self.keyframe_failures += 1,
+        }
+    }
+
+    /// Keyframes that could not be taken.
+    pub fn keyframe_failures(&self) -> u64 {
+        self.keyframe_failures
     }
 
     /// Waits for room instead of dropping when the ring is full (lockstep executives only).

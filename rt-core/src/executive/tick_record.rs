@@ -9,6 +9,7 @@ use crate::nmpc::{FailureKind, NmpcSolution, SolveStatus};
 
 use super::latency::INPUT_COUNT;
 use super::miss_policy::Mode;
+use super::published::DiagnosticsCounts;
 
 /// The recorder topic of tick records.
 pub const TICK_TOPIC: &str = "rt/tick";
@@ -73,6 +74,10 @@ pub struct TickRecord {
     pub sent: u32,
     /// The published command: three wheel rates and the joint rate, rad/s.
     pub command: [f64; 4],
+    /// The executive's counts this tick's diagnostics carry (if it published diagnostics): they
+    /// come from the transport and the clock, not from the node's inputs, so a replay takes them
+    /// from here.
+    pub counts: DiagnosticsCounts,
 }
 
 impl TickRecord {
@@ -81,6 +86,16 @@ impl TickRecord {
             0 => Mode::Normal,
             1 => Mode::Hold,
             _ => Mode::SafeStop,
+        }
+    }
+
+    /// The NMPC budget under which a replay of this tick stops where the recorded solve stopped: a
+    /// solve the wall deadline cut after k interior-point iterations is given exactly k (see
+    /// [`budget`](crate::nmpc::budget)); any other runs unbounded, as lockstep ticks do.
+    pub fn replay_budget(&self) -> crate::nmpc::SolveBudget {
+        crate::nmpc::SolveBudget {
+            max_ipm_iterations: (self.deadline_cut != 0).then_some(self.ipm_iterations),
+            wall: None,
         }
     }
 

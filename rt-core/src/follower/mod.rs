@@ -18,7 +18,7 @@ use publishers::msg::plan::Plan;
 pub use heading::HeadingBlend;
 
 /// The follower's parameters, in nanoseconds and SI units.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FollowerSettings {
     pub dist_tolerance: f64,
     pub angle_tolerance: f64,
@@ -76,7 +76,7 @@ pub struct Target {
 }
 
 /// Pose the follower judges progress by: robot x, y (m), robot yaw θ and camera world yaw ψ_c (rad).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FollowerPose {
     pub x: f64,
     pub y: f64,
@@ -92,9 +92,10 @@ pub struct FollowerEvents {
 }
 
 /// The plan follower's state.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct PlanFollower {
     settings: FollowerSettings,
+    #[serde(with = "crate::node::pod_serde")]
     plan: Plan,
     active: bool,
     index: usize,

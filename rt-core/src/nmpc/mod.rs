@@ -24,4 +24,6 @@ pub use budget::{SolveBudget, WallDeadline};
 pub use limits::Limits;
 pub use qp::CLARABEL_ALLOCATIONS_PER_SOLVE;
 pub use settings::{MAX_OBSTACLES, NmpcError, NmpcSettings};
-pub use sqp::{FailureKind, Nmpc, NmpcInput, NmpcSolution, ObstaclePoint, SolveStatus};
+pub use sqp::{
+    FailureKind, Nmpc, NmpcInput, NmpcSolution, NmpcWarm, NmpcWarmRef, ObstaclePoint, SolveStatus,
+};

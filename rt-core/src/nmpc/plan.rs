@@ -15,7 +15,7 @@ use super::limits::Limits;
 use super::residuals::unwrap_near;
 
 /// A trajectory over the horizon, with preallocated scratch for shifting.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Plan {
     x: Vec<[f64; NX]>,
     u: Vec<[f64; NU]>,
@@ -47,6 +47,13 @@ impl Plan {
             valid: false,
             stale: 0.0,
         }
+    }
+
+    /// Whether `other` has this plan's horizon (so that it can stand in for it).
+    pub fn same_shape(&self, other: &Plan) -> bool {
+        self.x.len() == other.x.len()
+            && self.u.len() == other.u.len()
+            && self.tail.len() == other.tail.len()
     }
 
     /// Whether the plan holds a usable trajectory.

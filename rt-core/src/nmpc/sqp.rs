@@ -32,7 +32,7 @@ use super::residuals::yaw_ramp;
 use super::settings::{MAX_OBSTACLES, NmpcError, NmpcSettings};
 
 /// An obstacle point in the world (odom) frame; moving ones are predicted p + v·k·dt at stage k.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ObstaclePoint {
     /// m.
     pub position: [f64; 2],
@@ -58,7 +58,7 @@ pub struct NmpcInput<'a> {
 }
 
 /// Why a solve fell back to the previous plan.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum FailureKind {
     /// A QP was infeasible, hit `qp_max_iterations`, or failed numerically.
     QpFailed,
@@ -75,7 +75,7 @@ pub enum FailureKind {
 }
 
 /// How a solve ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum SolveStatus {
     /// The KKT value fell below the tolerance.
     Converged,
@@ -86,7 +86,7 @@ pub enum SolveStatus {
 }
 
 /// The result of one solve.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct NmpcSolution {
     /// v_x, v_y (body, m/s), ω_r, ω_c (joint rate relative to the base, rad/s); always finite and
     /// within the limits.
@@ -113,6 +113,26 @@ pub struct Nmpc {
     /// Start the next solve cold even if a plan exists.
     cold_next: bool,
     /// Robot-yaw reference per stage.
+    ramp: Vec<f64>,
+}
+
+/// What an [`Nmpc`] carries from one solve to the next (the warm start), borrowed for a snapshot.
+/// Everything else in it is rebuilt from the settings: the layout, the Clarabel solver (which
+/// keeps no iterate between solves) and the QP values (refilled before every QP).
+#[derive(serde::Serialize)]
+pub struct NmpcWarmRef<'a> {
+    plan: &'a Plan,
+    work: &'a Plan,
+    cold_next: bool,
+    ramp: &'a [f64],
+}
+
+/// An owned [`NmpcWarmRef`], read back from a snapshot.
+#[derive(serde::Deserialize)]
+pub struct NmpcWarm {
+    plan: Plan,
+    work: Plan,
+    cold_next: bool,
     ramp: Vec<f64>,
 }
 
@@ -201,6 +221,42 @@ impl Nmpc {
             cold_next: false,
             ramp: vec![0.0; n + 1],
         })
+    }
+
+    /// The state carried between solves, for a snapshot.
+    pub fn warm_state(&self) -> NmpcWarmRef<'_> {
+        // Exhaustive, so that a new field must be sorted into "carried" or "rebuilt" here.
+        let Nmpc {
+            settings: _,
+            layout: _,
+            data: _,
+            qp: _,
+            plan,
+            work,
+            cold_next,
+            ramp,
+        } = self;
+        NmpcWarmRef {
+            plan,
+            work,
+            cold_next: *cold_next,
+            ramp,
+        }
+    }
+
+    /// Takes back a [`warm_state`](Self::warm_state) of an NMPC with the same settings; `false`
+    /// (and nothing changed) if its horizon differs.
+    pub fn restore_warm_state(&mut self, warm: NmpcWarm) -> bool {
+        let fits = warm.plan.same_shape(&self.plan)
+            && warm.work.same_shape(&self.work)
+            && warm.ramp.len() == self.ramp.len();
+        if fits {
+            self.plan = warm.plan;
+            self.work = warm.work;
+            self.cold_next = warm.cold_next;
+            self.ramp = warm.ramp;
+        }
+        fits
     }
 
     /// The settings this NMPC runs with.

@@ -5,6 +5,8 @@
 //! this same code.
 
 pub mod inputs;
+pub mod pod_serde;
+pub mod snapshot;
 pub mod watchdog;
 
 use nalgebra::Vector3;
@@ -43,7 +45,7 @@ pub enum ControlNodeError {
 const DIAGNOSTICS_PERIOD_NS: u64 = 1_000_000_000;
 
 /// Cumulative counters of the node since it started.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct ControlCounters {
     /// Measurements and latched messages handed in.
     pub received: u64,
@@ -74,7 +76,7 @@ pub struct ControlOutputs {
 }
 
 /// An owned copy of an [`NmpcInput`].
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct NmpcInputCopy {
     pub state: [f64; 4],
     pub goal: [f64; 2],

@@ -15,7 +15,7 @@ pub enum Watched {
 const WATCHED: usize = 5;
 
 /// Newest accepted stamp of each watched stream, and the largest age each may have.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Watchdog {
     max_age_ns: [u64; WATCHED],
     last_ns: [Option<u64>; WATCHED],

@@ -28,3 +28,19 @@ fn changed_values_round_trip_exactly() {
     assert_eq!(reloaded.nmpc.q_x.to_bits(), config.nmpc.q_x.to_bits());
     assert_eq!(reloaded, config);
 }
+
+#[test]
+fn from_resolved_toml_gives_back_the_configuration_and_names_the_source_in_errors() {
+    let mut config = Config::default_for(Scenario::OcNc);
+    config.nmpc.q_x = 0.1 + 0.2;
+    let text = config.to_toml_string();
+    let loaded = Config::from_resolved_toml("control.mcap rt/info", &text).unwrap();
+    assert_eq!(loaded, config);
+    assert_eq!(loaded.nmpc.q_x.to_bits(), config.nmpc.q_x.to_bits());
+
+    let broken = text.replacen("q_x = ", "q_x = -", 1);
+    let err = Config::from_resolved_toml("control.mcap rt/info", &broken).unwrap_err();
+    let line = err.to_string();
+    assert!(line.starts_with("control.mcap rt/info:"), "{line}");
+    assert!(line.contains("q_x"), "{line}");
+}
