@@ -46,6 +46,7 @@ fn a_control_step_allocates_only_inside_clarabel() {
         let budget = SolveBudget {
             max_ipm_iterations: None,
             wall: None,
+            replays_deadline: false,
         };
         for _ in 0..200 {
             lp.tick(&budget);

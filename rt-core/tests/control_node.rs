@@ -13,6 +13,7 @@ const TICK: u64 = 10_000_000;
 const UNLIMITED: SolveBudget = SolveBudget {
     max_ipm_iterations: None,
     wall: None,
+    replays_deadline: false,
 };
 
 fn all_valid(o: &ControlOutputs) {

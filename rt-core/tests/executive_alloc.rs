@@ -34,11 +34,11 @@ use model::config::Config;
 use publishers::transport::ipc::IpcTransport;
 use publishers::transport::local::LocalTransport;
 use publishers::transport::{RunId, Transport};
+use rt_core::executive::keyframe::KEYFRAME_TOPIC;
 use rt_core::executive::{
     ControlLoop, DEFAULT_RING_BYTES, RecordedClock, RecordingInfo, RtAllocCounts, RtAllocator,
     RunLimit, TickHook, TickRecord, TickRecorder, TickStart, WARM_UP_TICKS, current_thread_counts,
 };
-use rt_core::executive::keyframe::KEYFRAME_TOPIC;
 use rt_core::nmpc::CLARABEL_ALLOCATIONS_PER_SOLVE;
 use rt_core::node::ControlNode;
 

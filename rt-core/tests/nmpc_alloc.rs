@@ -132,10 +132,12 @@ fn solve_allocates_only_what_clarabel_does() {
                     now_ns: fake_now,
                     deadline_ns: NOW.with(|c| c.get()) + 3,
                 }),
+                replays_deadline: false,
             },
             70 => SolveBudget {
                 max_ipm_iterations: Some(2),
                 wall: None,
+                replays_deadline: false,
             },
             _ => SolveBudget::default(),
         };

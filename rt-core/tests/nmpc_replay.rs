@@ -37,6 +37,7 @@ fn deadline_after(calls: u64) -> SolveBudget {
             now_ns: fake_now,
             deadline_ns: NOW.with(|c| c.get()) + calls,
         }),
+        replays_deadline: false,
     }
 }
 
@@ -150,6 +151,7 @@ fn a_deadline_mid_solve_falls_back_and_replays_bit_for_bit() {
                 break;
             };
             fired += 1;
+            assert!(real.deadline_cut, "a deadline stop must be flagged as one");
             let expected = if warm == 0 {
                 FailureKind::NoPreviousPlan
             } else {
@@ -170,6 +172,7 @@ fn a_deadline_mid_solve_falls_back_and_replays_bit_for_bit() {
             let replay_budget = SolveBudget {
                 max_ipm_iterations: Some(real.ipm_iterations),
                 wall: None,
+                replays_deadline: false,
             };
             let (replay, replay_prints) = with_cut(warm, || replay_budget, 3);
             let replay_kind = if warm == 0 {

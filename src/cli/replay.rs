@@ -225,7 +225,8 @@ fn replay_run(args: &Args) -> Result<ExitCode, Failure> {
             .map_err(|e| Failure::Runtime(e.to_string()))
             .and_then(|j| writeln!(out, "{j}").map_err(|e| Failure::Runtime(e.to_string())))
     } else if !failed {
-        writeln!(out, "replayed {ticks} ticks: bit-identical").map_err(|e| Failure::Runtime(e.to_string()))
+        writeln!(out, "replayed {ticks} ticks: bit-identical")
+            .map_err(|e| Failure::Runtime(e.to_string()))
     } else {
         Ok(())
     };
@@ -247,9 +248,9 @@ fn classify(name: &str, e: ReplayError) -> Failure {
         | ReplayError::Config(_)
         | ReplayError::Node(_)
         | ReplayError::NoKeyframes => Failure::BadInput(line),
-        ReplayError::Snapshot { .. } | ReplayError::Malformed(_) | ReplayError::Incomplete { .. } => {
-            Failure::Runtime(line)
-        }
+        ReplayError::Snapshot { .. }
+        | ReplayError::Malformed(_)
+        | ReplayError::Incomplete { .. } => Failure::Runtime(line),
     }
 }
 
@@ -261,11 +262,7 @@ fn say_outcome(
     seconds: &dyn Fn(u64) -> f64,
     several: bool,
 ) {
-    let from = format!(
-        "from tick {} ({:.3} s)",
-        o.start_tick,
-        seconds(o.start_ns)
-    );
+    let from = format!("from tick {} ({:.3} s)", o.start_tick, seconds(o.start_ns));
     if let Some(d) = &o.divergence {
         say(&format!(
             "{name}: first divergence at tick {} ({:.3} s), replayed {} ticks {from}: {} {}: \

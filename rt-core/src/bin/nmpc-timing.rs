@@ -104,6 +104,7 @@ fn run(scenario: Scenario, o: &Options) -> Result<VariantResult, String> {
     let budget = SolveBudget {
         max_ipm_iterations: None,
         wall: None,
+        replays_deadline: false,
     };
     let (mut nmpc, mut step) = (Vec::with_capacity(ticks), Vec::with_capacity(ticks));
     let (mut sqp_sum, mut max_sqp, mut ipm_sum, mut max_ipm) = (0u64, 0u32, 0u64, 0u32);

@@ -2,7 +2,10 @@
 
 /// Up to `C` items, oldest first; pushing onto a full ring evicts the oldest.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(bound(serialize = "T: serde::Serialize", deserialize = "T: serde::Deserialize<'de>"))]
+#[serde(bound(
+    serialize = "T: serde::Serialize",
+    deserialize = "T: serde::Deserialize<'de>"
+))]
 pub struct Ring<T: Copy, const C: usize> {
     #[serde(with = "serde_big_array::BigArray")]
     buf: [T; C],

@@ -357,6 +357,7 @@ impl<Tr: Transport> ControlLoop<Tr> {
                     now_ns: clock::now_ns,
                     deadline_ns,
                 }),
+                replays_deadline: false,
             },
             TickTime::Simulated(_) => SolveBudget::default(),
         };

@@ -33,11 +33,11 @@ pub use control_loop::{
     ControlLoop, LoopCounters, LoopSettings, RT_ARENA_BYTES, RunLimit, RunReport, WARM_UP_TICKS,
 };
 pub use hook::{NoHook, TickHook, TickStart};
+pub use keyframe::{KEYFRAME_INTERVAL_TICKS, Keyframe, RecordedClock, RecordingInfo};
 pub use latency::{INPUTS, Input, LatencyBook};
 pub use miss_policy::{MissPolicy, Mode};
 pub use output_hash::OutputHash;
 pub use privileges::{Grants, Privilege, RtSetup};
-pub use keyframe::{KEYFRAME_INTERVAL_TICKS, Keyframe, RecordedClock, RecordingInfo};
 pub use recording::{DEFAULT_RING_BYTES, RecorderTopics, StartError, TickRecorder};
 pub use report::{LATENCY_JSON, LatencyReport, hgrm_file_name, write_reports};
 pub use rt_alloc::{

@@ -19,8 +19,8 @@ use publishers::topic;
 
 use super::inbox::Inbox;
 use super::keyframe::{
-    INFO_TOPIC, INFO_TYPE_NAME, InfoError, InfoRecord, KEYFRAME_TOPIC, KEYFRAME_TYPE_NAME, Keyframe,
-    RecordingInfo,
+    INFO_TOPIC, INFO_TYPE_NAME, InfoError, InfoRecord, KEYFRAME_TOPIC, KEYFRAME_TYPE_NAME,
+    Keyframe, RecordingInfo,
 };
 use super::latency::{INPUT_COUNT, INPUTS, Input};
 use super::tick_record::{TICK_TOPIC, TICK_TYPE_NAME, TickRecord};
@@ -85,7 +85,11 @@ impl RecorderTopics {
                 KEYFRAME_TYPE_NAME,
                 std::mem::size_of::<Keyframe>(),
             )?,
-            info: w.add_topic(INFO_TOPIC, INFO_TYPE_NAME, std::mem::size_of::<InfoRecord>())?,
+            info: w.add_topic(
+                INFO_TOPIC,
+                INFO_TYPE_NAME,
+                std::mem::size_of::<InfoRecord>(),
+            )?,
         })
     }
 }
@@ -135,7 +139,13 @@ impl TickRecorder {
     }
 
     /// Pushes a keyframe of `node` (and the executive's `held` command) before tick `tick`.
-    pub fn push_keyframe(&mut self, tick: u64, release_ns: u64, held: [f64; 4], node: &ControlNode) {
+    pub fn push_keyframe(
+        &mut self,
+        tick: u64,
+        release_ns: u64,
+        held: [f64; 4],
+        node: &ControlNode,
+    ) {
         match self.keyframe.capture(tick, release_ns, held, node) {
             Ok(()) => {
                 self.producer.push(

@@ -90,12 +90,15 @@ impl TickRecord {
     }
 
     /// The NMPC budget under which a replay of this tick stops where the recorded solve stopped: a
-    /// solve the wall deadline cut after k interior-point iterations is given exactly k (see
-    /// [`budget`](crate::nmpc::budget)); any other runs unbounded, as lockstep ticks do.
+    /// solve the wall deadline cut after k interior-point iterations is given exactly k, reported
+    /// as the deadline's stop (see [`budget`](crate::nmpc::budget)); any other runs unbounded, as
+    /// lockstep ticks do.
     pub fn replay_budget(&self) -> crate::nmpc::SolveBudget {
+        let cut = self.deadline_cut != 0;
         crate::nmpc::SolveBudget {
-            max_ipm_iterations: (self.deadline_cut != 0).then_some(self.ipm_iterations),
+            max_ipm_iterations: cut.then_some(self.ipm_iterations),
             wall: None,
+            replays_deadline: cut,
         }
     }
 
@@ -121,6 +124,6 @@ impl TickRecord {
                     }
             }
         };
-        self.deadline_cut = u32::from(s.status == SolveStatus::Fallback(FailureKind::Deadline));
+        self.deadline_cut = u32::from(s.deadline_cut);
     }
 }

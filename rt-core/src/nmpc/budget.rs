@@ -29,6 +29,10 @@ pub struct SolveBudget {
     pub max_ipm_iterations: Option<u32>,
     /// Wall-clock deadline.
     pub wall: Option<WallDeadline>,
+    /// The iteration budget replays a solve the wall deadline cut: a stop at the budget is
+    /// reported as that deadline's (`FailureKind::Deadline`, `deadline_cut`), so that the replayed
+    /// solution is bit-identical to the recorded one, status included.
+    pub replays_deadline: bool,
 }
 
 impl SolveBudget {
@@ -36,6 +40,7 @@ impl SolveBudget {
     pub const UNLIMITED: SolveBudget = SolveBudget {
         max_ipm_iterations: None,
         wall: None,
+        replays_deadline: false,
     };
 }
 

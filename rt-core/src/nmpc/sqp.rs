@@ -98,6 +98,9 @@ pub struct NmpcSolution {
     pub ipm_iterations: u32,
     /// KKT value of the last completed SQP iteration (0 if none completed); finite, ≥ 0.
     pub kkt: f64,
+    /// The wall deadline stopped the solve. The status does not always say so: without a previous
+    /// plan a stopped solve reports `NoPreviousPlan`.
+    pub deadline_cut: bool,
 }
 
 /// The camera-heading NMPC.
@@ -322,6 +325,11 @@ impl Nmpc {
             q_obs: input.q_obs,
         };
 
+        let budget_stop = if budget.replays_deadline {
+            FailureKind::Deadline
+        } else {
+            FailureKind::IpmIterationBudget
+        };
         let (mut sqp, mut ipm, mut kkt) = (0u32, 0u32, 0.0);
         let mut status = SolveStatus::SqpIterationCap;
         for _ in 0..self.settings.max_sqp_iterations() {
@@ -333,7 +341,7 @@ impl Nmpc {
             let remaining = match budget.max_ipm_iterations {
                 Some(total) => match total.saturating_sub(ipm) {
                     0 => {
-                        return self.stopped(FailureKind::IpmIterationBudget, sqp, sqp, ipm, kkt);
+                        return self.stopped(budget_stop, sqp, sqp, ipm, kkt);
                     }
                     r => Some(r),
                 },
@@ -348,7 +356,7 @@ impl Nmpc {
                     return self.stopped(FailureKind::Deadline, sqp, sqp - 1, ipm, kkt);
                 }
                 QpStatus::Stopped(Stop::IpmBudget) => {
-                    return self.stopped(FailureKind::IpmIterationBudget, sqp, sqp - 1, ipm, kkt);
+                    return self.stopped(budget_stop, sqp, sqp - 1, ipm, kkt);
                 }
                 QpStatus::Failed(_) => return self.failed_qp(sqp, ipm, kkt),
             }
@@ -374,6 +382,7 @@ impl Nmpc {
             sqp_iterations: sqp,
             ipm_iterations: ipm,
             kkt,
+            deadline_cut: false,
         }
     }
 
@@ -427,7 +436,8 @@ impl Nmpc {
         ipm: u32,
         kkt: f64,
     ) -> NmpcSolution {
-        let solution = self.fallback(kind, started, ipm, kkt);
+        let mut solution = self.fallback(kind, started, ipm, kkt);
+        solution.deadline_cut = kind == FailureKind::Deadline;
         if completed > 0 {
             std::mem::swap(&mut self.plan, &mut self.work);
             self.plan.mark_solved();
@@ -455,6 +465,7 @@ impl Nmpc {
             sqp_iterations: sqp,
             ipm_iterations: ipm,
             kkt,
+            deadline_cut: false,
         }
     }
 }

@@ -27,7 +27,7 @@ use crate::executive::keyframe::{
     BuildId, InfoError, KEYFRAME_CAPACITY, KEYFRAME_TOPIC, RecordingInfo,
 };
 use crate::executive::published::{Published, publishable};
-use crate::executive::tick_record::{SOLVE_FALLBACK, TICK_TOPIC, TickRecord};
+use crate::executive::tick_record::{TICK_TOPIC, TickRecord};
 use crate::node::ControlNode;
 use crate::node::snapshot::SnapshotError;
 use fields::{FieldDiff, Fields, first_difference};
@@ -165,10 +165,9 @@ pub fn replay(
         };
         let at = tick.record.tick;
         if let Some(k) = &tick.keyframe {
-            let bytes = k.state_bytes().ok_or_else(|| ReplayError::Malformed(format!(
-                "keyframe of tick {at} claims {} bytes",
-                k.len
-            )))?;
+            let bytes = k.state_bytes().ok_or_else(|| {
+                ReplayError::Malformed(format!("keyframe of tick {at} claims {} bytes", k.len))
+            })?;
             if !started && at == start_tick {
                 node.restore_state(bytes)
                     .map_err(|source| ReplayError::Snapshot { tick: at, source })?;
@@ -253,7 +252,13 @@ fn compare<T: Fields>(
     recorded: Option<&T>,
     replayed: Option<&T>,
 ) -> Option<(&'static str, FieldDiff)> {
-    let shown = |m: Option<&T>| if m.is_some() { "published" } else { "not published" };
+    let shown = |m: Option<&T>| {
+        if m.is_some() {
+            "published"
+        } else {
+            "not published"
+        }
+    };
     match (recorded, replayed) {
         (Some(a), Some(b)) => first_difference(a, b).map(|d| (topic, d)),
         (None, None) => None,
@@ -268,22 +273,15 @@ fn compare<T: Fields>(
     }
 }
 
-/// The NMPC's iteration counts and how it ended, as the tick record has them. A solve the wall
-/// deadline cut is replayed under an iteration budget, so it ends as a budget stop there.
+/// The NMPC's iteration counts and how it ended, as the tick record has them.
 fn solve_difference(r: &TickRecord, out: &crate::node::ControlOutputs) -> Option<FieldDiff> {
     let mut replayed: TickRecord = bytemuck::Zeroable::zeroed();
     replayed.set_solve(out.solve.as_ref());
-    let deadline = SOLVE_FALLBACK + 1;
-    let budget = SOLVE_FALLBACK + 2;
-    let recorded_status = if r.solve_status == deadline {
-        budget
-    } else {
-        r.solve_status
-    };
     let checks = [
-        ("solve_status", recorded_status, replayed.solve_status),
+        ("solve_status", r.solve_status, replayed.solve_status),
         ("sqp_iterations", r.sqp_iterations, replayed.sqp_iterations),
         ("ipm_iterations", r.ipm_iterations, replayed.ipm_iterations),
+        ("deadline_cut", r.deadline_cut, replayed.deadline_cut),
     ];
     checks
         .iter()
@@ -317,8 +315,16 @@ fn keyframe_difference(
         .position(|(a, b)| a != b)
         .unwrap_or(recorded.len().min(replayed.len()));
     Some(FieldDiff {
-        field: format!("state byte {at} (of {} recorded, {} replayed)", recorded.len(), replayed.len()),
-        recorded: recorded.get(at).map_or("end".into(), |b| format!("0x{b:02x}")),
-        replayed: replayed.get(at).map_or("end".into(), |b| format!("0x{b:02x}")),
+        field: format!(
+            "state byte {at} (of {} recorded, {} replayed)",
+            recorded.len(),
+            replayed.len()
+        ),
+        recorded: recorded
+            .get(at)
+            .map_or("end".into(), |b| format!("0x{b:02x}")),
+        replayed: replayed
+            .get(at)
+            .map_or("end".into(), |b| format!("0x{b:02x}")),
     })
 }

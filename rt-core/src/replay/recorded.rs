@@ -156,7 +156,9 @@ impl<'a> Ticks<'a> {
         let o = &mut tick.outputs;
         if t == KEYFRAME_TOPIC {
             if m.payload.len() != std::mem::size_of::<Keyframe>() {
-                return Err(ReplayError::Malformed("rt/keyframe has the wrong size".into()));
+                return Err(ReplayError::Malformed(
+                    "rt/keyframe has the wrong size".into(),
+                ));
             }
             let mut k: Box<Keyframe> = bytemuck::zeroed_box();
             bytemuck::bytes_of_mut(&mut *k).copy_from_slice(&m.payload);
