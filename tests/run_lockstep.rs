@@ -187,6 +187,26 @@ fn rt_core_killed_in_lockstep_the_watchdog_stops_the_robot_and_the_restart_drive
         "did not move again within 5 s of the restart"
     );
     assert!(dir.join("control.1.json").is_file());
+
+    // Both incarnations replay: the killed one up to its last complete tick (SIGKILL leaves no
+    // footer), the restarted one in full from its own first keyframe.
+    let out = Command::new(swivel())
+        .args(["replay", "--json"])
+        .arg(&dir)
+        .output()
+        .expect("run swivel replay");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(r["identical"], true, "{r}");
+    let files = r["files"].as_array().unwrap();
+    assert_eq!(files.len(), 2, "{r}");
+    assert_eq!(files[0]["end"], "truncated", "{r}");
+    assert_eq!(files[1]["end"], "complete", "{r}");
+    assert_eq!(files[1]["incarnation"], 1);
+    assert!(files[0]["ticks"].as_u64().unwrap() > 100, "{r}");
+    assert!(files[1]["ticks"].as_u64().unwrap() > 1000, "{r}");
+    assert!(stderr.contains("truncated at byte"), "{stderr}");
 }
 
 #[test]

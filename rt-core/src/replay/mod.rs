@@ -24,7 +24,7 @@ use publishers::recorder::RecordedMessage;
 use publishers::topic;
 
 use crate::executive::keyframe::{
-    BuildId, InfoError, KEYFRAME_CAPACITY, KEYFRAME_TOPIC, RecordingInfo,
+    BuildId, INFO_TOPIC, InfoError, KEYFRAME_CAPACITY, KEYFRAME_TOPIC, RecordingInfo,
 };
 use crate::executive::published::{Published, publishable};
 use crate::executive::tick_record::{TICK_TOPIC, TickRecord};
@@ -99,13 +99,13 @@ pub struct ReplayOutcome {
 
 /// The recording's info, from its first messages.
 pub fn recording_info(messages: &[RecordedMessage]) -> Result<RecordingInfo, ReplayError> {
-    for item in Ticks::new(messages) {
-        if let Item::Info(info) = item? {
-            return Ok(info.decode()?);
-        }
-        break;
+    // The recorder pushes the info before anything else.
+    let first = messages.first().filter(|m| m.topic == INFO_TOPIC);
+    match first.map(|m| Ticks::new(std::slice::from_ref(m)).next()) {
+        Some(Some(Ok(Item::Info(info)))) => Ok(info.decode()?),
+        Some(Some(Err(e))) => Err(e),
+        _ => Err(ReplayError::NoInfo),
     }
-    Err(ReplayError::NoInfo)
 }
 
 /// The release time of the recording's first keyframe (its tick 0), ns.
