@@ -338,7 +338,7 @@ impl<Tr: Transport> ControlLoop<Tr> {
     fn tick(&mut self, start: &TickStart, time: TickTime) -> TickRecord {
         let mode = self.policy.mode();
         let mut record = TickRecord::zeroed_for(start, mode, self.policy.consecutive_misses());
-        if start.tick % self.keyframe_interval == 0
+        if start.tick.is_multiple_of(self.keyframe_interval)
             && let Some(r) = &mut self.recorder
         {
             r.push_keyframe(start.tick, start.release_ns, self.held, &self.node);
