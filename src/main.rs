@@ -4,6 +4,7 @@
 
 mod cli;
 mod evaluation;
+mod foxglove;
 mod lockstep;
 mod supervisor;
 

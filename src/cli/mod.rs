@@ -2,6 +2,7 @@
 
 mod check;
 mod explore;
+mod export;
 mod report;
 mod run;
 mod scene;
@@ -32,6 +33,7 @@ struct Cli {
 enum Command {
     Explore(explore::Args),
     Run(run::Args),
+    Export(export::Args),
     Sweep(sweep::Args),
     Report(report::Args),
     Check(check::Args),
@@ -41,6 +43,7 @@ pub fn run() -> ExitCode {
     match Cli::parse().command {
         Command::Explore(args) => explore::run(&args),
         Command::Run(args) => run::run(&args),
+        Command::Export(args) => export::run(&args),
         Command::Sweep(args) => sweep::run(&args),
         Command::Report(args) => report::run(&args),
         Command::Check(args) => check::run(&args),
