@@ -14,8 +14,13 @@ use std::sync::OnceLock;
 
 use base64::Engine as _;
 use base64::engine::general_purpose::STANDARD as BASE64;
+use bytemuck::Zeroable;
+use publishers::msg::ground_truth::GroundTruth;
+use publishers::msg::plan::Plan;
+use publishers::msg::scan::Scan;
 use publishers::msg::state::State;
-use publishers::recorder::{Recording, RecordingEnd};
+use publishers::recorder::{Recording, RecordingEnd, RecordingWriter};
+use publishers::{Header, topic};
 use serde_json::Value;
 
 fn swivel(args: &[&str]) -> Output {
@@ -383,4 +388,138 @@ fn a_directory_without_a_recording_is_exit_2() {
         assert!(err.starts_with("swivel export: "), "{err}");
         assert!(!empty.join("foxglove.mcap").exists());
     }
+}
+
+#[test]
+fn the_export_never_overwrites_a_recording() {
+    let dir = damaged_copy("overwrite", |_| {});
+    let recording = dir.join("control.mcap");
+    let before = std::fs::read(&recording).unwrap();
+    let out = swivel(&["export", s(&dir), "--out", s(&recording)]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert_eq!(stderr(&out).lines().count(), 1, "{}", stderr(&out));
+    assert!(std::fs::read(&recording).unwrap() == before);
+}
+
+/// Writes `messages` into the recording `dir/name` under their topics.
+fn write_recording(
+    dir: &Path,
+    name: &str,
+    write: impl FnOnce(&mut RecordingWriter<std::io::BufWriter<std::fs::File>>),
+) {
+    let mut w = RecordingWriter::create(dir.join(name)).unwrap();
+    write(&mut w);
+    w.finish().unwrap();
+}
+
+fn header(stamp_ns: u64, seq: u64) -> Header {
+    Header { stamp_ns, seq }
+}
+
+#[test]
+fn scans_ground_truth_and_restarts_come_from_the_simulator_and_the_planner() {
+    let dir = scratch("synthetic");
+    let scan = |k: u64| {
+        let mut s = Scan::zeroed();
+        s.header = header(100_000_000 * k, k);
+        s.angle_min = -std::f64::consts::PI;
+        s.angle_increment = std::f64::consts::TAU / 360.0;
+        s.range_min = 0.1;
+        s.range_max = 50.0;
+        s.count = 360;
+        for (i, r) in s.ranges.iter_mut().enumerate() {
+            *r = if i == 0 {
+                f64::INFINITY
+            } else {
+                1.0 + k as f64
+            };
+        }
+        s
+    };
+    let truth = |k: u64| {
+        let mut g = GroundTruth::zeroed();
+        g.header = header(10_000_000 * k, k);
+        g.pose = [k as f64, -(k as f64), 0.1 * k as f64];
+        g
+    };
+    let plan = |k: u64| {
+        let mut p = Plan::zeroed();
+        p.header = header(50_000_000 * k, k);
+        p.plan_id = k;
+        p.count = 1;
+        p.waypoints[0].position = [k as f64, 0.0];
+        p
+    };
+    write_recording(&dir, "sim.mcap", |w| {
+        let (t, sc) = (
+            w.add_message_topic(&topic::GROUND_TRUTH).unwrap(),
+            w.add_message_topic(&topic::SCAN).unwrap(),
+        );
+        for k in 1..=3 {
+            w.write_message(t, &truth(k)).unwrap();
+        }
+        for k in 1..=2 {
+            w.write_message(sc, &scan(k)).unwrap();
+        }
+    });
+    // The simulator's restart: its recording continues in sim.1.mcap.
+    write_recording(&dir, "sim.1.mcap", |w| {
+        let (t, sc) = (
+            w.add_message_topic(&topic::GROUND_TRUTH).unwrap(),
+            w.add_message_topic(&topic::SCAN).unwrap(),
+        );
+        for k in 4..=5 {
+            w.write_message(t, &truth(k)).unwrap();
+        }
+        w.write_message(sc, &scan(3)).unwrap();
+    });
+    // Plans as published (planner) win over plans as consumed (control).
+    write_recording(&dir, "planner.mcap", |w| {
+        let p = w.add_message_topic(&topic::PLAN).unwrap();
+        w.write_message(p, &plan(1)).unwrap();
+    });
+    write_recording(&dir, "control.mcap", |w| {
+        let p = w.add_message_topic(&topic::PLAN).unwrap();
+        for k in 1..=2 {
+            w.write_message(p, &plan(k)).unwrap();
+        }
+    });
+
+    let out = swivel(&["export", s(&dir)]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let export = read_export(&dir.join("foxglove.mcap"));
+    assert_eq!(
+        export
+            .messages
+            .keys()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+        ["/ground_truth/pose", "/plan", "/scan", "/tf"]
+    );
+    for (topic, (_, schema)) in &export.schemas {
+        for (_, m) in &export.messages[topic] {
+            conform::check(schema, m).unwrap_or_else(|e| panic!("{topic}: {e}"));
+        }
+    }
+    assert_eq!(export.count("/ground_truth/pose"), 5);
+    assert_eq!(export.count("/tf"), 10);
+    assert_eq!(export.count("/plan"), 1);
+    let scans = &export.messages["/scan"];
+    assert_eq!(scans.len(), 3);
+    assert_eq!(export.schemas["/scan"].0, "foxglove.LaserScan");
+    let last = &scans[2].1;
+    assert_eq!(last["frame_id"], "base_link");
+    assert_eq!(last["ranges"][0], 0.0, "no return is written as 0");
+    assert_eq!(last["ranges"][1], 4.0);
+    assert_eq!(last["start_angle"], -std::f64::consts::PI);
+    let truth_last = &export.messages["/ground_truth/pose"][4].1;
+    assert_eq!(truth_last["pose"]["position"]["x"], 5.0);
+    let tf_children: Vec<&str> = export.messages["/tf"][..2]
+        .iter()
+        .map(|(_, m)| m["child_frame_id"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        tf_children,
+        ["ground_truth/base_link", "ground_truth/camera"]
+    );
 }

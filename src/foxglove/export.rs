@@ -48,6 +48,8 @@ pub enum ExportError {
     NotADirectory(PathBuf),
     #[error("{}: no recording (control.mcap, sim.mcap or planner.mcap)", .0.display())]
     NoRecording(PathBuf),
+    #[error("{}: is one of the run's recordings; choose another --out", .0.display())]
+    WouldOverwrite(PathBuf),
     #[error("{}: {source}", path.display())]
     Io {
         path: PathBuf,
@@ -65,7 +67,9 @@ impl ExportError {
     pub fn is_bad_input(&self) -> bool {
         matches!(
             self,
-            ExportError::NotADirectory(_) | ExportError::NoRecording(_)
+            ExportError::NotADirectory(_)
+                | ExportError::NoRecording(_)
+                | ExportError::WouldOverwrite(_)
         )
     }
 }
@@ -153,10 +157,21 @@ pub fn export_run(dir: &Path, out: Option<&Path>) -> Result<ExportReport, Export
     if files.is_empty() {
         return Err(ExportError::NoRecording(dir.to_path_buf()));
     }
+    let out = out.map_or_else(|| dir.join(DEFAULT_FILE), Path::to_path_buf);
+    if let Ok(target) = out.canonicalize()
+        && files
+            .iter()
+            .any(|f| f.path.canonicalize().is_ok_and(|p| p == target))
+    {
+        return Err(ExportError::WouldOverwrite(out));
+    }
     let sources = Sources::read(&files, &READ_TOPICS);
     let mut warnings = sources.warnings.clone();
     let mut skipped = Skipped::new();
     let mut channels = recorded_channels(dir, &sources, &mut skipped, &mut warnings);
+    // The converted channels hold all that is needed of the recordings from here on.
+    let source_reports = sources.reports.clone();
+    drop(sources);
     for (topic, n) in skipped {
         warnings.push(format!(
             "{n} recorded `{topic}` messages are not swivel's {} or fail its validation; left out",
@@ -170,7 +185,6 @@ pub fn export_run(dir: &Path, out: Option<&Path>) -> Result<ExportReport, Export
     channels.extend(run_file_channels(dir, first, last, &mut warnings));
     channels.retain(|c| !c.messages.is_empty());
 
-    let out = out.map_or_else(|| dir.join(DEFAULT_FILE), Path::to_path_buf);
     let bytes = write_mcap(&out, &channels)?;
     Ok(ExportReport {
         out,
@@ -185,7 +199,7 @@ pub fn export_run(dir: &Path, out: Option<&Path>) -> Result<ExportReport, Export
                 source: c.source.clone(),
             })
             .collect(),
-        sources: sources.reports,
+        sources: source_reports,
         warnings,
     })
 }
@@ -196,7 +210,7 @@ const SIM: &[&str] = &["sim"];
 const PLANNER_THEN_CONTROL: &[&str] = &["planner", "control"];
 const CONTROL_THEN_SIM: &[&str] = &["control", "sim"];
 
-/// The stem that `messages` (non-empty) came from, for the report.
+/// Which stem of `stems` a channel's `topic` is taken from, for the report.
 fn source_of(stems: &[&str], sources: &Sources, topic: &str) -> String {
     let stem = stems
         .iter()
