@@ -2,6 +2,7 @@
 
 mod check;
 mod explore;
+mod export;
 mod replay;
 mod report;
 mod run;
@@ -34,6 +35,7 @@ enum Command {
     Explore(explore::Args),
     Run(run::Args),
     Replay(replay::Args),
+    Export(export::Args),
     Sweep(sweep::Args),
     Report(report::Args),
     Check(check::Args),
@@ -44,6 +46,7 @@ pub fn run() -> ExitCode {
         Command::Explore(args) => explore::run(&args),
         Command::Run(args) => run::run(&args),
         Command::Replay(args) => replay::run(&args),
+        Command::Export(args) => export::run(&args),
         Command::Sweep(args) => sweep::run(&args),
         Command::Report(args) => report::run(&args),
         Command::Check(args) => check::run(&args),
