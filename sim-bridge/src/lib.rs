@@ -13,6 +13,8 @@
 //! - [`movers`]: moving obstacles (people and carts) declared by the world
 //! - [`cast`]: exact grid ray casting accelerated by a clearance field, plus the movers
 //! - [`ground_truth`]: the TUM trajectory writer
+//! - [`recording`]: what `sim.mcap` holds, with the per-topic switch
+//! - [`replay`]: a recording's sensor messages as a schedule to publish again (the sensor player)
 //!
 //! Geometry inside the simulator is glam's `DVec2`; messages carry plain arrays.
 
@@ -23,6 +25,8 @@ pub mod movers;
 pub mod node;
 pub mod plant;
 pub mod process;
+pub mod recording;
+pub mod replay;
 mod rng;
 pub mod sensors;
 pub mod texture;

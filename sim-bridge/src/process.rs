@@ -1,6 +1,7 @@
 //! The simulation node with its ports on a [`Transport`]: each step takes the newest motor command,
-//! advances the node by 1 ms and publishes what its sensors produce, so the same code runs in the
-//! in-process lockstep executive and in the sim-bridge process.
+//! advances the node by 1 ms and publishes what its sensors produce (and records both, with a
+//! [`SimRecorder`]), so the same code runs in the in-process lockstep executive and in the
+//! sim-bridge process.
 
 use publishers::msg::camera::CameraFrame;
 use publishers::msg::control::MotorCommand;
@@ -12,6 +13,8 @@ use publishers::topic;
 use publishers::transport::{Publisher, Subscriber, Transport, TransportError};
 use thiserror::Error;
 
+use crate::recording::{SimRecorder, SimTopic};
+use crate::replay::Due;
 use crate::{SimNode, StepError};
 
 /// A step that could not be taken or published.
@@ -49,6 +52,31 @@ impl<Tr: Transport> SimPorts<Tr> {
             commands: tr.subscriber(topic::CMD_MOTORS)?,
         })
     }
+
+    /// Publishes a scheduled message on its topic, as the step that produced it did (the sensor
+    /// player). `cmd/motors` is the sim's input and is never published here.
+    pub fn publish(&mut self, due: &Due<'_>) -> Result<(), TransportError> {
+        match due.topic {
+            SimTopic::ImuBase => self.imu_base.send_with(|m| due.write_into(m)),
+            SimTopic::ImuCamera => self.imu_camera.send_with(|m| due.write_into(m)),
+            SimTopic::EncodersWheels => self.wheel_encoders.send_with(|m| due.write_into(m)),
+            SimTopic::EncodersCamera => self.camera_encoder.send_with(|m| due.write_into(m)),
+            SimTopic::Scan => self.scan.send_with(|m| due.write_into(m)),
+            SimTopic::Camera => self.camera.send_with(|m| due.write_into(m)),
+            SimTopic::GroundTruth => self.ground_truth.send_with(|m| due.write_into(m)),
+            SimTopic::CmdMotors => Ok(()),
+        }
+    }
+
+    /// Hands each motor command received since the last call (at most `max`) to `take`; returns
+    /// how many.
+    pub fn drain_commands(
+        &mut self,
+        max: usize,
+        take: impl FnMut(&MotorCommand),
+    ) -> Result<usize, TransportError> {
+        self.commands.drain(max, take)
+    }
 }
 
 /// The small messages a step published that a caller may record (the big ones stay in the
@@ -66,6 +94,7 @@ pub struct SimProcess<Tr: Transport> {
     ports: SimPorts<Tr>,
     /// The command taken at the last step, if one arrived.
     command: Option<MotorCommand>,
+    recorder: Option<SimRecorder>,
 }
 
 impl<Tr: Transport> SimProcess<Tr> {
@@ -74,7 +103,23 @@ impl<Tr: Transport> SimProcess<Tr> {
             node,
             ports: SimPorts::open(transport)?,
             command: None,
+            recorder: None,
         })
+    }
+
+    /// Records every step from now on: the command taken, then what was published.
+    pub fn record_to(&mut self, recorder: SimRecorder) {
+        self.recorder = Some(recorder);
+    }
+
+    /// The recorder, if recording.
+    pub fn recorder(&self) -> Option<&SimRecorder> {
+        self.recorder.as_ref()
+    }
+
+    /// Stops recording and hands the recorder back, to be finished.
+    pub fn take_recorder(&mut self) -> Option<SimRecorder> {
+        self.recorder.take()
     }
 
     pub fn node(&self) -> &SimNode {
@@ -91,6 +136,12 @@ impl<Tr: Transport> SimProcess<Tr> {
     pub fn step(&mut self, now_ns: u64) -> Result<Published, SimProcessError> {
         self.command = self.ports.commands.latest()?;
         let tick = self.node.step(now_ns, self.command.as_ref())?;
+        if let Some(r) = &mut self.recorder {
+            if let Some(c) = &self.command {
+                r.record_command(c);
+            }
+            r.record_tick(&tick);
+        }
         let p = &mut self.ports;
         if let Some(m) = tick.imu_base {
             p.imu_base.send(m)?;

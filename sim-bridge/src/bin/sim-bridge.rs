@@ -5,7 +5,7 @@
 //! ```text
 //! sim-bridge --run-id ID [--out DIR] [--incarnation K] [--lockstep | --realtime]
 //!            [--world NAME|PATH.yaml] [--start X,Y,YAW] [--seed N] [--duration S]
-//!            [--config FILE]... [--scenario NAME] [--tum FILE]
+//!            [--config FILE]... [--scenario NAME] [--tum FILE] [--no-record-topics LIST]
 //! ```
 //!
 //! Clocks (DESIGN §2):
@@ -21,8 +21,9 @@
 //! - neither: free-running, as fast as it can, simulated time from 0, nobody stepped.
 //!
 //! It exits 0 once simulated time reaches `--duration` s (600 by default; a restarted sim still
-//! ends at that instant). `--out DIR` records the ground truth, the encoders and the commands
-//! taken to `DIR/sim.mcap` (`sim.K.mcap` for incarnation K). `--incarnation K` (K > 0, the
+//! ends at that instant). `--out DIR` records every topic it publishes and the commands it takes
+//! to `DIR/sim.mcap` (`sim.K.mcap` for incarnation K; [`sim_bridge::recording`]), except those
+//! named in `--no-record-topics` (comma-separated). `--incarnation K` (K > 0, the
 //! launcher's restart count) resumes from the earlier incarnations' recordings: the last recorded
 //! pose, camera angle, rotations and encoder ticks, at rest, at that instant (lockstep: at the
 //! latest instant a member has already stepped, so nobody's clock goes back). `--tum` writes the
@@ -39,20 +40,19 @@ use model::world::{StartPose, World, parse_start};
 use publishers::lockstep::{BarrierEvent, Master, MemberId, StepOutcome, StepSchedule};
 use publishers::msg::encoders::{CameraEncoder, WheelEncoders};
 use publishers::msg::ground_truth::GroundTruth;
-use publishers::recorder::{
-    Recorder, RecorderHandle, RecorderProducer, RecordingOptions, RecordingWriter, TopicId,
-    earlier_incarnations, incarnation_file, last_recorded,
-};
+use publishers::recorder::{earlier_incarnations, incarnation_file, last_recorded};
 use publishers::topic;
 use publishers::transport::RunId;
 use publishers::transport::ipc::IpcTransport;
 use sim_bridge::ground_truth::{TumFrame, write_tum};
 use sim_bridge::process::SimProcess;
+use sim_bridge::recording::{SimRecorder, SimTopic, SimTopics};
 use sim_bridge::{STEP_NS, SimNode, SimResume};
 
 const USAGE: &str = "usage: sim-bridge --run-id ID [--out DIR] [--incarnation K] \
                      [--lockstep | --realtime] [--world NAME|PATH.yaml] [--start X,Y,YAW] \
-                     [--seed N] [--duration S] [--config FILE]... [--scenario NAME] [--tum FILE]";
+                     [--seed N] [--duration S] [--config FILE]... [--scenario NAME] [--tum FILE] \
+                     [--no-record-topics LIST]";
 
 /// How the sim keeps time.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -74,6 +74,7 @@ struct Options {
     configs: Vec<PathBuf>,
     scenario: Option<Scenario>,
     tum: Option<PathBuf>,
+    record: SimTopics,
 }
 
 fn main() -> ExitCode {
@@ -132,6 +133,7 @@ fn parse(args: &[String]) -> Result<Options, String> {
         configs: Vec::new(),
         scenario: None,
         tum: None,
+        record: SimTopics::ALL,
     };
     let mut it = args.iter();
     while let Some(flag) = it.next() {
@@ -182,6 +184,9 @@ fn parse(args: &[String]) -> Result<Options, String> {
                     Some(Scenario::from_name(v).ok_or_else(|| format!("unknown scenario {v:?}"))?);
             }
             "--tum" => options.tum = Some(PathBuf::from(value()?)),
+            "--no-record-topics" => {
+                options.record = SimTopics::without_list(value()?).map_err(|e| e.to_string())?;
+            }
             other => return Err(format!("unknown argument {other:?} ({USAGE})")),
         }
     }
@@ -211,10 +216,6 @@ fn load(options: &Options) -> Result<(Config, World, StartPose), String> {
 
 /// The recording's file stem in the run directory.
 const RECORDING_STEM: &str = "sim";
-/// A small chunk, so a killed sim loses little of its trajectory (and a restart resumes close to
-/// where it stopped).
-const RECORDING_CHUNK_BYTES: u64 = 16 * 1024;
-const RING_BYTES: usize = 1 << 20;
 /// How long a first start waits for rt-core and the planner to say hello.
 const GATHER_FIRST: Duration = Duration::from_secs(60);
 /// How long a restarted sim waits before it carries on with whoever is there.
@@ -235,60 +236,22 @@ fn resume_point(options: &Options) -> Option<SimResume> {
     })
 }
 
-/// The sim's recording: what it published that a restart or the evaluation needs.
-struct SimRecording {
-    producer: RecorderProducer,
-    handle: RecorderHandle,
-    truth: TopicId,
-    wheels: TopicId,
-    joint: TopicId,
-    commands: TopicId,
-    path: PathBuf,
-}
-
-impl SimRecording {
-    fn start(dir: &std::path::Path, incarnation: u32, lossless: bool) -> Result<Self, String> {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-        let path = incarnation_file(dir, RECORDING_STEM, incarnation);
-        let fail = |e: publishers::recorder::RecordingError| format!("{}: {e}", path.display());
-        let file = std::fs::File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let mut writer = RecordingWriter::with_options(
-            std::io::BufWriter::new(file),
-            RecordingOptions {
-                chunk_size: RECORDING_CHUNK_BYTES,
-            },
-        )
-        .map_err(fail)?;
-        let truth = writer
-            .add_message_topic(&topic::GROUND_TRUTH)
-            .map_err(fail)?;
-        let wheels = writer
-            .add_message_topic(&topic::ENCODERS_WHEELS)
-            .map_err(fail)?;
-        let joint = writer
-            .add_message_topic(&topic::ENCODERS_CAMERA)
-            .map_err(fail)?;
-        let commands = writer.add_message_topic(&topic::CMD_MOTORS).map_err(fail)?;
-        let (mut producer, handle) = Recorder::spawn(writer, RING_BYTES).map_err(fail)?;
-        producer.set_lossless(lossless);
-        Ok(Self {
-            producer,
-            handle,
-            truth,
-            wheels,
-            joint,
-            commands,
-            path,
-        })
+/// Starts the recording of incarnation `incarnation` in `dir`.
+fn start_recording(
+    dir: &std::path::Path,
+    incarnation: u32,
+    topics: SimTopics,
+    lossless: bool,
+) -> Result<SimRecorder, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    let path = incarnation_file(dir, RECORDING_STEM, incarnation);
+    if !topics.records(SimTopic::GroundTruth) {
+        eprintln!(
+            "sim-bridge: ground_truth is not recorded: a restarted sim-bridge starts over at the \
+             start pose, and the run cannot be scored"
+        );
     }
-
-    fn finish(self) -> Result<(), String> {
-        self.handle
-            .finish()
-            .map(|_| ())
-            .map_err(|e| format!("{}: {e}", self.path.display()))
-    }
+    SimRecorder::create(&path, topics, lossless).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 fn log_events(master: &mut Master) {
@@ -318,10 +281,11 @@ fn log_events(master: &mut Master) {
 fn run(options: &Options, node: SimNode, control_rate_hz: f64) -> Result<(), String> {
     let fail = |e: publishers::transport::TransportError| e.to_string();
     let transport = IpcTransport::new(&options.run_id, "swivel-sim").map_err(fail)?;
-    let mut recording = match &options.out {
-        Some(dir) => Some(SimRecording::start(
+    let recording = match &options.out {
+        Some(dir) => Some(start_recording(
             dir,
             options.incarnation,
+            options.record,
             options.clock == Clock::Lockstep,
         )?),
         None => None,
@@ -372,6 +336,9 @@ fn run(options: &Options, node: SimNode, control_rate_hz: f64) -> Result<(), Str
         Clock::Free => {}
     }
     let mut sim = SimProcess::new(node, &transport).map_err(fail)?;
+    if let Some(r) = recording {
+        sim.record_to(r);
+    }
 
     let mut trajectory: Vec<GroundTruth> = Vec::new();
     let started = Instant::now();
@@ -389,20 +356,6 @@ fn run(options: &Options, node: SimNode, control_rate_hz: f64) -> Result<(), Str
             log_events(master);
         }
         let published = sim.step(now_ns).map_err(|e| e.to_string())?;
-        if let Some(r) = &mut recording {
-            if let Some(m) = &published.ground_truth {
-                r.producer.push_message(r.truth, m);
-            }
-            if let Some(m) = &published.wheel_encoders {
-                r.producer.push_message(r.wheels, m);
-            }
-            if let Some(m) = &published.camera_encoder {
-                r.producer.push_message(r.joint, m);
-            }
-            if let Some(m) = sim.last_command() {
-                r.producer.push_message(r.commands, m);
-            }
-        }
         if let Some(m) = &published.ground_truth
             && options.tum.is_some()
         {
@@ -437,18 +390,27 @@ fn run(options: &Options, node: SimNode, control_rate_hz: f64) -> Result<(), Str
     if let Some(master) = &mut master {
         master.end(now_ns).map_err(fail)?;
     }
+    let recording = sim.take_recorder();
     finish(options, recording, &trajectory, sim.node(), started)
 }
 
 fn finish(
     options: &Options,
-    recording: Option<SimRecording>,
+    recording: Option<SimRecorder>,
     trajectory: &[GroundTruth],
     node: &SimNode,
     started: Instant,
 ) -> Result<(), String> {
     if let Some(r) = recording {
-        r.finish()?;
+        let path = r.path().to_path_buf();
+        let stats = r.finish().map_err(|e| format!("{}: {e}", path.display()))?;
+        if stats.dropped > 0 {
+            eprintln!(
+                "sim-bridge: {}: {} messages dropped (the recorder fell behind)",
+                path.display(),
+                stats.dropped
+            );
+        }
     }
     if let Some(path) = &options.tum {
         let write = || -> std::io::Result<()> {

@@ -1,0 +1,293 @@
+//! sensor-player: a recorded run's sensor topics published again over iceoryx2, at their recorded
+//! offsets on CLOCK_MONOTONIC, exactly as `sim-bridge --realtime` publishes them (the same
+//! services `swivel/<run-id>/<topic>`, the same messages with new stamps), so that rt-core and the
+//! planner run live on a log, as they would on a hardware driver. Open loop: the motor commands
+//! they send are recorded, and move nothing.
+//!
+//! ```text
+//! sensor-player --run-id ID --from RUN_DIR [--out DIR] [--incarnation K] [--duration S]
+//!               [--wait-for-control S] [--no-record-topics LIST]
+//! ```
+//!
+//! It reads `RUN_DIR/sim.mcap` and the restarted incarnations' `sim.K.mcap` in order
+//! ([`sim_bridge::replay::source`]) and plays their `imu/base`, `imu/camera`, `encoders/wheels`,
+//! `encoders/camera`, `scan`, `camera` and `ground_truth` messages in recorded order: each is
+//! stamped with its recorded offset from the first one on the new clock, numbered per topic from
+//! 0, and published at its stamp ([`sim_bridge::replay::schedule`]). `--out DIR` records what it
+//! published and the commands it received to `DIR/sim.mcap` (`sim.K.mcap` for incarnation K), the
+//! same topics as sim-bridge records, minus those named in `--no-record-topics`. `--wait-for-control
+//! S` holds the first message back until rt-core's first motor command arrives (at most S s), so
+//! that no start of the log is lost to a control process still starting up. `--incarnation K`
+//! (K > 0: the supervisor restarted it) carries on after the last message the earlier incarnations
+//! recorded in DIR.
+//!
+//! It exits 0 when the recording is played out, at `--duration` s of recorded time from the
+//! recording's first message, or on SIGINT/SIGTERM (recording finished). Bad arguments, no
+//! recording in RUN_DIR, or one without the sensor topics (switched off, or by an older
+//! sim-bridge): one line, exit 2. A damaged or truncated recording plays its readable prefix and
+//! says so on stderr. A transport or recording failure: one line, exit 1.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use publishers::process::{Failure, bad_input, exit_with, runtime};
+use publishers::recorder::{earlier_incarnations, incarnation_file};
+use publishers::transport::RunId;
+use publishers::transport::ipc::IpcTransport;
+use sim_bridge::process::SimPorts;
+use sim_bridge::recording::{SimRecorder, SimTopic, SimTopics};
+use sim_bridge::replay::resume::resume_position;
+use sim_bridge::replay::source::STEM;
+use sim_bridge::replay::{PLAYED, load_recorded_run};
+
+const USAGE: &str = "usage: sensor-player --run-id ID --from RUN_DIR [--out DIR] [--incarnation K] \
+                     [--duration S] [--wait-for-control S] [--no-record-topics LIST]";
+
+/// The iceoryx2 node name of this process.
+const NODE_NAME: &str = "swivel-sensor-player";
+/// Commands taken off the subscriber per wake-up; its buffer holds fewer.
+const MAX_COMMANDS: usize = 64;
+/// How often the wait for rt-core's first command looks.
+const WAIT_POLL: Duration = Duration::from_millis(1);
+
+struct Args {
+    run_id: RunId,
+    from: PathBuf,
+    out: Option<PathBuf>,
+    incarnation: u32,
+    duration_s: Option<f64>,
+    wait_for_control_s: Option<f64>,
+    record: SimTopics,
+}
+
+enum Parsed {
+    Run(Args),
+    Help,
+}
+
+fn seconds(flag: &str, v: &str) -> Result<f64, String> {
+    v.parse::<f64>()
+        .ok()
+        .filter(|d| d.is_finite() && *d > 0.0 && *d <= 1e7)
+        .ok_or_else(|| format!("{flag} expects seconds in (0, 1e7], got {v:?}"))
+}
+
+fn parse(args: &[String]) -> Result<Parsed, String> {
+    let (mut run_id, mut from, mut out) = (None, None, None);
+    let mut incarnation = 0;
+    let (mut duration_s, mut wait_for_control_s) = (None, None);
+    let mut record = SimTopics::ALL;
+    let mut it = args.iter();
+    while let Some(flag) = it.next() {
+        let mut value = || {
+            it.next()
+                .ok_or_else(|| format!("{flag} needs a value ({USAGE})"))
+        };
+        match flag.as_str() {
+            "-h" | "--help" => return Ok(Parsed::Help),
+            "--run-id" => run_id = Some(RunId::new(value()?).map_err(|e| e.to_string())?),
+            "--from" => from = Some(PathBuf::from(value()?)),
+            "--out" => out = Some(PathBuf::from(value()?)),
+            "--incarnation" => {
+                let v = value()?;
+                incarnation = v.parse().map_err(|_| {
+                    format!("--incarnation expects a non-negative integer, got {v:?}")
+                })?;
+            }
+            "--duration" => duration_s = Some(seconds(flag, value()?)?),
+            "--wait-for-control" => wait_for_control_s = Some(seconds(flag, value()?)?),
+            "--no-record-topics" => {
+                record = SimTopics::without_list(value()?).map_err(|e| e.to_string())?;
+            }
+            other => return Err(format!("unknown argument {other:?} ({USAGE})")),
+        }
+    }
+    Ok(Parsed::Run(Args {
+        run_id: run_id.ok_or_else(|| format!("--run-id is required ({USAGE})"))?,
+        from: from.ok_or_else(|| format!("--from is required ({USAGE})"))?,
+        out,
+        incarnation,
+        duration_s,
+        wait_for_control_s,
+        record,
+    }))
+}
+
+/// Whether `a` and `b` name the same existing directory.
+fn same_dir(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    }
+}
+
+/// Why playing stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum End {
+    PlayedOut,
+    Duration,
+    Interrupted,
+}
+
+fn run(args: &Args) -> Result<String, Failure> {
+    if let Some(out) = &args.out
+        && same_dir(out, &args.from)
+    {
+        return Err(bad_input(format!(
+            "--out {} is the recording's own directory: the player would overwrite what it plays",
+            out.display()
+        )));
+    }
+    let recorded = load_recorded_run(&args.from).map_err(bad_input)?;
+    for damage in &recorded.damage {
+        eprintln!("sensor-player: {damage}");
+    }
+    let schedule = &recorded.schedule;
+    if schedule.backwards() > 0 {
+        eprintln!(
+            "sensor-player: {} messages left out: stamped before their topic's previous one \
+             (incarnations' recordings overlap)",
+            schedule.backwards()
+        );
+    }
+    let from = match &args.out {
+        Some(dir) if args.incarnation > 0 => {
+            resume_position(schedule, &earlier_incarnations(dir, STEM, args.incarnation))
+        }
+        _ => 0,
+    };
+    let first_ns = schedule.entries().first().map_or(0, |e| e.stamp_ns);
+    let end_offset_ns = args.duration_s.map(|s| (s * 1e9).round() as u64);
+
+    let mut recorder = match &args.out {
+        Some(dir) => {
+            std::fs::create_dir_all(dir)
+                .map_err(|e| runtime(format!("cannot create {}: {e}", dir.display())))?;
+            let path = incarnation_file(dir, STEM, args.incarnation);
+            Some(
+                SimRecorder::create(&path, args.record, false)
+                    .map_err(|e| runtime(format!("{}: {e}", path.display())))?,
+            )
+        }
+        None => None,
+    };
+    let transport = IpcTransport::new(&args.run_id, NODE_NAME).map_err(runtime)?;
+    let mut ports = SimPorts::open(&transport).map_err(runtime)?;
+    publishers::process::install_stop_handlers().map_err(runtime)?;
+
+    let mut commands = 0u64;
+    let mut take_commands = |ports: &mut SimPorts<IpcTransport>,
+                             recorder: &mut Option<SimRecorder>|
+     -> Result<usize, Failure> {
+        let n = ports
+            .drain_commands(MAX_COMMANDS, |c| {
+                if let Some(r) = recorder.as_mut() {
+                    r.record_command(c);
+                }
+            })
+            .map_err(runtime)?;
+        commands += n as u64;
+        Ok(n)
+    };
+
+    if let Some(wait_s) = args.wait_for_control_s {
+        let waiting = Instant::now();
+        let limit = Duration::from_secs_f64(wait_s);
+        while take_commands(&mut ports, &mut recorder)? == 0 {
+            if publishers::process::stop_requested() {
+                break;
+            }
+            if waiting.elapsed() >= limit {
+                eprintln!(
+                    "sensor-player: no motor command from rt-core within {wait_s} s: playing anyway"
+                );
+                break;
+            }
+            std::thread::sleep(WAIT_POLL);
+        }
+    }
+
+    let started = Instant::now();
+    let base_ns = publishers::process::monotonic_ns();
+    let mut played = [0u64; SimTopic::ALL.len()];
+    let mut end = End::PlayedOut;
+    for (i, due) in schedule.play(from, base_ns).enumerate() {
+        if publishers::process::stop_requested() {
+            end = End::Interrupted;
+            break;
+        }
+        let recorded_ns = schedule.entries()[from + i].stamp_ns;
+        if end_offset_ns.is_some_and(|end| recorded_ns.saturating_sub(first_ns) >= end) {
+            end = End::Duration;
+            break;
+        }
+        // A signal ends the sleep early; the next message then sees the stop flag.
+        if publishers::process::sleep_until_ns(due.due_ns).is_err()
+            && publishers::process::stop_requested()
+        {
+            end = End::Interrupted;
+            break;
+        }
+        take_commands(&mut ports, &mut recorder)?;
+        ports.publish(&due).map_err(runtime)?;
+        if let Some(r) = recorder.as_mut() {
+            r.record_due(&due);
+        }
+        played[due.topic as usize] += 1;
+    }
+    take_commands(&mut ports, &mut recorder)?;
+
+    let mut recorded_to = String::new();
+    if let Some(r) = recorder {
+        let path = r.path().to_path_buf();
+        let stats = r
+            .finish()
+            .map_err(|e| runtime(format!("{}: {e}", path.display())))?;
+        if stats.dropped > 0 {
+            eprintln!(
+                "sensor-player: {}: {} messages dropped (the recorder fell behind)",
+                path.display(),
+                stats.dropped
+            );
+        }
+        recorded_to = format!(" -> {}", path.display());
+    }
+    let total: u64 = played.iter().sum();
+    let per_topic: Vec<String> = PLAYED
+        .iter()
+        .map(|t| format!("{} {}", t.name(), played[*t as usize]))
+        .collect();
+    let resumed = if from > 0 {
+        format!(", resumed at message {from}")
+    } else {
+        String::new()
+    };
+    let ended = match end {
+        End::PlayedOut => "played out",
+        End::Duration => "stopped at --duration",
+        End::Interrupted => "interrupted",
+    };
+    Ok(format!(
+        "sensor-player {}: {total} of {} messages of {} ({}){resumed} in {:.2} s, {ended}; {commands} \
+         motor commands received{recorded_to}",
+        args.run_id.as_str(),
+        schedule.len(),
+        args.from.display(),
+        per_topic.join(", "),
+        started.elapsed().as_secs_f64(),
+    ))
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let result = match parse(&args) {
+        Ok(Parsed::Help) => {
+            println!("{USAGE}");
+            return ExitCode::SUCCESS;
+        }
+        Ok(Parsed::Run(args)) => run(&args),
+        Err(message) => Err(bad_input(message)),
+    };
+    exit_with("sensor-player", result)
+}
