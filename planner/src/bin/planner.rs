@@ -11,8 +11,6 @@
 //! Exit status (DESIGN §9): 0 done, 2 bad arguments, configuration or route, 1 runtime failure;
 //! every error is one line on stderr.
 
-use std::fs::File;
-use std::io::BufWriter;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -20,12 +18,11 @@ use model::config::{Config, ConfigSources};
 use planner::active::outputs::write_run_outputs;
 use planner::active::{ActivePlanner, ActiveProcess};
 use planner::process::{PlannerProcess, RouteProcess};
+use planner::recording::{PlannerRecording, PlannerTopics, Published};
 use planner::resume::{last_recorded_ns, recording_path, resume_point};
 use planner::route::Route;
 use publishers::lockstep::{Barrier, Member, MemberId};
 use publishers::process::{Failure, bad_input, exit_with, runtime};
-use publishers::recorder::{RecordingError, RecordingOptions, RecordingWriter, TopicId};
-use publishers::topic;
 use publishers::transport::RunId;
 use publishers::transport::ipc::IpcTransport;
 
@@ -33,14 +30,10 @@ use publishers::transport::ipc::IpcTransport;
 const NODE_NAME: &str = "swivel-planner";
 /// Step period in real time, ns (100 Hz: the obstacle and heading rates are 10 Hz).
 const PERIOD_NS: u64 = 10_000_000;
-/// Smaller than one plan (4 KiB of waypoints), so the message after a plan (the same step's
-/// obstacles, or at most 100 ms later) closes the plan's chunk and it survives a kill -9 from then
-/// on; without plans, the 10 Hz obstacles close a chunk about every second.
-const CHUNK_BYTES: u64 = 4 * 1024;
 
 const USAGE: &str = "usage: planner --run-id ID --out DIR (--start X,Y,YAW [--seed N] | --route FILE) \
                      [--incarnation K] [--lockstep | --realtime] [--duration S] [--config FILE]... \
-                     [--scenario NAME]";
+                     [--scenario NAME] [--no-record-topics LIST]";
 
 const HELP: &str = "\
 Runs swivel's planner over iceoryx2 for one run: exploring, or following a route.
@@ -56,6 +49,10 @@ Runs swivel's planner over iceoryx2 for one run: exploring, or following a route
   --duration S       stop after S seconds (default: until SIGINT or SIGTERM)
   --config FILE ...  section files or one scenario file over the defaults; repeatable
   --scenario NAME    a scenario of the paper's Table I (a, a_nc, hh, hh_nc, oc, oc_nc, y0, y0_nc)
+  --no-record-topics LIST
+                     topics left out of planner.mcap, comma-separated (plan, obstacles, headings,
+                     diagnostics, odom/icp, loc/fix; default: all recorded). Without plans a
+                     restarted route-mode planner starts the tour over
 
 Exit status: 0 done, 2 bad arguments, configuration or route, 1 runtime failure.";
 
@@ -80,6 +77,7 @@ struct Args {
     duration_s: Option<f64>,
     configs: Vec<PathBuf>,
     scenario: Option<String>,
+    record: PlannerTopics,
 }
 
 enum Parsed {
@@ -95,6 +93,7 @@ fn parse(mut argv: impl Iterator<Item = String>) -> Result<Parsed, String> {
     let mut duration_s = None;
     let mut configs = Vec::new();
     let mut scenario = None;
+    let mut record = PlannerTopics::ALL;
     let mut pending: Option<String> = None;
     while let Some(arg) = pending.take().or_else(|| argv.next()) {
         let mut value = |name: &str| {
@@ -153,6 +152,10 @@ fn parse(mut argv: impl Iterator<Item = String>) -> Result<Parsed, String> {
                 }
                 scenario = Some(value("--scenario")?);
             }
+            "--no-record-topics" => {
+                record = PlannerTopics::without_list(&value("--no-record-topics")?)
+                    .map_err(|e| e.to_string())?;
+            }
             "--config" => {
                 configs.push(PathBuf::from(value("--config")?));
                 // Further files up to the next option belong to it too.
@@ -181,119 +184,12 @@ fn parse(mut argv: impl Iterator<Item = String>) -> Result<Parsed, String> {
         duration_s,
         configs,
         scenario,
+        record,
     }))
 }
 
 fn required<T>(v: Option<T>, name: &str) -> Result<T, String> {
     v.ok_or_else(|| format!("{name} is required; {USAGE}"))
-}
-
-/// The planner's recording: everything it publishes, written in the loop (the planner is not
-/// real-time) and flushed every step, so that a crash loses at most the open chunk.
-struct PlanRecording {
-    writer: RecordingWriter<BufWriter<File>>,
-    plan: TopicId,
-    obstacles: TopicId,
-    headings: TopicId,
-    diagnostics: TopicId,
-    icp: TopicId,
-    fix: TopicId,
-    plans: u64,
-}
-
-/// One step's published messages, whichever the mode.
-#[derive(Default)]
-struct Published<'a> {
-    plan: Option<&'a publishers::msg::plan::Plan>,
-    obstacles: Option<&'a publishers::msg::plan::Obstacles>,
-    headings: Option<&'a publishers::msg::plan::Headings>,
-    diagnostics: Option<&'a publishers::msg::diagnostics::Diagnostics>,
-    icp: Option<&'a publishers::msg::localization::IcpOdometry>,
-    fix: Option<&'a publishers::msg::localization::LocFix>,
-}
-
-fn published<Tr: publishers::transport::Transport>(p: &PlannerProcess<Tr>) -> Published<'_> {
-    match p {
-        PlannerProcess::Route(r) => {
-            let o = r.outputs();
-            Published {
-                plan: o.plan.as_ref(),
-                obstacles: o.obstacles.as_ref(),
-                headings: o.headings.as_ref(),
-                diagnostics: o.diagnostics.as_ref(),
-                ..Published::default()
-            }
-        }
-        PlannerProcess::Explore(a) => {
-            let o = a.outputs();
-            Published {
-                plan: o.plan.as_ref(),
-                obstacles: o.obstacles.as_ref(),
-                headings: o.headings.as_ref(),
-                diagnostics: o.diagnostics.as_ref(),
-                icp: o.icp.as_ref(),
-                fix: o.fix.as_ref(),
-            }
-        }
-    }
-}
-
-impl PlanRecording {
-    fn create(path: &std::path::Path) -> Result<Self, RecordingError> {
-        let file = File::create(path).map_err(|source| RecordingError::Create {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        let mut writer = RecordingWriter::with_options(
-            BufWriter::new(file),
-            RecordingOptions {
-                chunk_size: CHUNK_BYTES,
-            },
-        )?;
-        Ok(Self {
-            plan: writer.add_message_topic(&topic::PLAN)?,
-            obstacles: writer.add_message_topic(&topic::OBSTACLES)?,
-            headings: writer.add_message_topic(&topic::HEADINGS)?,
-            diagnostics: writer.add_message_topic(&topic::DIAGNOSTICS)?,
-            icp: writer.add_message_topic(&topic::ODOM_ICP)?,
-            fix: writer.add_message_topic(&topic::LOC_FIX)?,
-            writer,
-            plans: 0,
-        })
-    }
-
-    fn record(&mut self, out: &Published<'_>) -> Result<(), RecordingError> {
-        let mut wrote = false;
-        if let Some(m) = out.plan {
-            self.writer.write_message(self.plan, m)?;
-            self.plans += 1;
-            wrote = true;
-        }
-        if let Some(m) = out.obstacles {
-            self.writer.write_message(self.obstacles, m)?;
-            wrote = true;
-        }
-        if let Some(m) = out.headings {
-            self.writer.write_message(self.headings, m)?;
-            wrote = true;
-        }
-        if let Some(m) = out.diagnostics {
-            self.writer.write_message(self.diagnostics, m)?;
-            wrote = true;
-        }
-        if let Some(m) = out.icp {
-            self.writer.write_message(self.icp, m)?;
-            wrote = true;
-        }
-        if let Some(m) = out.fix {
-            self.writer.write_message(self.fix, m)?;
-            wrote = true;
-        }
-        if wrote {
-            self.writer.flush()?;
-        }
-        Ok(())
-    }
 }
 
 /// Steps every [`PERIOD_NS`] on CLOCK_MONOTONIC, sleeping to absolute deadlines, until
@@ -350,7 +246,7 @@ fn run(args: Args) -> Result<String, Failure> {
         (None, 0)
     };
     let path = recording_path(&args.out, args.incarnation);
-    let mut recording = PlanRecording::create(&path).map_err(runtime)?;
+    let mut recording = PlannerRecording::create(&path, args.record, true).map_err(runtime)?;
 
     let transport = IpcTransport::new(&run, NODE_NAME).map_err(runtime)?;
     let mut process = match (route, &args.mode) {
@@ -378,7 +274,7 @@ fn run(args: Args) -> Result<String, Failure> {
         process.step(now_ns).map_err(runtime)?;
         last_now_ns = now_ns;
         recording
-            .record(&published(&process))
+            .record(&Published::of(&process))
             .map_err(|e| runtime(format!("{}: {e}", path.display())))
     };
     let steps = match args.clock {
@@ -407,9 +303,8 @@ fn run(args: Args) -> Result<String, Failure> {
         }
     };
 
-    let plans = recording.plans;
+    let plans = recording.plans();
     recording
-        .writer
         .finish()
         .map_err(|e| runtime(format!("{}: {e}", path.display())))?;
     match &mut process {
