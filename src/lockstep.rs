@@ -1,20 +1,25 @@
 //! The in-process lockstep executive (DESIGN §2): the simulation, control and planner nodes on one
 //! thread over the in-process transport, stepped at the instants and in the order the multi-process
 //! lockstep run uses (1 ms physics steps; at each, sim → rt-core → planner, each only when
-//! [`StepSchedule`] says it is due), so that both give bit-identical control outputs.
+//! [`StepSchedule`] says it is due), so that both give bit-identical control outputs. With
+//! [`LockstepRun::record`] the simulator's and the planner's topics are recorded as their processes
+//! record them, to the same bytes.
 
 use model::config::Config;
 use model::world::{StartPose, World};
 use planner::active::{ActivePlanner, ActivePlannerError, ActiveProcess};
 use planner::process::{PlannerProcess, RouteProcess};
+use planner::recording::{PlannerRecording, Published};
 use planner::route::Route;
 use publishers::lockstep::{MemberId, PHYSICS_STEP_NS, StepSchedule};
 use publishers::msg::ground_truth::GroundTruth;
+use publishers::recorder::RecordingError;
 use publishers::transport::local::LocalTransport;
 use publishers::transport::{RunId, TransportError};
 use rt_core::executive::{ControlLoop, TickRecord, TickRecorder};
 use rt_core::node::{ControlNode, ControlNodeError};
 use sim_bridge::process::{SimProcess, SimProcessError};
+use sim_bridge::recording::SimRecorder;
 use sim_bridge::{SimError, SimNode};
 use thiserror::Error;
 
@@ -31,6 +36,8 @@ pub enum LockstepError {
     Planner(#[from] ActivePlannerError),
     #[error("{0}")]
     Transport(#[from] TransportError),
+    #[error("recording: {0}")]
+    Recording(#[from] RecordingError),
 }
 
 /// What the planner node does in a run.
@@ -56,6 +63,7 @@ pub struct LockstepRun {
     sim: SimProcess<LocalTransport>,
     control: ControlLoop<LocalTransport>,
     planner: PlannerProcess<LocalTransport>,
+    planner_recording: Option<PlannerRecording>,
     schedule: StepSchedule,
     now_ns: u64,
 }
@@ -92,9 +100,30 @@ impl LockstepRun {
             sim,
             control,
             planner,
+            planner_recording: None,
             schedule: StepSchedule::new(config.rt.loop_rate_hz),
             now_ns: 0,
         })
+    }
+
+    /// Records every step from now on: the simulator's topics and commands to `sim` (give it a
+    /// lossless one: the run then waits for its writer), the planner's to `planner`.
+    pub fn record(&mut self, sim: Option<SimRecorder>, planner: Option<PlannerRecording>) {
+        if let Some(sim) = sim {
+            self.sim.record_to(sim);
+        }
+        self.planner_recording = planner;
+    }
+
+    /// Ends the simulator's and the planner's recordings, finishing their files.
+    pub fn finish_recordings(&mut self) -> Result<(), LockstepError> {
+        if let Some(sim) = self.sim.take_recorder() {
+            sim.finish()?;
+        }
+        if let Some(planner) = self.planner_recording.take() {
+            planner.finish()?;
+        }
+        Ok(())
     }
 
     /// Advances the run by one physics step.
@@ -108,6 +137,9 @@ impl LockstepRun {
             .then(|| self.control.step_simulated(now_ns));
         if self.schedule.due(MemberId::Planner, now_ns) {
             self.planner.step(now_ns)?;
+            if let Some(r) = &mut self.planner_recording {
+                r.record(&Published::of(&self.planner))?;
+            }
         }
         Ok(StepOutput {
             ground_truth,

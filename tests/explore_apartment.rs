@@ -126,10 +126,13 @@ fn exploring_in_three_processes_is_bit_identical_to_in_process() {
         control["output_hash"], explore["control_hash"],
         "the three-process exploring run's control outputs differ from the in-process run's"
     );
-    // The planner process wrote its map and trajectory too, identical to the in-process ones; and
+    // The simulator and the planner recorded the same bytes in both executives. The planner
+    // process wrote its map and trajectory too, identical to the in-process ones; and
     // the evaluation of the three-process run (its truth read back from sim-bridge's recording)
     // scores it exactly as the in-process run.
     for file in [
+        "sim.mcap",
+        "planner.mcap",
         "slam.tum",
         "loops.csv",
         "map.pgm",

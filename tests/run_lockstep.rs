@@ -76,6 +76,12 @@ fn lockstep_run_is_bit_identical_to_in_process_and_reaches_waypoints() {
         control["output_hash"], explore["control_hash"],
         "the three-process lockstep run's control outputs differ from the in-process run's"
     );
+    // The simulator and the planner processes recorded what the in-process run recorded.
+    for file in ["sim.mcap", "planner.mcap"] {
+        let a = std::fs::read(explore_dir.join(file)).unwrap();
+        let b = std::fs::read(dir.join(file)).unwrap();
+        assert!(a == b, "{file} differs between the executives");
+    }
 
     // The robot really drove the route: the true trajectory passes the first waypoints.
     let truth: Vec<GroundTruth> = recorded(&dir, "sim", "ground_truth");

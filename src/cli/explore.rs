@@ -2,7 +2,10 @@
 //! planner explores (SLAM + iRotate) unless `--route FILE` makes it follow a route.
 //!
 //! Writes into the run directory: `config.toml` (resolved), `control.mcap` (every control tick:
-//! inputs, outputs, record; not with `--no-record`), `ground_truth.tum` (the camera's true trajectory, TUM), `truth.csv`
+//! inputs, outputs, record), `sim.mcap` (every simulator topic and the commands taken) and
+//! `planner.mcap` (every planner topic), byte for byte what `swivel run`'s processes record, minus
+//! the topics named in `--no-record-topics`, and none of the three with `--no-record`;
+//! `ground_truth.tum` (the camera's true trajectory, TUM), `truth.csv`
 //! (true pose, path length and rotations every 100 ms) and `summary.json`; exploring, also the
 //! planner's `map.pgm` + `map.yaml`, `slam.tum`, `loops.csv`, `plans.csv`, `map_samples.csv`, and
 //! the evaluation's `metrics.json`, `series.csv` (2 s buckets), `map.png` and plots (through
@@ -18,12 +21,15 @@ use model::grid::OccupancyGrid;
 use planner::active::ActivePlanner;
 use planner::active::outputs::write_run_outputs;
 use planner::process::PlannerProcess;
+use planner::recording::PlannerRecording;
 use publishers::msg::control::ControlState;
 use publishers::msg::ground_truth::GroundTruth;
 use publishers::transport::RunId;
 use rt_core::executive::{DEFAULT_RING_BYTES, TickRecorder};
 use serde::Serialize;
+use sim_bridge::recording::SimRecorder;
 
+use super::record_topics::RecordTopics;
 use super::scene::{Scene, SceneArgs};
 use super::{EXIT_BAD_INPUT, EXIT_RUNTIME, say};
 use crate::lockstep::{LockstepRun, PlannerMode};
@@ -39,10 +45,13 @@ pub struct Args {
     /// Print the summary as one JSON object on stdout
     #[arg(long)]
     json: bool,
-    /// Do not record the control ticks (`control.mcap`, about 10 MB per simulated minute); a
-    /// sweep's trials run this way
+    /// Write no recording (`control.mcap`, `sim.mcap`, `planner.mcap`: about 10, 18 and 1 MB per
+    /// simulated minute); a sweep's trials run this way
     #[arg(long)]
     no_record: bool,
+    /// Topics left out of sim.mcap and planner.mcap, comma-separated (e.g. scan,camera)
+    #[arg(long, value_name = "LIST")]
+    no_record_topics: Option<String>,
 }
 
 /// What a run did, as `summary.json` and `--json` print it.
@@ -101,19 +110,19 @@ pub struct PlannerSummary {
 }
 
 pub fn run(args: &Args) -> ExitCode {
-    let scene = match args.scene.resolve() {
-        Ok(scene) => scene,
+    let resolved = args.scene.resolve().and_then(|scene| {
+        let topics = RecordTopics::parse(args.no_record_topics.as_deref())?;
+        Ok((scene, topics))
+    });
+    let (scene, topics) = match resolved {
+        Ok(ready) => ready,
         Err(message) => {
             say(&format!("swivel explore: {message}"));
             return ExitCode::from(EXIT_BAD_INPUT);
         }
     };
-    match explore(
-        &scene,
-        &args.scene.world,
-        args.out.as_deref(),
-        !args.no_record,
-    ) {
+    let record = (!args.no_record).then_some(&topics);
+    match explore(&scene, &args.scene.world, args.out.as_deref(), record) {
         Ok(summary) => {
             say(&closing_line(&summary));
             if args.json {
@@ -154,7 +163,7 @@ fn explore(
     scene: &Scene,
     world_name: &str,
     out: Option<&Path>,
-    record: bool,
+    record: Option<&RecordTopics>,
 ) -> Result<Summary, String> {
     let run = RunId::unique("explore").map_err(|e| e.to_string())?;
     let dir = out.map_or_else(
@@ -176,7 +185,7 @@ fn explore(
     };
 
     let recording = dir.join("control.mcap");
-    let (recorder, handle) = if record {
+    let (recorder, handle) = if record.is_some() {
         let (recorder, handle) = TickRecorder::start(&recording, DEFAULT_RING_BYTES)
             .map_err(|e| format!("{}: {e}", recording.display()))?;
         (Some(recorder), Some(handle))
@@ -192,6 +201,20 @@ fn explore(
         recorder,
     )
     .map_err(|e| e.to_string())?;
+    if let Some(topics) = record {
+        let sim = dir.join("sim.mcap");
+        let planner = dir.join("planner.mcap");
+        lockstep.record(
+            Some(
+                SimRecorder::create(&sim, topics.sim(), true)
+                    .map_err(|e| format!("{}: {e}", sim.display()))?,
+            ),
+            Some(
+                PlannerRecording::create(&planner, topics.planner(), false)
+                    .map_err(|e| format!("{}: {e}", planner.display()))?,
+            ),
+        );
+    }
 
     let steps = (scene.duration_s * 1000.0).round() as u64;
     let mut truth: Vec<GroundTruth> = Vec::with_capacity((steps / 10 + 1) as usize);
@@ -238,6 +261,7 @@ fn explore(
         }
         PlannerProcess::Route(_) => (None, None),
     };
+    lockstep.finish_recordings().map_err(|e| e.to_string())?;
     drop(lockstep);
     if let Some(handle) = handle {
         handle

@@ -2,6 +2,7 @@
 
 mod check;
 mod explore;
+mod record_topics;
 mod report;
 mod run;
 mod scene;
