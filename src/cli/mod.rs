@@ -6,6 +6,7 @@ mod record_topics;
 mod report;
 mod run;
 mod scene;
+mod sensors_from;
 mod sweep;
 
 use std::io::Write;

@@ -8,7 +8,15 @@
 //! exploration the planner's map, `slam.tum`, `loops.csv`, `plans.csv` and `map_samples.csv`).
 //! An exploring run that completed is then evaluated like `swivel explore`'s: the ground truth
 //! is read back from sim-bridge's recordings into `ground_truth.tum` and `truth.csv`, and
-//! `metrics.json`, `series.csv`, `map.png` and the plots are written.
+//! `metrics.json`, `series.csv`, `map.png` and the plots are written (skipped, and said, when the
+//! ground truth was not recorded).
+//!
+//! `--no-record-topics LIST` leaves topics out of `sim.mcap` and `planner.mcap` (each name goes to
+//! the process that records it). `--realtime --sensors-from RUN_DIR` is a sensor replay: the
+//! sensor player takes sim-bridge's place and publishes the recorded run's sensor topics at their
+//! recorded times, rt-core and the planner run live on them on the recorded run's configuration
+//! from where its log starts ([`super::sensors_from`]), and the player's exit 0 at the end of the
+//! recording completes the run.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -17,7 +25,9 @@ use std::process::ExitCode;
 use publishers::transport::RunId;
 use serde::Serialize;
 
+use super::record_topics::RecordTopics;
 use super::scene::{Scene, SceneArgs};
+use super::sensors_from::SensorReplay;
 use super::{EXIT_BAD_INPUT, EXIT_RUNTIME, say};
 use crate::supervisor::{ChildSpec, supervise};
 
@@ -39,6 +49,14 @@ pub struct Args {
     /// longer delays make fault drills show the stale-input and watchdog stops
     #[arg(long, value_name = "MS", default_value_t = 100)]
     restart_delay_ms: u64,
+    /// Replay the sensor topics of an earlier run (its sim.mcap) in real time instead of
+    /// simulating: rt-core and the planner run live on them, from where the log starts, on its
+    /// config.toml (--config files go over it); --world must be the recorded run's world
+    #[arg(long, value_name = "RUN_DIR")]
+    sensors_from: Option<PathBuf>,
+    /// Topics left out of sim.mcap and planner.mcap, comma-separated (e.g. scan,camera)
+    #[arg(long, value_name = "LIST")]
+    no_record_topics: Option<String>,
 }
 
 /// What `--json` prints.
@@ -56,6 +74,10 @@ struct Report {
     control_hash: Option<String>,
     /// An exploring run that completed: the metrics of `metrics.json`.
     metrics: Option<eval::RunMetrics>,
+    /// Why a completed exploring run was not scored.
+    evaluation_skipped: Option<String>,
+    /// The recorded run whose sensors were replayed.
+    sensors_from: Option<String>,
 }
 
 /// The binary `name` next to this executable.
@@ -74,24 +96,32 @@ fn sibling(name: &str) -> Result<PathBuf, String> {
 }
 
 pub fn run(args: &Args) -> ExitCode {
-    let prepared = prepare(args);
-    let (run, dir, children, scene) = match prepared {
+    let Prepared {
+        run,
+        dir,
+        children,
+        scene,
+        replay,
+    } = match prepare(args) {
         Ok(p) => p,
         Err(message) => {
             say(&format!("swivel run: {message}"));
             return ExitCode::from(EXIT_BAD_INPUT);
         }
     };
+    let clock = match &replay {
+        Some(r) => format!("sensor replay of {}, real time", r.dir.display()),
+        None if args.realtime => "real time".to_owned(),
+        None => "lockstep".to_owned(),
+    };
     say(&format!(
-        "swivel run: {} ({}) -> {}",
+        "swivel run: {} ({clock}) -> {}",
         run.as_str(),
-        if args.realtime {
-            "real time"
-        } else {
-            "lockstep"
-        },
         dir.display()
     ));
+    for note in replay.iter().flat_map(|r| &r.notes) {
+        say(&format!("swivel run: {note}"));
+    }
     let outcome = match supervise(
         &run,
         &dir,
@@ -115,22 +145,40 @@ pub fn run(args: &Args) -> ExitCode {
         outcome.wall_s,
         dir.display()
     ));
-    let metrics = match (&scene.route, outcome.completed) {
-        (None, true) => match evaluate(&dir, &scene) {
-            Ok(m) => {
+    let (mut metrics, mut evaluation_skipped) = (None, None);
+    if scene.route.is_none() && outcome.completed {
+        // A replay plays the recording to its end or to --duration.
+        let duration_s = replay
+            .as_ref()
+            .map_or(scene.duration_s, |r| r.span_s.min(scene.duration_s));
+        match evaluate(&dir, &scene, duration_s) {
+            Ok(Some(m)) => {
                 say(&format!(
                     "swivel run: BAC {:.3}, ATE {:.3} m, {} closures, {:.1} m driven, {} collisions",
                     m.bac.bac, m.ate.rmse, m.loop_closures, m.path_length_m, m.collisions
                 ));
-                Some(m)
+                if replay.is_some() {
+                    say(
+                        &"swivel run: open loop: the path, wheel rotation and collisions are the \
+                          recording's; the map, SLAM trajectory, ATE and closures are this run's \
+                          planner's on its sensors",
+                    );
+                }
+                metrics = Some(m);
+            }
+            Ok(None) => {
+                let why = "no ground truth in sim.mcap (not recorded, or not in the replayed \
+                           recording): nothing to score the map and trajectory against"
+                    .to_owned();
+                say(&format!("swivel run: evaluation skipped: {why}"));
+                evaluation_skipped = Some(why);
             }
             Err(message) => {
                 say(&format!("swivel run: evaluation: {message}"));
                 return ExitCode::from(EXIT_RUNTIME);
             }
-        },
-        _ => None,
-    };
+        }
+    }
     if args.json {
         let report = Report {
             run_dir: dir.display().to_string(),
@@ -153,6 +201,8 @@ pub fn run(args: &Args) -> ExitCode {
                 .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
                 .and_then(|v| v["output_hash"].as_str().map(str::to_owned)),
             metrics,
+            evaluation_skipped,
+            sensors_from: replay.map(|r| r.dir.display().to_string()),
         };
         let line = serde_json::to_string(&report).unwrap_or_default();
         let _ = writeln!(std::io::stdout().lock(), "{line}");
@@ -160,22 +210,59 @@ pub fn run(args: &Args) -> ExitCode {
     ExitCode::from(outcome.exit_code)
 }
 
-/// The evaluation of a completed exploring run from the files the three processes left.
-fn evaluate(dir: &Path, scene: &Scene) -> Result<eval::RunMetrics, String> {
+/// The evaluation of a completed exploring run from the files the three processes left; `None`
+/// when no ground truth was recorded.
+fn evaluate(
+    dir: &Path,
+    scene: &Scene,
+    duration_s: f64,
+) -> Result<Option<eval::RunMetrics>, String> {
     let truth = crate::evaluation::recorded_truth(dir)?;
+    if truth.is_empty() {
+        return Ok(None);
+    }
     crate::evaluation::write_truth_files(dir, &truth)?;
-    crate::evaluation::evaluate(dir, scene.world.grid(), scene.duration_s)
+    crate::evaluation::evaluate(dir, scene.world.grid(), duration_s).map(Some)
+}
+
+/// A run ready to start.
+struct Prepared {
+    run: RunId,
+    dir: PathBuf,
+    children: Vec<ChildSpec>,
+    scene: Scene,
+    replay: Option<SensorReplay>,
 }
 
 /// Checks the input, makes the run directory and writes its config and route; returns the
 /// children to start and the resolved scene.
-fn prepare(args: &Args) -> Result<(RunId, PathBuf, Vec<ChildSpec>, Scene), String> {
+fn prepare(args: &Args) -> Result<Prepared, String> {
     // Every file of the run (the supervisor's and, inherited, the children's) is owner-only.
     // SAFETY: umask only changes this process's file-creation mask.
     unsafe { libc::umask(0o077) };
-    let scene = args.scene.resolve()?;
+    let topics = RecordTopics::parse(args.no_record_topics.as_deref())?;
+    let replay = match &args.sensors_from {
+        Some(_) if !args.realtime => {
+            return Err(
+                "--sensors-from needs --realtime: sensor replay is wall-clock only".to_owned(),
+            );
+        }
+        Some(from) => Some(SensorReplay::open(from)?),
+        None => None,
+    };
+    let mut scene = match &replay {
+        Some(r) => r.scene_args(&args.scene)?.resolve()?,
+        None => args.scene.resolve()?,
+    };
+    if let Some(r) = &replay {
+        scene.start = r.start(&scene)?;
+    }
     let programs = [
-        sibling("sim-bridge")?,
+        sibling(if replay.is_some() {
+            "sensor-player"
+        } else {
+            "sim-bridge"
+        })?,
         sibling("rt-core")?,
         sibling("planner")?,
     ];
@@ -202,13 +289,20 @@ fn prepare(args: &Args) -> Result<(RunId, PathBuf, Vec<ChildSpec>, Scene), Strin
         "--out".to_owned(),
         dir.display().to_string(),
     ];
+    // The configuration of rt-core and the planner: as given, or for a replay the one resolved
+    // here from the recorded run's (a scenario file, so no --scenario).
     let mut tail = Vec::new();
-    for c in &s.configs {
+    if replay.is_some() {
         tail.push("--config".to_owned());
-        tail.push(c.display().to_string());
+        tail.push(dir.join("config.toml").display().to_string());
+    } else {
+        for c in &s.configs {
+            tail.push("--config".to_owned());
+            tail.push(c.display().to_string());
+        }
+        tail.push("--scenario".to_owned());
+        tail.push(s.scenario.clone());
     }
-    tail.push("--scenario".to_owned());
-    tail.push(s.scenario.clone());
     let clock = if args.realtime {
         "--realtime"
     } else {
@@ -217,7 +311,7 @@ fn prepare(args: &Args) -> Result<(RunId, PathBuf, Vec<ChildSpec>, Scene), Strin
     .to_owned();
     let [sim, rt, planner] = programs;
 
-    let spec = |name: &'static str, program: PathBuf, own: Vec<String>, master: bool| {
+    let spec = |name: &'static str, program: PathBuf, own: Vec<String>, configured: bool| {
         let (common, tail) = (common.clone(), tail.clone());
         ChildSpec {
             name,
@@ -227,30 +321,51 @@ fn prepare(args: &Args) -> Result<(RunId, PathBuf, Vec<ChildSpec>, Scene), Strin
                 a.push("--incarnation".to_owned());
                 a.push(k.to_string());
                 a.extend(own.iter().cloned());
-                a.extend(tail.iter().cloned());
+                if configured {
+                    a.extend(tail.iter().cloned());
+                }
                 a
             }),
-            time_master: master,
+            time_master: false,
         }
     };
-    let sim_args = vec![
-        clock.clone(),
-        "--world".to_owned(),
-        s.world.clone(),
-        "--start".to_owned(),
-        start.clone(),
-        "--seed".to_owned(),
-        s.seed.to_string(),
-        "--duration".to_owned(),
-        s.duration.to_string(),
-    ];
+    let master = match &replay {
+        Some(r) => {
+            let mut own = vec![
+                "--from".to_owned(),
+                r.dir.display().to_string(),
+                "--duration".to_owned(),
+                s.duration.to_string(),
+                // Nothing of the log is played before rt-core is there to take it.
+                "--wait-for-control".to_owned(),
+                WAIT_FOR_CONTROL_S.to_string(),
+            ];
+            own.extend(topics.sim_args());
+            spec("sensor-player", sim, own, false)
+        }
+        None => {
+            let mut own = vec![
+                clock.clone(),
+                "--world".to_owned(),
+                s.world.clone(),
+                "--start".to_owned(),
+                start.clone(),
+                "--seed".to_owned(),
+                s.seed.to_string(),
+                "--duration".to_owned(),
+                s.duration.to_string(),
+            ];
+            own.extend(topics.sim_args());
+            spec("sim-bridge", sim, own, true)
+        }
+    };
     let mut rt_args = vec!["--start".to_owned(), start.clone()];
     if !args.realtime {
         rt_args.insert(0, "--lockstep".to_owned());
     }
     // Route mode follows the copy in the run directory; without a route the planner explores
     // from the start pose, with the run's seed for its random choices.
-    let planner_args = match &scene.route {
+    let mut planner_args = match &scene.route {
         Some(_) => vec![
             clock,
             "--route".to_owned(),
@@ -264,17 +379,26 @@ fn prepare(args: &Args) -> Result<(RunId, PathBuf, Vec<ChildSpec>, Scene), Strin
             s.seed.to_string(),
         ],
     };
-    Ok((
+    planner_args.extend(topics.planner_args());
+    Ok(Prepared {
         run,
-        dir.clone(),
-        vec![
-            spec("sim-bridge", sim, sim_args, true),
-            spec("rt-core", rt, rt_args, false),
-            spec("planner", planner, planner_args, false),
+        dir,
+        children: vec![
+            ChildSpec {
+                time_master: true,
+                ..master
+            },
+            spec("rt-core", rt, rt_args, true),
+            spec("planner", planner, planner_args, true),
         ],
         scene,
-    ))
+        replay,
+    })
 }
+
+/// How long the sensor player holds the log back for rt-core's first command, s: rt-core starts
+/// in well under a second; this only bounds a rt-core that never comes.
+const WAIT_FOR_CONTROL_S: u32 = 30;
 
 /// The run directory, owner-only (0700): the run's files are nobody else's business.
 fn create_private_dir(dir: &Path) -> std::io::Result<()> {

@@ -33,9 +33,10 @@ pub fn binary(package: &str, name: &str) -> PathBuf {
     path
 }
 
-/// Makes sure all four binaries exist; returns swivel's path.
+/// Makes sure every binary a run starts exists; returns swivel's path.
 pub fn swivel() -> PathBuf {
     binary("sim-bridge", "sim-bridge");
+    binary("sim-bridge", "sensor-player");
     binary("rt-core", "rt-core");
     binary("planner", "planner");
     PathBuf::from(env!("CARGO_BIN_EXE_swivel"))
