@@ -65,10 +65,31 @@ fn backoff(first: Duration, restart: u32) -> Duration {
     first.saturating_mul(1 << restart.min(10)).min(BACKOFF_MAX)
 }
 
-fn spawn(spec: &ChildSpec, incarnation: u32) -> std::io::Result<Child> {
+/// `program args…` as a shell would take it (arguments with spaces or quotes single-quoted), for
+/// `events.log`: what was started, to be run by hand (as on the robot).
+fn command_line(program: &Path, args: &[String]) -> String {
+    let name = program.file_name().unwrap_or(program.as_os_str());
+    let mut line = name.to_string_lossy().into_owned();
+    for a in args {
+        line.push(' ');
+        if !a.is_empty()
+            && a.chars()
+                .all(|c| c.is_ascii_alphanumeric() || "-_./,:=+@%".contains(c))
+        {
+            line.push_str(a);
+        } else {
+            line.push('\'');
+            line.push_str(&a.replace('\'', "'\\''"));
+            line.push('\'');
+        }
+    }
+    line
+}
+
+fn spawn(spec: &ChildSpec, args: &[String]) -> std::io::Result<Child> {
     let mut command = Command::new(&spec.program);
     command
-        .args((spec.args)(incarnation))
+        .args(args)
         .stdin(Stdio::null())
         // stdout is the supervisor's --json; children's one-liners go to stderr, which the
         // supervisor copies into events.log.
@@ -138,7 +159,8 @@ pub fn supervise(
         for r in &mut running {
             if r.restart_at.is_some_and(|at| Instant::now() >= at) {
                 r.restart_at = None;
-                match spawn(&r.spec, r.state.restarts) {
+                let args = (r.spec.args)(r.state.restarts);
+                match spawn(&r.spec, &args) {
                     Ok(mut child) => {
                         if let Some(stderr) = child.stderr.take() {
                             log.pump(r.spec.name, stderr);
@@ -149,9 +171,10 @@ pub fn supervise(
                         log.event(
                             r.spec.name,
                             &format!(
-                                "started pid {} (incarnation {})",
+                                "started pid {} (incarnation {}): {}",
                                 child.id(),
-                                r.state.restarts
+                                r.state.restarts,
+                                command_line(&r.spec.program, &args)
                             ),
                         );
                         r.child = Some(child);
@@ -293,5 +316,19 @@ fn stop_all(log: &mut RunLog, running: &mut [Running]) {
             }
             r.state.running = false;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_command_line_quotes_what_a_shell_would_split() {
+        let args = ["--out", "runs/a b", "--start", "-1.5,2,0", "it's", ""].map(String::from);
+        assert_eq!(
+            command_line(Path::new("/x/target/release/rt-core"), &args),
+            "rt-core --out 'runs/a b' --start -1.5,2,0 'it'\\''s' ''"
+        );
     }
 }
