@@ -3,10 +3,12 @@
 mod check;
 mod explore;
 mod export;
+mod record_topics;
 mod replay;
 mod report;
 mod run;
 mod scene;
+mod sensors_from;
 mod sweep;
 
 use std::io::Write;
