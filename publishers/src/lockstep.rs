@@ -125,7 +125,9 @@ fn event_service(
         .map_err(|e| fail(format!("{e:?}")))
 }
 
-fn notifier_of(
+/// A notifier of the wake-up event `name` of the transport's run (at most 4 notifiers and 2
+/// listeners per event): the barrier's, or any other process's that sleeps on an event.
+pub fn notifier_of(
     transport: &IpcTransport,
     name: &str,
 ) -> Result<Notifier<ipc::Service>, TransportError> {
@@ -139,7 +141,8 @@ fn notifier_of(
         })
 }
 
-fn listener_of(
+/// A listener of the wake-up event `name` of the transport's run (see [`notifier_of`]).
+pub fn listener_of(
     transport: &IpcTransport,
     name: &str,
 ) -> Result<Listener<ipc::Service>, TransportError> {

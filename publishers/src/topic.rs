@@ -93,7 +93,10 @@ impl<T> Clone for Topic<T> {
 impl<T> Copy for Topic<T> {}
 
 impl<T: Message> Topic<T> {
-    const fn new(name: &'static str, rate_hz: f64, sizing: ServiceSizing) -> Self {
+    /// A topic named `name` (below the run prefix) at `rate_hz` with `sizing`. Every topic of the
+    /// system is a constant below; this is public for tools and benchmarks with topics of their
+    /// own.
+    pub const fn new(name: &'static str, rate_hz: f64, sizing: ServiceSizing) -> Self {
         Topic {
             name,
             sizing,

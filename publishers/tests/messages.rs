@@ -67,6 +67,12 @@ fn each_type_rejects_what_it_must() {
     rejected_as(ground_truth(1), |m| m.wheel_rotation[0] = -1.0, OutOfRange);
     rejected_as(motor_command(1), |m| m.joint_rate = f64::NAN, NonFinite);
     rejected_as(motor_command(1), |m| m.wheel_rates[1] = 1.0e4, OutOfRange);
+    // A command cannot answer a sample from after its own tick.
+    rejected_as(
+        motor_command(1),
+        |m| m.source_stamp_ns = m.header.stamp_ns + 1,
+        OutOfRange,
+    );
     rejected_as(state(1), |m| m.merged_pose_cov[8] = -1.0, NotCovariance);
     rejected_as(state(1), |m| m.robot_pose_cov[1] = 0.3, NotCovariance);
     rejected_as(state(1), |m| m.camera_angle_var = f64::NAN, NonFinite);

@@ -49,6 +49,7 @@ fn command(node: &SimNode, n: u64) -> Option<MotorCommand> {
             },
             wheel_rates: rates.wheels,
             joint_rate: rates.joint,
+            source_stamp_ns: 0,
         }
     })
 }

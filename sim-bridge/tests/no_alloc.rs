@@ -68,6 +68,7 @@ fn stepping_allocates_nothing_after_warm_up() {
                         },
                         wheel_rates,
                         joint_rate: rates.joint,
+                        source_stamp_ns: 0,
                     }
                 });
                 let tick = node.step(n * STEP_NS, command.as_ref()).unwrap();

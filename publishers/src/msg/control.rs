@@ -22,10 +22,23 @@ pub struct MotorCommand {
     pub wheel_rates: [f64; 3],
     /// Camera-joint rate relative to the base, rad/s.
     pub joint_rate: f64,
+    /// Stamp of the newest sensor sample (IMU or encoder) the tick that produced this command took
+    /// in, ns on the run's clock; 0 when that tick took none. It ties a command to the sample it
+    /// answers, so the receiver can measure the sensor-to-command latency end to end; it can never
+    /// be later than the command's own stamp.
+    pub source_stamp_ns: u64,
 }
 
 impl MotorCommand {
     fn check(&self) -> Result<(), Invalid> {
+        if self.source_stamp_ns > self.header.stamp_ns {
+            return Err(Invalid::OutOfRange {
+                field: "source_stamp_ns",
+                value: self.source_stamp_ns as f64,
+                min: 0.0,
+                max: self.header.stamp_ns as f64,
+            });
+        }
         in_range(
             "wheel_rates",
             &self.wheel_rates,

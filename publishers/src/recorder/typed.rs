@@ -54,6 +54,7 @@ mod tests {
             },
             wheel_rates: [1.0, -2.0, 3.0],
             joint_rate: 0.5,
+            source_stamp_ns: 40,
         };
         w.write_message(id, &cmd).unwrap();
         let bytes = w.finish().unwrap().into_inner();

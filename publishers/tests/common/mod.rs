@@ -152,6 +152,8 @@ pub fn motor_command(k: u64) -> MotorCommand {
             value(k, 2, -25.0, 25.0),
         ],
         joint_rate: value(k, 3, -1.0, 1.0),
+        // A sample taken up to 1 ms before the command.
+        source_stamp_ns: header(k).stamp_ns - k % 1_000_000,
     }
 }
 

@@ -355,6 +355,11 @@ impl<Tr: Transport> ControlLoop<Tr> {
         }
 
         let mut command = out.command;
+        // Clamped: a sensor stamped ahead of this clock must not get the command rejected.
+        command.source_stamp_ns = self
+            .inbox
+            .newest_sensor_stamp_ns()
+            .min(command.header.stamp_ns);
         match mode {
             Mode::Normal => self.held = rates(&command),
             Mode::Hold => set_rates(&mut command, self.held),

@@ -170,6 +170,18 @@ impl Inbox {
         }
     }
 
+    /// Stamp of the newest sensor sample (IMU or encoder) taken this tick, 0 if none: what the
+    /// tick's command answers (`MotorCommand::source_stamp_ns`, for end-to-end latency).
+    pub fn newest_sensor_stamp_ns(&self) -> u64 {
+        fn newest<T: Message>(batch: &[T]) -> u64 {
+            batch.iter().map(|m| m.header().stamp_ns).max().unwrap_or(0)
+        }
+        newest(self.imu_base.as_slice())
+            .max(newest(self.imu_camera.as_slice()))
+            .max(newest(self.wheel_encoders.as_slice()))
+            .max(newest(self.camera_encoder.as_slice()))
+    }
+
     /// Drains one stream subscriber into its batch. A receive error ends that subscriber's drain
     /// for this tick and is returned; what was taken before it stays.
     pub fn drain_stream<T: Message, S: Subscriber<T>>(

@@ -162,6 +162,7 @@ fn run<P: Probe>(config: &Config, world: &World, options: &Options, probe: &mut 
                 },
                 wheel_rates: rates.wheels,
                 joint_rate: rates.joint,
+                source_stamp_ns: 0,
             })
         } else {
             None

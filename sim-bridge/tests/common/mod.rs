@@ -91,6 +91,7 @@ impl Driver {
             },
             wheel_rates,
             joint_rate,
+            source_stamp_ns: 0,
         }
     }
 
