@@ -12,10 +12,9 @@
 
 use std::process::ExitCode;
 
-use model::config::{Config, Scenario};
+use model::config::Scenario;
 use rt_core::harness::stats::{Summary, summarize};
-use rt_core::harness::{ClosedLoop, Course};
-use rt_core::nmpc::{SolveBudget, SolveStatus};
+use rt_core::harness::{SolveTiming, TimingOptions, time_closed_loop};
 
 struct Options {
     json: bool,
@@ -92,59 +91,40 @@ struct VariantResult {
 }
 
 fn run(scenario: Scenario, o: &Options) -> Result<VariantResult, String> {
-    let duration_s = o.duration_s;
-    let mut config = Config::default_for(scenario);
-    if let Some(k) = o.max_sqp {
-        config.nmpc.max_sqp_iterations = k;
-    }
-    let mut lp = ClosedLoop::new(&config, Course::standard(), 10)
-        .map_err(|e| e.to_string())?
-        .timed(true);
-    let ticks = (duration_s * config.rt.loop_rate_hz).round() as usize;
-    let budget = SolveBudget {
-        max_ipm_iterations: None,
-        wall: None,
-    };
-    let (mut nmpc, mut step) = (Vec::with_capacity(ticks), Vec::with_capacity(ticks));
-    let (mut sqp_sum, mut max_sqp, mut ipm_sum, mut max_ipm) = (0u64, 0u32, 0u64, 0u32);
-    let (mut fallbacks, mut obstacles, mut full) = (0usize, 0usize, 0usize);
-    let mut last_index = 0;
-    for _ in 0..ticks {
-        let r = lp.tick(&budget);
-        let Some(s) = r.outputs.solve else { continue };
-        nmpc.push(r.control_ns as f64 / 1e3);
-        step.push((r.estimate_ns + r.control_ns) as f64 / 1e3);
-        sqp_sum += u64::from(s.sqp_iterations);
-        max_sqp = max_sqp.max(s.sqp_iterations);
-        ipm_sum += u64::from(s.ipm_iterations);
-        max_ipm = max_ipm.max(s.ipm_iterations);
-        fallbacks += usize::from(matches!(s.status, SolveStatus::Fallback(_)));
-        obstacles += r.outputs.active_obstacles;
-        full += usize::from(r.outputs.active_obstacles == 10);
-        last_index = r.outputs.status.waypoint_index;
-    }
-    let solves = nmpc.len();
+    let timed = time_closed_loop(
+        scenario,
+        &TimingOptions {
+            duration_s: o.duration_s,
+            max_sqp: o.max_sqp,
+        },
+        |_| {},
+    )
+    .map_err(|e| e.to_string())?;
+    let s = &timed.solves;
+    let mut nmpc: Vec<f64> = s.iter().map(|t| t.control_ns as f64 / 1e3).collect();
+    let mut step: Vec<f64> = s.iter().map(|t| t.step_ns() as f64 / 1e3).collect();
     let per = |x: f64| {
-        if solves == 0 {
+        if s.is_empty() {
             f64::NAN
         } else {
-            x / solves as f64
+            x / s.len() as f64
         }
     };
+    let sum = |f: fn(&SolveTiming) -> u64| s.iter().map(f).sum::<u64>() as f64;
     Ok(VariantResult {
         scenario,
-        ticks,
-        solves,
+        ticks: timed.ticks,
+        solves: s.len(),
         nmpc: summarize(&mut nmpc),
         step: summarize(&mut step),
-        mean_sqp: per(sqp_sum as f64),
-        max_sqp,
-        mean_ipm: per(ipm_sum as f64),
-        max_ipm,
-        fallbacks,
-        mean_obstacles: per(obstacles as f64),
-        full_obstacle_share: per(full as f64),
-        waypoints_reached: last_index,
+        mean_sqp: per(sum(|t| u64::from(t.sqp_iterations))),
+        max_sqp: s.iter().map(|t| t.sqp_iterations).max().unwrap_or(0),
+        mean_ipm: per(sum(|t| u64::from(t.ipm_iterations))),
+        max_ipm: s.iter().map(|t| t.ipm_iterations).max().unwrap_or(0),
+        fallbacks: s.iter().filter(|t| t.fallback).count(),
+        mean_obstacles: per(sum(|t| t.active_obstacles as u64)),
+        full_obstacle_share: per(s.iter().filter(|t| t.active_obstacles == 10).count() as f64),
+        waypoints_reached: timed.waypoint_index_reached,
     })
 }
 

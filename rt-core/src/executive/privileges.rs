@@ -60,7 +60,8 @@ impl Privilege {
 /// What the real-time setup obtained.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 pub struct Grants {
-    /// SCHED_FIFO at [`priority`](Self::priority) (always requested).
+    /// SCHED_FIFO at [`priority`](Self::priority) (requested unless
+    /// [`RtSetup::acquire_sched_other`]).
     pub sched_fifo: Privilege,
     /// The configured SCHED_FIFO priority.
     pub priority: u32,
@@ -122,13 +123,28 @@ impl RtSetup {
     /// Applies `config` to the calling thread (and `mlockall` to the process), printing one line
     /// on stderr per refused privilege.
     pub fn acquire(config: &RtConfig) -> Self {
+        Self::acquire_with(config, true)
+    }
+
+    /// As [`acquire`](Self::acquire) but leaves the thread SCHED_OTHER (with the 1 ns timer
+    /// slack), without asking for SCHED_FIFO: the fallback of a refused FIFO, on purpose, so a
+    /// benchmark can measure both.
+    pub fn acquire_sched_other(config: &RtConfig) -> Self {
+        Self::acquire_with(config, false)
+    }
+
+    fn acquire_with(config: &RtConfig, sched_fifo: bool) -> Self {
         let saved = save();
         let cpu_affinity = if config.cpu_affinity.is_empty() {
             Privilege::not_requested()
         } else {
             Privilege::outcome(pin(&config.cpu_affinity))
         };
-        let sched_fifo = Privilege::outcome(fifo(config.sched_priority));
+        let sched_fifo = if sched_fifo {
+            Privilege::outcome(fifo(config.sched_priority))
+        } else {
+            Privilege::not_requested()
+        };
         let mlockall = if config.lock_memory {
             Privilege::outcome(lock_memory())
         } else {

@@ -38,7 +38,8 @@ pub struct HistogramSummary {
 }
 
 impl HistogramSummary {
-    fn of(h: &Histogram<u64>, hgrm: String) -> Self {
+    /// `h` in µs, its percentile file named `hgrm`.
+    pub fn of(h: &Histogram<u64>, hgrm: String) -> Self {
         let us = |ns: u64| (!h.is_empty()).then_some(ns as f64 / NS_PER_US);
         Self {
             count: h.len(),

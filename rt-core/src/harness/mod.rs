@@ -6,8 +6,10 @@ pub mod course;
 pub mod planner_stand_in;
 pub mod plant;
 pub mod stats;
+pub mod timing;
 
 pub use closed_loop::{ClosedLoop, TickRecord};
 pub use course::Course;
 pub use planner_stand_in::{PlannerStandIn, StandInMessages};
 pub use plant::{ExactPlant, PlantState, SensorBatch};
+pub use timing::{SolveTiming, TimedRun, TimingOptions, time_closed_loop};
