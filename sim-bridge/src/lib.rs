@@ -13,10 +13,12 @@
 //! - [`movers`]: moving obstacles (people and carts) declared by the world
 //! - [`cast`]: exact grid ray casting accelerated by a clearance field, plus the movers
 //! - [`ground_truth`]: the TUM trajectory writer
+//! - [`command_latency`]: the real-time process's log of the commands it takes (end-to-end latency)
 //!
 //! Geometry inside the simulator is glam's `DVec2`; messages carry plain arrays.
 
 pub mod cast;
+pub mod command_latency;
 pub mod error;
 pub mod ground_truth;
 pub mod movers;

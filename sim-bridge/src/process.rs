@@ -12,6 +12,7 @@ use publishers::topic;
 use publishers::transport::{Publisher, Subscriber, Transport, TransportError};
 use thiserror::Error;
 
+use crate::command_latency::CommandLatencyLog;
 use crate::{SimNode, StepError};
 
 /// A step that could not be taken or published.
@@ -66,6 +67,8 @@ pub struct SimProcess<Tr: Transport> {
     ports: SimPorts<Tr>,
     /// The command taken at the last step, if one arrived.
     command: Option<MotorCommand>,
+    /// When and which commands arrived (real time only: it reads the clock).
+    command_log: Option<CommandLatencyLog>,
 }
 
 impl<Tr: Transport> SimProcess<Tr> {
@@ -74,7 +77,19 @@ impl<Tr: Transport> SimProcess<Tr> {
             node,
             ports: SimPorts::open(transport)?,
             command: None,
+            command_log: None,
         })
+    }
+
+    /// Logs every command from now on with the `CLOCK_MONOTONIC` time it was taken, room for
+    /// `rows` preallocated. For real-time runs, whose stamps are on that clock.
+    pub fn log_command_latency(&mut self, rows: usize) {
+        self.command_log = Some(CommandLatencyLog::with_capacity(rows));
+    }
+
+    /// The command log, if [`log_command_latency`](Self::log_command_latency) started one.
+    pub fn command_latency(&self) -> Option<&CommandLatencyLog> {
+        self.command_log.as_ref()
     }
 
     pub fn node(&self) -> &SimNode {
@@ -90,6 +105,9 @@ impl<Tr: Transport> SimProcess<Tr> {
     /// copies of the small ones.
     pub fn step(&mut self, now_ns: u64) -> Result<Published, SimProcessError> {
         self.command = self.ports.commands.latest()?;
+        if let (Some(log), Some(c)) = (&mut self.command_log, &self.command) {
+            log.push(publishers::process::monotonic_ns(), c);
+        }
         let tick = self.node.step(now_ns, self.command.as_ref())?;
         let p = &mut self.ports;
         if let Some(m) = tick.imu_base {

@@ -22,11 +22,12 @@
 //!
 //! It exits 0 once simulated time reaches `--duration` s (600 by default; a restarted sim still
 //! ends at that instant). `--out DIR` records the ground truth, the encoders and the commands
-//! taken to `DIR/sim.mcap` (`sim.K.mcap` for incarnation K). `--incarnation K` (K > 0, the
-//! launcher's restart count) resumes from the earlier incarnations' recordings: the last recorded
-//! pose, camera angle, rotations and encoder ticks, at rest, at that instant (lockstep: at the
-//! latest instant a member has already stepped, so nobody's clock goes back). `--tum` writes the
-//! camera's ground-truth trajectory at the end. Bad arguments, configuration, world or start: one
+//! taken to `DIR/sim.mcap` (`sim.K.mcap` for incarnation K); in real time also, per command taken,
+//! when it was taken and the stamps it carries to `DIR/command_latency.csv` (end-to-end latency).
+//! `--incarnation K` (K > 0, the launcher's restart count) resumes from the earlier incarnations'
+//! recordings: the last recorded pose, camera angle, rotations and encoder ticks, at rest, at that
+//! instant (lockstep: at the latest instant a member has already stepped, so nobody's clock goes
+//! back). `--tum` writes the camera's ground-truth trajectory at the end. Bad arguments, configuration, world or start: one
 //! line on stderr, exit 2; a transport or recording failure: one line, exit 1. SIGINT/SIGTERM end
 //! the run cleanly (recording finished), exit 0.
 
@@ -372,6 +373,11 @@ fn run(options: &Options, node: SimNode, control_rate_hz: f64) -> Result<(), Str
         Clock::Free => {}
     }
     let mut sim = SimProcess::new(node, &transport).map_err(fail)?;
+    if options.clock == Clock::Realtime && options.out.is_some() {
+        // Room for a command per control period, twice over.
+        let rows = 2.0 * (options.duration_s + 1.0) * control_rate_hz;
+        sim.log_command_latency(rows.min(1e9) as usize);
+    }
 
     let mut trajectory: Vec<GroundTruth> = Vec::new();
     let started = Instant::now();
@@ -436,6 +442,11 @@ fn run(options: &Options, node: SimNode, control_rate_hz: f64) -> Result<(), Str
     }
     if let Some(master) = &mut master {
         master.end(now_ns).map_err(fail)?;
+    }
+    if let (Some(dir), Some(log)) = (&options.out, sim.command_latency()) {
+        let path = sim_bridge::command_latency::file_path(dir, options.incarnation);
+        log.write_file(&path)
+            .map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
     }
     finish(options, recording, &trajectory, sim.node(), started)
 }
