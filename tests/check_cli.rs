@@ -320,7 +320,9 @@ fn help_lists_the_subcommands_in_design_order() {
         .collect();
     assert_eq!(
         commands,
-        ["explore", "run", "sweep", "report", "check", "help"],
+        [
+            "explore", "run", "sweep", "report", "bench", "check", "help"
+        ],
         "{help}"
     );
 }

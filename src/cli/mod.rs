@@ -1,5 +1,6 @@
 //! The command-line parser and dispatch to one module per subcommand.
 
+mod bench;
 mod check;
 mod explore;
 mod report;
@@ -34,6 +35,7 @@ enum Command {
     Run(run::Args),
     Sweep(sweep::Args),
     Report(report::Args),
+    Bench(bench::Args),
     Check(check::Args),
 }
 
@@ -43,6 +45,7 @@ pub fn run() -> ExitCode {
         Command::Run(args) => run::run(&args),
         Command::Sweep(args) => sweep::run(&args),
         Command::Report(args) => report::run(&args),
+        Command::Bench(args) => bench::run(&args),
         Command::Check(args) => check::run(&args),
     }
 }

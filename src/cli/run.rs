@@ -59,7 +59,7 @@ struct Report {
 }
 
 /// The binary `name` next to this executable.
-fn sibling(name: &str) -> Result<PathBuf, String> {
+pub(crate) fn sibling(name: &str) -> Result<PathBuf, String> {
     let exe = std::env::current_exe().map_err(|e| format!("cannot locate swivel: {e}"))?;
     let dir = exe.parent().unwrap_or(Path::new("."));
     let path = dir.join(name);
