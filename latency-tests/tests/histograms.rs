@@ -71,8 +71,7 @@ fn the_hgrm_file_holds_every_sample() {
     // The last percentile row's total count is every sample; the footer's max is 1000 µs.
     let last_row: Vec<&str> = text
         .lines()
-        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
-        .last()
+        .rfind(|l| !l.starts_with('#') && !l.trim().is_empty())
         .unwrap()
         .split_whitespace()
         .collect();

@@ -40,7 +40,7 @@ fn each_transport_and_size_echoes_and_accounts_for_every_message() {
                 "{what}: {recorded} one-way samples"
             );
             assert!(o.round_trip.len() <= recorded, "{what}");
-            assert!(o.round_trip.len() > 0, "{what}: no echo came back");
+            assert!(!o.round_trip.is_empty(), "{what}: no echo came back");
             assert!(o.round_trip.min() > o.one_way.min(), "{what}");
             assert_eq!(o.send_lateness.len(), MESSAGES + o.skipped_sends, "{what}");
         }
