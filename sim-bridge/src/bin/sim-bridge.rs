@@ -22,14 +22,16 @@
 //!
 //! It exits 0 once simulated time reaches `--duration` s (600 by default; a restarted sim still
 //! ends at that instant). `--out DIR` records the ground truth, the encoders and the commands
-//! taken to `DIR/sim.mcap` (`sim.K.mcap` for incarnation K); in real time also, per command taken,
-//! when it was taken and the stamps it carries to `DIR/command_latency.csv` (end-to-end latency).
-//! `--incarnation K` (K > 0, the launcher's restart count) resumes from the earlier incarnations'
-//! recordings: the last recorded pose, camera angle, rotations and encoder ticks, at rest, at that
-//! instant (lockstep: at the latest instant a member has already stepped, so nobody's clock goes
-//! back). `--tum` writes the camera's ground-truth trajectory at the end. Bad arguments, configuration, world or start: one
+//! taken to `DIR/sim.mcap` (`sim.K.mcap` for incarnation K). `--incarnation K` (K > 0, the
+//! launcher's restart count) resumes from the earlier incarnations' recordings: the last recorded
+//! pose, camera angle, rotations and encoder ticks, at rest, at that instant (lockstep: at the
+//! latest instant a member has already stepped, so nobody's clock goes back). `--tum` writes the
+//! camera's ground-truth trajectory at the end. Bad arguments, configuration, world or start: one
 //! line on stderr, exit 2; a transport or recording failure: one line, exit 1. SIGINT/SIGTERM end
 //! the run cleanly (recording finished), exit 0.
+//!
+//! In real time with `--out`, it also logs when it took each command and the stamps the command
+//! carries to `DIR/command_latency.csv` (`command_latency.K.csv`), for end-to-end latency.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
