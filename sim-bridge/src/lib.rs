@@ -15,10 +15,12 @@
 //! - [`ground_truth`]: the TUM trajectory writer
 //! - [`recording`]: what `sim.mcap` holds, with the per-topic switch
 //! - [`replay`]: a recording's sensor messages as a schedule to publish again (the sensor player)
+//! - [`command_latency`]: the real-time process's log of the commands it takes (end-to-end latency)
 //!
 //! Geometry inside the simulator is glam's `DVec2`; messages carry plain arrays.
 
 pub mod cast;
+pub mod command_latency;
 pub mod error;
 pub mod ground_truth;
 pub mod movers;

@@ -13,6 +13,7 @@ use publishers::topic;
 use publishers::transport::{Publisher, Subscriber, Transport, TransportError};
 use thiserror::Error;
 
+use crate::command_latency::CommandLatencyLog;
 use crate::recording::{SimRecorder, SimTopic};
 use crate::replay::Due;
 use crate::{SimNode, StepError};
@@ -95,6 +96,8 @@ pub struct SimProcess<Tr: Transport> {
     /// The command taken at the last step, if one arrived.
     command: Option<MotorCommand>,
     recorder: Option<SimRecorder>,
+    /// When and which commands arrived (real time only: it reads the clock).
+    command_log: Option<CommandLatencyLog>,
 }
 
 impl<Tr: Transport> SimProcess<Tr> {
@@ -104,6 +107,7 @@ impl<Tr: Transport> SimProcess<Tr> {
             ports: SimPorts::open(transport)?,
             command: None,
             recorder: None,
+            command_log: None,
         })
     }
 
@@ -122,6 +126,17 @@ impl<Tr: Transport> SimProcess<Tr> {
         self.recorder.take()
     }
 
+    /// Logs every command from now on with the `CLOCK_MONOTONIC` time it was taken, room for
+    /// `rows` preallocated. For real-time runs, whose stamps are on that clock.
+    pub fn log_command_latency(&mut self, rows: usize) {
+        self.command_log = Some(CommandLatencyLog::with_capacity(rows));
+    }
+
+    /// The command log, if [`log_command_latency`](Self::log_command_latency) started one.
+    pub fn command_latency(&self) -> Option<&CommandLatencyLog> {
+        self.command_log.as_ref()
+    }
+
     pub fn node(&self) -> &SimNode {
         &self.node
     }
@@ -135,6 +150,9 @@ impl<Tr: Transport> SimProcess<Tr> {
     /// copies of the small ones.
     pub fn step(&mut self, now_ns: u64) -> Result<Published, SimProcessError> {
         self.command = self.ports.commands.latest()?;
+        if let (Some(log), Some(c)) = (&mut self.command_log, &self.command) {
+            log.push(publishers::process::monotonic_ns(), c);
+        }
         let tick = self.node.step(now_ns, self.command.as_ref())?;
         if let Some(r) = &mut self.recorder {
             if let Some(c) = &self.command {

@@ -1,5 +1,6 @@
 //! The command-line parser and dispatch to one module per subcommand.
 
+mod bench;
 mod check;
 mod explore;
 mod export;
@@ -40,6 +41,7 @@ enum Command {
     Export(export::Args),
     Sweep(sweep::Args),
     Report(report::Args),
+    Bench(bench::Args),
     Check(check::Args),
 }
 
@@ -51,6 +53,7 @@ pub fn run() -> ExitCode {
         Command::Export(args) => export::run(&args),
         Command::Sweep(args) => sweep::run(&args),
         Command::Report(args) => report::run(&args),
+        Command::Bench(args) => bench::run(&args),
         Command::Check(args) => check::run(&args),
     }
 }

@@ -382,7 +382,13 @@ impl<Tr: Transport> ControlLoop<Tr> {
             state,
             status,
             diagnostics,
-        } = publishable(&out, mode, &mut self.held, &record.counts);
+        } = publishable(
+            &out,
+            mode,
+            &mut self.held,
+            &record.counts,
+            self.inbox.inputs().newest_sensor_stamp_ns(),
+        );
         record.command = rates(&command);
         self.output_hash.add(&command, &state, &status);
         self.last_status = status;

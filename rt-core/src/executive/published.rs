@@ -33,14 +33,18 @@ pub struct Published {
 }
 
 /// The messages for `out` in `mode`. `held` is the command a hold repeats: a normal tick replaces
-/// it with its own.
+/// it with its own. `source_stamp_ns` is the newest sensor stamp the tick took in
+/// ([`ControlInputs::newest_sensor_stamp_ns`](crate::node::ControlInputs::newest_sensor_stamp_ns)).
 pub fn publishable(
     out: &ControlOutputs,
     mode: Mode,
     held: &mut [f64; 4],
     counts: &DiagnosticsCounts,
+    source_stamp_ns: u64,
 ) -> Published {
     let mut command = out.command;
+    // Clamped: a sensor stamped ahead of this clock must not get the command rejected.
+    command.source_stamp_ns = source_stamp_ns.min(command.header.stamp_ns);
     match mode {
         Mode::Normal => *held = rates(&command),
         Mode::Hold => set_rates(&mut command, *held),

@@ -21,6 +21,20 @@ pub struct ControlInputs<'a> {
     pub obstacles: Option<&'a Obstacles>,
 }
 
+impl ControlInputs<'_> {
+    /// The newest stamp among the IMU and encoder samples (0 if none): the sensor sample a
+    /// command answers, for latency measurement downstream.
+    pub fn newest_sensor_stamp_ns(&self) -> u64 {
+        fn newest<T: publishers::Message>(batch: &[T]) -> u64 {
+            batch.iter().map(|m| m.header().stamp_ns).max().unwrap_or(0)
+        }
+        newest(self.imu_base)
+            .max(newest(self.imu_camera))
+            .max(newest(self.wheel_encoders))
+            .max(newest(self.camera_encoder))
+    }
+}
+
 /// A measurement stream; the order is the tie-break between equal stamps.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Stream {

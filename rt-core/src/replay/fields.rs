@@ -97,6 +97,7 @@ impl Fields for MotorCommand {
         field!(MotorCommand, header.seq),
         field!(MotorCommand, wheel_rates: F64 * 3),
         field!(MotorCommand, joint_rate: F64),
+        field!(MotorCommand, source_stamp_ns: U64),
     ];
 }
 

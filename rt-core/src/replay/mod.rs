@@ -230,7 +230,13 @@ fn replay_tick(
         state,
         status,
         diagnostics,
-    } = publishable(&out, r.mode(), held, &r.counts);
+    } = publishable(
+        &out,
+        r.mode(),
+        held,
+        &r.counts,
+        tick.inputs.as_inputs().newest_sensor_stamp_ns(),
+    );
     let o = &tick.outputs;
     compare::<MotorCommand>(topic::CMD_MOTORS.name, o.command.as_ref(), Some(&command))
         .or_else(|| compare::<State>(topic::STATE.name, o.state.as_ref(), Some(&state)))

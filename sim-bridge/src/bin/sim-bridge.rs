@@ -30,6 +30,9 @@
 //! camera's ground-truth trajectory at the end. Bad arguments, configuration, world or start: one
 //! line on stderr, exit 2; a transport or recording failure: one line, exit 1. SIGINT/SIGTERM end
 //! the run cleanly (recording finished), exit 0.
+//!
+//! In real time with `--out`, it also logs when it took each command and the stamps the command
+//! carries to `DIR/command_latency.csv` (`command_latency.K.csv`), for end-to-end latency.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -339,6 +342,11 @@ fn run(options: &Options, node: SimNode, control_rate_hz: f64) -> Result<(), Str
     if let Some(r) = recording {
         sim.record_to(r);
     }
+    if options.clock == Clock::Realtime && options.out.is_some() {
+        // Room for a command per control period, twice over.
+        let rows = 2.0 * (options.duration_s + 1.0) * control_rate_hz;
+        sim.log_command_latency(rows.min(1e9) as usize);
+    }
 
     let mut trajectory: Vec<GroundTruth> = Vec::new();
     let started = Instant::now();
@@ -391,6 +399,11 @@ fn run(options: &Options, node: SimNode, control_rate_hz: f64) -> Result<(), Str
         master.end(now_ns).map_err(fail)?;
     }
     let recording = sim.take_recorder();
+    if let (Some(dir), Some(log)) = (&options.out, sim.command_latency()) {
+        let path = sim_bridge::command_latency::file_path(dir, options.incarnation);
+        log.write_file(&path)
+            .map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
+    }
     finish(options, recording, &trajectory, sim.node(), started)
 }
 
