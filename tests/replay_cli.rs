@@ -10,7 +10,7 @@ use std::process::{Command, Output};
 
 use common::{run_dir, start_run, swivel, wait_exit};
 use publishers::msg::state::State;
-use publishers::recorder::{RecordingEnd, RecordingWriter, read_recording};
+use publishers::recorder::{RecordingEnd, RecordingWriter, read_recording, write_messages};
 
 fn replay(args: &[&str], target: &Path) -> Output {
     Command::new(swivel())
@@ -89,27 +89,16 @@ fn a_full_replay_and_one_from_a_keyframe_are_bit_identical() {
 #[test]
 fn a_tampered_state_is_the_first_divergence() {
     let path = copy_with("tampered.mcap", |bytes| {
-        let r = read_recording(&bytes);
-        let mut w = RecordingWriter::new(std::io::Cursor::new(Vec::new())).unwrap();
-        let mut ids = std::collections::BTreeMap::new();
-        let mut states = 0;
-        for m in &r.messages {
-            let id = *ids.entry(m.topic.clone()).or_insert_with(|| {
-                w.add_topic(&m.topic, &m.type_name, m.payload.len())
-                    .unwrap()
-            });
-            let mut payload = m.payload.clone();
-            if m.topic == "state" {
-                states += 1;
-                if states == 701 {
-                    let mut s: State = bytemuck::pod_read_unaligned(&payload);
-                    s.camera_angle = -s.camera_angle - 1.0;
-                    payload = bytemuck::bytes_of(&s).to_vec();
-                }
-            }
-            w.write(id, m.stamp_ns, m.seq, &payload).unwrap();
-        }
-        w.finish().unwrap().into_inner()
+        let mut messages = read_recording(&bytes).messages;
+        let m = messages
+            .iter_mut()
+            .filter(|m| m.topic == "state")
+            .nth(700)
+            .unwrap();
+        let mut s: State = bytemuck::pod_read_unaligned(&m.payload);
+        s.camera_angle = -s.camera_angle - 1.0;
+        m.payload = bytemuck::bytes_of(&s).to_vec();
+        write_messages(&messages).unwrap()
     });
     let out = replay(&["--json"], &path);
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));

@@ -13,9 +13,7 @@ use executive_support::{Driver, PlantFeed, start_pose, temp_dir};
 use model::config::Config;
 use publishers::msg::imu::Imu;
 use publishers::msg::state::State;
-use publishers::recorder::{
-    RecordedMessage, Recording, RecordingEnd, RecordingWriter, read_recording,
-};
+use publishers::recorder::{RecordedMessage, RecordingEnd, read_recording, write_messages};
 use publishers::topic;
 use publishers::transport::RunId;
 use publishers::transport::local::LocalTransport;
@@ -85,19 +83,7 @@ fn rewritten(edit: impl Fn(usize, &mut RecordedMessage)) -> Vec<RecordedMessage>
     for (i, m) in messages.iter_mut().enumerate() {
         edit(i, m);
     }
-    let mut w = RecordingWriter::new(std::io::Cursor::new(Vec::new())).unwrap();
-    let mut ids = std::collections::BTreeMap::new();
-    for m in &messages {
-        if !ids.contains_key(&m.topic) {
-            let id = w
-                .add_topic(&m.topic, &m.type_name, m.payload.len())
-                .unwrap();
-            ids.insert(m.topic.clone(), id);
-        }
-        w.write(ids[&m.topic], m.stamp_ns, m.seq, &m.payload)
-            .unwrap();
-    }
-    let bytes = w.finish().unwrap().into_inner();
+    let bytes = write_messages(&messages).unwrap();
     let r = read_recording(&bytes);
     assert_eq!(r.end, RecordingEnd::Complete);
     r.messages
@@ -340,9 +326,5 @@ fn the_recorded_info_names_the_configuration() {
     let config = Config::from_resolved_toml("info", &info.config_toml).unwrap();
     assert_eq!(config.nmpc.solve_deadline, DEADLINE_S);
     assert_eq!(info.initial_pose, start_pose());
-    let r = Recording {
-        messages: messages(),
-        end: RecordingEnd::Complete,
-    };
-    assert!(r.messages[0].topic == "rt/info", "the info comes first");
+    assert_eq!(messages()[0].topic, "rt/info", "the info comes first");
 }

@@ -219,18 +219,5 @@ fn a_damaged_recording_plays_its_readable_prefix_and_a_restart_carries_on() {
 
 /// A recording holding `messages` (of sim-bridge's topics), as a predecessor would leave it.
 fn partial_recording(messages: &[&RecordedMessage]) -> Vec<u8> {
-    let mut w =
-        publishers::recorder::RecordingWriter::new(std::io::Cursor::new(Vec::new())).unwrap();
-    let mut ids = std::collections::BTreeMap::new();
-    for m in messages {
-        if !ids.contains_key(&m.topic) {
-            let id = w
-                .add_topic(&m.topic, &m.type_name, m.payload.len())
-                .unwrap();
-            ids.insert(m.topic.clone(), id);
-        }
-        w.write(ids[&m.topic], m.stamp_ns, m.seq, &m.payload)
-            .unwrap();
-    }
-    w.finish().unwrap().into_inner()
+    publishers::recorder::write_messages(messages.iter().copied()).unwrap()
 }

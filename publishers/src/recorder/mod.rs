@@ -22,6 +22,7 @@ mod producer;
 mod reader;
 mod records;
 mod resume;
+mod rewrite;
 mod sink;
 mod thread;
 mod typed;
@@ -31,6 +32,7 @@ pub use error::RecordingError;
 pub use producer::RecorderProducer;
 pub use reader::{RecordedMessage, Recording, RecordingEnd, read_recording};
 pub use resume::{earlier_incarnations, incarnation_file, last_recorded};
+pub use rewrite::write_messages;
 pub use thread::{Recorder, RecorderHandle, RecorderStats};
 pub use writer::{DEFAULT_CHUNK_SIZE, RecordingOptions, RecordingWriter, TopicId};
 
