@@ -117,6 +117,7 @@ fn main() {
             camera_heading: 0.0,
             status: None,
             revisit: &[],
+            laser: &[],
         };
         let t = Instant::now();
         let out = explorer.step(&inputs).unwrap();
@@ -158,6 +159,7 @@ fn main() {
         camera_heading: 0.0,
         status: None,
         revisit: &[],
+        laser: &[],
     };
     let plan = explorer.step(&inputs).unwrap().plan.unwrap();
     let mut utility = DirectionUtility::new(explorer.settings().utility).unwrap();

@@ -134,6 +134,7 @@ impl Caller {
             camera_heading: robot[2],
             status,
             revisit,
+            laser: &[],
         };
         let out = self.explorer.step(&inputs).unwrap();
         if out.plan.is_some() {
@@ -205,10 +206,12 @@ fn the_first_plan_goes_through_known_free_space_to_the_door_and_looks_through_it
     assert!(others.iter().all(|&l| l <= 0.5 + 1e-9), "{legs:?}");
     assert!(*final_leg <= 0.75 + 1e-9, "{legs:?}");
     assert_traversable(&grid, p);
-    // Pass-through but the last, which must be reached facing the unknown region (centre (6, 2),
-    // bearing 0 from the door): inside the 69° window around the heading.
-    for w in &p.waypoints[..p.waypoints.len() - 1] {
-        assert_eq!(w.must_reach_heading, 0);
+    // Reference §3.3 flags: every 1 m waypoint (even index, the start included) must be reached
+    // with its heading, the 0.5 m intermediates are passed through; the last, at an even index,
+    // must be reached facing the unknown region (centre (6, 2), bearing 0 from the door): inside
+    // the 69° window around the heading.
+    for (i, w) in p.waypoints.iter().enumerate() {
+        assert_eq!(w.must_reach_heading, u32::from(i % 2 == 0), "waypoint {i}");
     }
     assert_eq!(last.must_reach_heading, 1);
     let bearing = (2.0 - last.position[1]).atan2(6.0 - last.position[0]);

@@ -1,13 +1,11 @@
-//! Failed solves never panic and always command something finite within the limits: unusable
-//! inputs, infeasible and capped QPs, and a plan used up by consecutive failures.
+//! Failed solves never panic and command zero, as the reference (original-implementation.md §2.2):
+//! unusable inputs, infeasible and capped QPs, and a plan used up by consecutive failures.
 
 mod nmpc_common;
 
 use model::config::Scenario;
 use nmpc_common::{nmpc_with, plant};
-use rt_core::nmpc::{
-    FailureKind, Nmpc, NmpcInput, NmpcSolution, ObstaclePoint, SolveBudget, SolveStatus,
-};
+use rt_core::nmpc::{FailureKind, Nmpc, NmpcInput, ObstaclePoint, SolveBudget, SolveStatus};
 
 const PERIOD: f64 = 0.05;
 
@@ -37,14 +35,8 @@ fn warm_up(nmpc: &mut Nmpc, ticks: usize) -> [f64; 4] {
     x
 }
 
-fn assert_usable(nmpc: &Nmpc, s: &NmpcSolution) {
-    assert!(s.u0.iter().all(|v| v.is_finite()), "{s:?}");
-    assert!(nmpc.settings().limits().violation(s.u0) <= 1e-9, "{s:?}");
-    assert!(s.kkt.is_finite() && s.kkt >= 0.0, "{s:?}");
-}
-
 #[test]
-fn unusable_inputs_fall_back_to_the_shifted_plan() {
+fn unusable_inputs_command_zero_and_keep_the_shifted_plan() {
     let mut nmpc = nmpc();
     let x = warm_up(&mut nmpc, 5);
     let nan_obstacle = [ObstaclePoint {
@@ -84,10 +76,9 @@ fn unusable_inputs_fall_back_to_the_shifted_plan() {
             SolveStatus::Fallback(FailureKind::NonFiniteInput),
             "{case:?}"
         );
-        assert_usable(&nmpc, &s);
-        // The command is the first control of the plan as it stands after the shift.
-        let planned = nmpc.predicted_controls()[0];
-        assert_eq!(s.u0, nmpc.settings().limits().clamp(planned));
+        // Reference §2.2: a failure publishes zero; the plan stays for the next warm start.
+        assert_eq!(s.u0, [0.0; 4], "{case:?}");
+        assert_eq!(nmpc.predicted_controls().len(), 20);
         assert_eq!(s.ipm_iterations, 0);
     }
     // A good input afterwards solves again, from the kept plan.
@@ -105,7 +96,7 @@ fn nan_state_without_a_plan_commands_zero() {
 }
 
 #[test]
-fn an_infeasible_qp_falls_back_then_the_plan_expires() {
+fn an_infeasible_qp_commands_zero_then_the_plan_expires() {
     let mut nmpc = nmpc();
     let x = warm_up(&mut nmpc, 5);
     // A point 5 cm away: the first knot cannot get 0.22 m away within 0.1 s at 1 m/s.
@@ -121,25 +112,20 @@ fn an_infeasible_qp_falls_back_then_the_plan_expires() {
         "{:?}",
         nmpc.last_qp_status()
     );
-    assert_usable(&nmpc, &s);
-    // Half a stage later the old plan's average over the next interval (u₀ and u₁ of it).
-    assert!(
-        s.u0.iter().zip(before).all(|(a, b)| (a - b).abs() < 0.2),
-        "{s:?}"
-    );
+    // Reference §2.2: a failed QP publishes zero, not the old plan's next control (which was
+    // moving: the warm-up drove towards the goal).
+    assert!(before.iter().any(|v| v.abs() > 0.05), "{before:?}");
+    assert_eq!(s.u0, [0.0; 4]);
     // 2 s of consecutive failures use the plan up: 40 solves of half a stage each.
     for tick in 2..=40 {
         let s = nmpc.solve(&input(x, &trap), &SolveBudget::default());
-        assert_usable(&nmpc, &s);
+        assert_eq!(s.u0, [0.0; 4], "tick {tick}");
         let expected = if tick < 40 {
             FailureKind::QpFailed
         } else {
             FailureKind::NoPreviousPlan
         };
         assert_eq!(s.status, SolveStatus::Fallback(expected), "tick {tick}");
-        if expected == FailureKind::NoPreviousPlan {
-            assert_eq!(s.u0, [0.0; 4]);
-        }
     }
     // Without the trap it solves again (cold).
     let s = nmpc.solve(&input(x, &[]), &SolveBudget::default());

@@ -102,6 +102,19 @@ pub struct NmpcConfig {
     pub heading_blend_near: f64,
     /// `far` in the same blend, m.
     pub heading_blend_far: f64,
+    /// How φ_opt is picked from the level-3 feature headings.
+    pub feature_heading_pick: FeatureHeadingPick,
+}
+
+/// How the control node picks φ_opt from the level-3 feature headings (several when windows tie).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FeatureHeadingPick {
+    /// The reference's `computeBestHead` (original-implementation.md §2.2 step 1, §8): the
+    /// smallest *signed* difference h − ψ_c, both taken in [0, 2π), i.e. the lowest direction.
+    Signed,
+    /// The smallest wrapped absolute difference |wrap(h − ψ_c)|: the heading nearest the camera.
+    Nearest,
 }
 
 impl NmpcConfig {

@@ -118,6 +118,17 @@ pub struct Exploration {
     pub utility_kind: UtilityKindName,
     /// A frontier whose path cannot end nearer than this to it is unreachable, m.
     pub goal_tolerance: f64,
+    /// The planning costmap's inflation radius, m (move_base's global costmap).
+    pub inflation_radius: f64,
+    /// How fast the inflation cost decays past the robot radius, 1/m.
+    pub cost_scaling: f64,
+    /// global_planner's cost of a free cell (`neutral_cost`).
+    pub neutral_cost: f64,
+    /// global_planner's multiplier of a cell's costmap cost (`cost_factor`).
+    pub cost_factor: f64,
+    /// Scan returns within this distance of the robot mark the planning costmap (the global
+    /// costmap's laser obstacle layer), m; 0 turns the layer off.
+    pub laser_layer_range: f64,
 }
 
 /// The utility kinds of the reference's `cost_function` (§3.2) by name.
@@ -252,7 +263,16 @@ impl Exploration {
         probability("occupied_threshold", self.occupied_threshold)?;
         positive("feature_heading_rate_hz", self.feature_heading_rate_hz)?;
         positive("max_feature_distance", self.max_feature_distance)?;
-        non_negative("goal_tolerance", self.goal_tolerance)
+        non_negative("goal_tolerance", self.goal_tolerance)?;
+        // Up to a 10 m radius: a wider inflation is meaningless indoors and costs time per map.
+        within("inflation_radius", self.inflation_radius, 0.0, 10.0)?;
+        non_negative("cost_scaling", self.cost_scaling)?;
+        within("cost_scaling", self.cost_scaling, 0.0, 100.0)?;
+        positive("neutral_cost", self.neutral_cost)?;
+        within("neutral_cost", self.neutral_cost, 0.0, 252.0)?;
+        non_negative("cost_factor", self.cost_factor)?;
+        within("cost_factor", self.cost_factor, 0.0, 100.0)?;
+        within("laser_layer_range", self.laser_layer_range, 0.0, 50.0)
     }
 }
 

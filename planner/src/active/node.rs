@@ -42,6 +42,7 @@ use crate::explore::{
     Explorer, ExplorerInputs, Finished, PlanReason, PlanRequest, RevisitCandidate,
 };
 use crate::graph::Pose2;
+use crate::icp::ScanPoints;
 use crate::node::{Admit, InputCounters, InputGate, Schedule, next_header};
 use crate::obstacles::ObstacleTracker;
 use crate::scan_odometry::ScanOdometry;
@@ -432,6 +433,18 @@ impl ActivePlanner {
         } else {
             Vec::new()
         };
+        // The costmap's laser layer: the latest scan's returns in the map frame.
+        let laser: Vec<[f64; 2]> = match (&self.scan, wants_map) {
+            (Some((scan, pose)), true) => {
+                let at = self.slam.map_from_odometry().compose(pose);
+                ScanPoints::from_scan(scan)
+                    .as_slice()
+                    .iter()
+                    .map(|p| crate::loops::rigid::apply(&at, *p))
+                    .collect()
+            }
+            _ => Vec::new(),
+        };
         let grid = if wants_map {
             match self.slam.grid(now, false) {
                 Ok(grid) => grid,
@@ -450,6 +463,7 @@ impl ActivePlanner {
             camera_heading: model::angle::wrap(robot.theta + latest.camera_angle),
             status,
             revisit: &revisit,
+            laser: &laser,
         };
         match self.explorer.step(&inputs) {
             Ok(out) => {

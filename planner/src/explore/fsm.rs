@@ -25,6 +25,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 
 use model::config::Config;
+use model::grid::Cell;
 
 use super::candidates::{CandidateFilter, candidate_paths, dist};
 use super::error::ExploreError;
@@ -34,7 +35,6 @@ use super::io::{
     ExplorerCounters, ExplorerInputs, ExplorerOutput, Finished, PlanReason, PlanRequest,
 };
 use super::ladder::{FailureAt, Ladder, Rung};
-use super::path::PathParams;
 use super::reach::Reach;
 use super::recovery::{draw_index, eligible_revisits, emergency_point, spin_waypoints};
 use super::settings::{
@@ -489,11 +489,11 @@ impl Explorer {
     /// Level 1: the best frontier path on a fresh map, or the recovery when there is none.
     fn new_goal(&mut self, inputs: &ExplorerInputs<'_>) -> Result<ExplorerOutput, ExploreError> {
         let robot = [inputs.robot[0], inputs.robot[1]];
-        let view = MapView::new(inputs.grid, robot, &self.settings)?;
+        let view = MapView::new(inputs.grid, inputs.laser, robot, &self.settings)?;
         let s = &self.settings;
         let res = inputs.grid.resolution();
         let frontiers = find_frontiers(
-            view.costmap.map(),
+            &view.trinary,
             robot,
             FrontierParams {
                 min_cells: s.frontier_min_cells,
@@ -537,7 +537,7 @@ impl Explorer {
         let robot = [inputs.robot[0], inputs.robot[1]];
         let now = inputs.now_ns;
         if self.failed_plans > self.settings.max_failed_plans {
-            return Ok(self.emergency(inputs, view.costmap.map()));
+            return Ok(self.emergency(inputs, &view.trinary));
         }
         if !self.recovery.spun {
             self.recovery.spun = true;
@@ -606,7 +606,7 @@ impl Explorer {
             }
         };
         let robot = [inputs.robot[0], inputs.robot[1]];
-        let view = MapView::new(inputs.grid, robot, &self.settings)?;
+        let view = MapView::new(inputs.grid, inputs.laser, robot, &self.settings)?;
         let Some(path) = view
             .reach
             .path_near(&view.costmap, goal, self.settings.goal_tolerance)
@@ -718,22 +718,45 @@ impl Explorer {
     }
 }
 
-/// One decision's costmap and search tree from the robot.
+/// One decision's map, costmap and search tree from the robot.
 struct MapView {
+    /// The SLAM map, thresholded: frontiers and the emergency step read it.
+    trinary: model::grid::OccupancyGrid,
+    /// The costmap paths are planned on: the map plus the laser layer.
     costmap: Costmap,
     reach: Reach,
 }
 
 impl MapView {
+    /// `laser`: the latest scan's returns in the map frame. Those within
+    /// `exploration.laser_layer_range` of the robot mark their cells occupied in the costmap's
+    /// copy of the map, as move_base's global costmap adds an LRF obstacle layer to RTAB-Map's
+    /// projected map (reference §3.1): what the lidar sees now, the camera's map may not have
+    /// (out of its field of view, or not yet fused).
     fn new(
         grid: &LogOddsGrid,
+        laser: &[[f64; 2]],
         robot: [f64; 2],
         settings: &ExplorerSettings,
     ) -> Result<Self, ExploreError> {
-        let costmap = Costmap::new(&grid.to_occupancy_grid(), settings.costmap)
+        let trinary = grid.to_occupancy_grid();
+        let mut marked = trinary.clone();
+        let range = settings.laser_layer_range;
+        for p in laser {
+            if (p[0] - robot[0]).hypot(p[1] - robot[1]) <= range
+                && let Some(cell) = marked.cell_of(*p)
+            {
+                marked.set(cell, Cell::Occupied);
+            }
+        }
+        let costmap = Costmap::new(&marked, settings.costmap)
             .map_err(|e| ExploreError::Costmap(e.to_string()))?;
-        let reach = Reach::new(&costmap, robot, PathParams::default())?;
-        Ok(Self { costmap, reach })
+        let reach = Reach::new(&costmap, robot, settings.path)?;
+        Ok(Self {
+            trinary,
+            costmap,
+            reach,
+        })
     }
 }
 

@@ -33,11 +33,14 @@ pub fn best_candidate(
     Ok(best)
 }
 
-/// Plan waypoints from positions and headings (`headings[i]` for `points[i]`; missing ones 0):
-/// pass-through except the last, which must be reached with its heading. The control node steers
-/// the camera towards the *next* waypoint's heading while passing through one (rt-core
-/// `PlanFollower::current_target`), so each 1 m waypoint's heading is what the camera looks at on
-/// the way to it.
+/// Plan waypoints from positions and headings (`headings[i]` for `points[i]`; missing ones 0),
+/// with the reference's flags (original-implementation.md §3.3): the waypoints every 1 m (even
+/// indices, the start included) must be reached with their heading (flag −1: within
+/// `dist_tolerance` **and** |ψ_c − heading| < `angle_tolerance`), the 0.5 m intermediates (odd
+/// indices) are passed through (flag 0), the camera steering meanwhile to the next waypoint's
+/// heading (rt-core `PlanFollower::current_target`). The last waypoint is always reached with its
+/// heading, even when a truncated path leaves it at an odd index. This is what makes the robot stop
+/// and look at each 1 m waypoint: the level 1/2 headings are targets, not hints.
 pub fn plan_waypoints(points: &[[f64; 2]], headings: &[f64]) -> Vec<Waypoint> {
     let last = points.len().saturating_sub(1);
     points
@@ -46,7 +49,7 @@ pub fn plan_waypoints(points: &[[f64; 2]], headings: &[f64]) -> Vec<Waypoint> {
         .map(|(i, &position)| Waypoint {
             position,
             heading: model::angle::wrap(headings.get(i).copied().unwrap_or(0.0)),
-            must_reach_heading: u32::from(i == last),
+            must_reach_heading: u32::from(i.is_multiple_of(2) || i == last),
             reserved: 0,
         })
         .collect()

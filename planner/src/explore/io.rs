@@ -34,6 +34,8 @@ pub struct ExplorerInputs<'a> {
     pub status: Option<&'a ControlStatus>,
     /// Feature-rich graph nodes (the caller fills it; may be empty). Their order does not matter.
     pub revisit: &'a [RevisitCandidate],
+    /// The latest scan's returns in the map frame, m (may be empty): the costmap's laser layer.
+    pub laser: &'a [[f64; 2]],
 }
 
 /// Why a plan goes out.

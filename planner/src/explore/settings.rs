@@ -5,7 +5,8 @@
 use model::config::Config;
 
 use super::error::{ExploreError, check};
-use crate::mapping::costmap::CostmapParams;
+use super::path::PathParams;
+use crate::mapping::costmap::{CostmapParams, MAX_INFLATED};
 use crate::utility::{UtilityKind, UtilityParams};
 
 /// Frontiers within this distance of the previous plan's end are skipped, m (reference §3.1 "FSM
@@ -58,6 +59,10 @@ pub struct ExplorerSettings {
     pub level2_min_change: f64,
     pub utility: UtilityParams,
     pub costmap: CostmapParams,
+    /// How the costmap's costs lengthen a path (global_planner's neutral cost and cost factor).
+    pub path: PathParams,
+    /// Scan returns within this distance of the robot mark the costmap (laser layer), m.
+    pub laser_layer_range: f64,
     pub spin_step: f64,
     pub revisit_radius: f64,
     pub revisit_min_words: u32,
@@ -95,16 +100,24 @@ impl ExplorerSettings {
         let period = (1.0e9 / p.decision_rate_hz).round();
         let costmap = CostmapParams {
             // The footprint the costmap inscribes is the robot's (0.22 m, as the reference's
-            // `robot_radius`); inflation and scaling are the reference's (0.5 m, 5.58).
+            // `robot_radius`); inflation and scaling are the global costmap's (reference §3.1).
             robot_radius: config.robot.footprint_radius,
-            ..CostmapParams::default()
+            inflation_radius: e.inflation_radius,
+            cost_scaling: e.cost_scaling,
         };
         check(
             "robot.footprint_radius",
-            "≤ the inflation radius (0.5 m)",
+            "≤ exploration.inflation_radius",
             costmap.robot_radius,
             costmap.robot_radius <= costmap.inflation_radius,
         )?;
+        non_negative("laser_layer_range", e.laser_layer_range)?;
+        positive("neutral_cost", e.neutral_cost)?;
+        non_negative("cost_factor", e.cost_factor)?;
+        // global_planner's step cost (neutral + factor · c) / neutral = 1 + weight · c / 252.
+        let path = PathParams {
+            cost_weight: e.cost_factor * f64::from(MAX_INFLATED) / e.neutral_cost,
+        };
         Ok(Self {
             decision_period_ns: if period >= 1.0 { period as u64 } else { 1 },
             frontier_min_cells: e.frontier_size_threshold as usize,
@@ -126,6 +139,8 @@ impl ExplorerSettings {
                 obstacle_thresh: e.occupied_threshold,
             },
             costmap,
+            path,
+            laser_layer_range: e.laser_layer_range,
             spin_step: r.spin_step_deg.to_radians(),
             revisit_radius: r.revisit_radius,
             revisit_min_words: r.revisit_min_words,

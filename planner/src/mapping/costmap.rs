@@ -1,5 +1,6 @@
 //! The costmap the exploration plans on, from the trinary map: move_base's layers as iRotate set
-//! them (reference §3.1: resolution 0.05, `robot_radius` 0.22, inflation 0.5 m, scaling 5.58).
+//! them (reference §3.1: resolution 0.05, `robot_radius` 0.22; the global costmap's inflation
+//! 2 m at scaling 2, from `exploration.inflation_radius` and `cost_scaling`).
 //!
 //! Costs follow costmap_2d's scale so that they read the same: 254 on an occupied cell, 253
 //! (inscribed) within the robot radius of one, where the robot's centre cannot go, then
@@ -95,27 +96,15 @@ impl Costmap {
                 Cell::Unknown => UNKNOWN,
             })
             .collect();
-        // Every cell within the inflation radius of an occupied cell takes the highest cost any
-        // of them gives it; a window per obstacle is exact and, at ±10 cells, cheap enough.
-        let reach = (inflation_radius / r).ceil().min(w.max(h) as f64) as i64;
-        for (i, cell) in map.cells().iter().enumerate() {
-            if *cell != Cell::Occupied {
-                continue;
-            }
-            let (ox, oy) = ((i % w) as i64, (i / w) as i64);
-            for dy in -reach..=reach {
-                for dx in -reach..=reach {
-                    let (x, y) = (ox + dx, oy + dy);
-                    if x < 0 || y < 0 || x >= w as i64 || y >= h as i64 {
-                        continue;
-                    }
-                    let j = y as usize * w + x as usize;
-                    if costs[j] >= LETHAL {
-                        continue;
-                    }
-                    let d = r * ((dx * dx + dy * dy) as f64).sqrt();
-                    costs[j] = costs[j].max(params.cost_at(d));
-                }
+        // The cost is non-increasing in the distance to the nearest occupied cell centre, so the
+        // highest cost any occupied cell gives a cell is the cost at that distance: an exact
+        // Euclidean distance transform makes this O(cells) whatever the inflation radius (the
+        // global costmap's 2 m would be an 81 × 81 window per occupied cell).
+        let sq = squared_distances(map.cells(), w, h);
+        let reach_sq = (inflation_radius / r).powi(2);
+        for (j, c) in costs.iter_mut().enumerate() {
+            if *c < LETHAL && sq[j] <= reach_sq {
+                *c = params.cost_at(r * sq[j].sqrt());
             }
         }
         Ok(Self {
@@ -152,5 +141,140 @@ impl Costmap {
     /// All costs, row-major from the bottom row.
     pub fn costs(&self) -> &[u8] {
         &self.costs
+    }
+}
+
+/// Squared distance, in cells², from each cell centre to the nearest occupied cell centre (+∞
+/// without one): Felzenszwalb and Huttenlocher's exact transform, a 1-D lower envelope of
+/// parabolas per column and then per row. Squared distances between cell centres are integers,
+/// so every value is exact in f64.
+fn squared_distances(cells: &[Cell], w: usize, h: usize) -> Vec<f64> {
+    let mut d: Vec<f64> = cells
+        .iter()
+        .map(|c| {
+            if *c == Cell::Occupied {
+                0.0
+            } else {
+                f64::INFINITY
+            }
+        })
+        .collect();
+    let n = w.max(h);
+    let (mut f, mut out, mut v, mut z) = (
+        vec![0.0; n],
+        vec![0.0; n],
+        vec![0usize; n],
+        vec![0.0; n + 1],
+    );
+    for x in 0..w {
+        for y in 0..h {
+            f[y] = d[y * w + x];
+        }
+        envelope(&f[..h], &mut out[..h], &mut v, &mut z);
+        for y in 0..h {
+            d[y * w + x] = out[y];
+        }
+    }
+    for y in 0..h {
+        f[..w].copy_from_slice(&d[y * w..(y + 1) * w]);
+        envelope(&f[..w], &mut out[..w], &mut v, &mut z);
+        d[y * w..(y + 1) * w].copy_from_slice(&out[..w]);
+    }
+    d
+}
+
+/// out[q] = min_p (q − p)² + f[p], over the finite f[p] (+∞ when none is).
+fn envelope(f: &[f64], out: &mut [f64], v: &mut [usize], z: &mut [f64]) {
+    let n = f.len();
+    let mut k: usize = 0;
+    let mut any = false;
+    for q in 0..n {
+        if !f[q].is_finite() {
+            continue;
+        }
+        if !any {
+            any = true;
+            v[0] = q;
+            z[0] = f64::NEG_INFINITY;
+            z[1] = f64::INFINITY;
+            k = 0;
+            continue;
+        }
+        let qf = q as f64;
+        loop {
+            let p = v[k] as f64;
+            let s = ((f[q] + qf * qf) - (f[v[k]] + p * p)) / (2.0 * (qf - p));
+            // z[0] = −∞, so k never goes below 0.
+            if s <= z[k] {
+                k -= 1;
+            } else {
+                k += 1;
+                v[k] = q;
+                z[k] = s;
+                z[k + 1] = f64::INFINITY;
+                break;
+            }
+        }
+    }
+    if !any {
+        out.fill(f64::INFINITY);
+        return;
+    }
+    let mut k = 0;
+    for (q, o) in out.iter_mut().enumerate() {
+        let qf = q as f64;
+        while z[k + 1] < qf {
+            k += 1;
+        }
+        let p = v[k] as f64;
+        *o = (qf - p) * (qf - p) + f[v[k]];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The brute-force squared distance of every cell to the nearest occupied one.
+    fn brute(cells: &[Cell], w: usize, h: usize) -> Vec<f64> {
+        (0..w * h)
+            .map(|j| {
+                let (x, y) = ((j % w) as f64, (j / w) as f64);
+                cells
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, c)| **c == Cell::Occupied)
+                    .map(|(i, _)| {
+                        let (ox, oy) = ((i % w) as f64, (i / w) as f64);
+                        (x - ox).powi(2) + (y - oy).powi(2)
+                    })
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_distance_transform_is_exact_against_brute_force() {
+        let (w, h) = (37, 23);
+        // A deterministic scatter of occupied cells, unknown and free elsewhere.
+        let mut state = 12345u64;
+        let cells: Vec<Cell> = (0..w * h)
+            .map(|_| {
+                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                match state >> 60 {
+                    0 => Cell::Occupied,
+                    1..=3 => Cell::Unknown,
+                    _ => Cell::Free,
+                }
+            })
+            .collect();
+        assert!(cells.contains(&Cell::Occupied));
+        assert_eq!(squared_distances(&cells, w, h), brute(&cells, w, h));
+        // One occupied cell in a corner, and none at all.
+        let mut one = vec![Cell::Free; w * h];
+        one[w * h - 1] = Cell::Occupied;
+        assert_eq!(squared_distances(&one, w, h), brute(&one, w, h));
+        let none = vec![Cell::Free; w * h];
+        assert!(squared_distances(&none, w, h).iter().all(|d| d.is_infinite()));
     }
 }

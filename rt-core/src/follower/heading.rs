@@ -1,7 +1,10 @@
 //! The camera's world-heading reference ψ*: the reference's blend of the planned waypoint heading and
 //! the best feature heading (original-implementation.md §2.2, `computeBestHead` + `computeFinalYaw`).
 
+use std::f64::consts::TAU;
+
 use model::angle::{nearest_branch, wrap};
+use model::config::nmpc::FeatureHeadingPick;
 
 /// Weights of the blend ψ* = (φ_t·e^(−near·d) + φ_opt·e^(−far/d)) / (e^(−near·d) + e^(−far/d)):
 /// far from the waypoint the feature heading dominates, close to it the planned heading does.
@@ -20,15 +23,26 @@ impl HeadingBlend {
         Self { near, far }
     }
 
-    /// φ_opt: the feature heading nearest the current camera yaw, or `None` without headings.
+    /// φ_opt: the feature heading `pick` chooses for the current camera yaw, or `None` without
+    /// headings. Ties keep the first.
     ///
-    /// The reference compares signed differences (its quirk, §8), which prefers headings clockwise
-    /// of the camera whatever their distance; we compare the wrapped absolute difference, which is
-    /// what its comment ("closest to the current camera yaw") says. Ties keep the first.
-    pub fn best_feature_heading(headings: &[f64], camera_yaw: f64) -> Option<f64> {
+    /// [`FeatureHeadingPick::Signed`] is the reference's `computeBestHead` (§2.2 step 1, a quirk
+    /// listed in §8): it keeps the smallest signed difference h − ψ_c with both angles in
+    /// [0, 2π), so of tied windows the lowest direction wins whatever the camera's yaw.
+    /// [`FeatureHeadingPick::Nearest`] compares the wrapped absolute difference, which is what
+    /// the reference's comment ("closest to the current camera yaw") says.
+    pub fn best_feature_heading(
+        headings: &[f64],
+        camera_yaw: f64,
+        pick: FeatureHeadingPick,
+    ) -> Option<f64> {
+        let camera = camera_yaw.rem_euclid(TAU);
         let mut best: Option<(f64, f64)> = None;
         for &h in headings {
-            let diff = wrap(h - camera_yaw).abs();
+            let diff = match pick {
+                FeatureHeadingPick::Signed => h.rem_euclid(TAU) - camera,
+                FeatureHeadingPick::Nearest => wrap(h - camera_yaw).abs(),
+            };
             if best.is_none_or(|(_, d)| diff < d) {
                 best = Some((h, diff));
             }
@@ -93,10 +107,23 @@ mod tests {
     }
 
     #[test]
-    fn best_feature_heading_is_the_nearest_in_absolute_wrapped_angle() {
+    fn nearest_pick_is_the_nearest_in_absolute_wrapped_angle() {
         let hs = [1.0, -0.2, 3.1];
-        assert_eq!(HeadingBlend::best_feature_heading(&hs, 0.0), Some(-0.2));
-        assert_eq!(HeadingBlend::best_feature_heading(&hs, -3.1), Some(3.1));
-        assert_eq!(HeadingBlend::best_feature_heading(&[], 0.0), None);
+        let pick = FeatureHeadingPick::Nearest;
+        assert_eq!(HeadingBlend::best_feature_heading(&hs, 0.0, pick), Some(-0.2));
+        assert_eq!(HeadingBlend::best_feature_heading(&hs, -3.1, pick), Some(3.1));
+        assert_eq!(HeadingBlend::best_feature_heading(&[], 0.0, pick), None);
+    }
+
+    #[test]
+    fn signed_pick_is_the_lowest_direction_in_zero_to_two_pi_as_the_reference() {
+        // In [0, 2π): 1.0, 6.08 (= −0.2), 3.1. The lowest is 1.0, whatever the camera's yaw,
+        // although −0.2 is nearer a camera at 0 and 3.1 nearer one at −3.1.
+        let hs = [1.0, -0.2, 3.1];
+        let pick = FeatureHeadingPick::Signed;
+        assert_eq!(HeadingBlend::best_feature_heading(&hs, 0.0, pick), Some(1.0));
+        assert_eq!(HeadingBlend::best_feature_heading(&hs, -3.1, pick), Some(1.0));
+        assert_eq!(HeadingBlend::best_feature_heading(&hs, 2.0 * PI + 0.5, pick), Some(1.0));
+        assert_eq!(HeadingBlend::best_feature_heading(&[], 0.0, pick), None);
     }
 }

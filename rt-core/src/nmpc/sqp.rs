@@ -6,19 +6,24 @@
 //! repeat up to `max_sqp_iterations` times, stopping once the KKT value ([`kkt`](super::kkt)) is
 //! below `kkt_tolerance`. One iteration is the real-time iteration (RTI).
 //!
-//! Failures never panic and always give a finite control within the limits (`Fallback`): the first
-//! control of the shifted previous plan, clamped, or zero without a plan.
-//! - A non-finite input leaves the plan as shifted.
-//! - A failed QP (infeasible, `qp_max_iterations` reached, numerical trouble) too, and the next
-//!   solve starts cold (u = 0, all states x₀; the reference re-initialised the same way), since
-//!   the plan may be what made the QP fail; the fallback still uses it.
+//! Failures never panic and always give a finite control within the limits (`Fallback`). As the
+//! reference (original-implementation.md §2.2 "Solve": on NaN or status ≠ 0 it re-initialises and
+//! **publishes zero**), a failure commands zero unless this tick produced a usable plan:
+//! - A non-finite input commands zero and leaves the plan as shifted (the next good input warm
+//!   starts from it).
+//! - A failed QP (infeasible, `qp_max_iterations` reached, numerical trouble) commands zero, and
+//!   the next solve starts cold (u = 0, all states x₀; the reference re-initialised the same way),
+//!   since the plan may be what made the QP fail. The shifted previous plan is not applied: it was
+//!   solved against older obstacles and may be what drives the robot into one (issue 16 measured
+//!   the old rule, "previous plan's first control for up to 1 s", among the causes of contacts).
 //! - A deadline or a spent iteration budget interrupts a QP: its iterate is discarded (an early
 //!   interior-point iterate is not feasible), but the SQP iterations completed before it become
-//!   the plan. The command still comes from the previous plan, as for every failure, so that it
-//!   agrees with the caller's failure count; keeping the completed iterations lets a cold start
-//!   that needs more than one tick's deadline finish over several ticks instead of starting over
-//!   at each. A replay under the iteration budget stops at the same place and so reproduces the
-//!   command and everything carried into later solves bit for bit ([`budget`](super::budget)).
+//!   the plan, and the command is that plan's first control: a QP solved this tick, against this
+//!   tick's obstacles, is a usable plan. With no completed iteration the command is zero. Keeping
+//!   the completed iterations lets a cold start that needs more than one tick's deadline finish
+//!   over several ticks instead of starting over at each. A replay under the iteration budget
+//!   stops at the same place and so reproduces the command and everything carried into later
+//!   solves bit for bit ([`budget`](super::budget)).
 
 use super::budget::{SolveBudget, Stop};
 use super::dynamics::{NX, Vec4, rk4};
@@ -57,7 +62,7 @@ pub struct NmpcInput<'a> {
     pub q_obs: f64,
 }
 
-/// Why a solve fell back to the previous plan.
+/// Why a solve failed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum FailureKind {
     /// A QP was infeasible, hit `qp_max_iterations`, or failed numerically.
@@ -81,7 +86,8 @@ pub enum SolveStatus {
     Converged,
     /// Every SQP iteration ran and all QPs solved; the last iterate is used.
     SqpIterationCap,
-    /// u0 comes from the shifted previous plan, clamped (zero without one).
+    /// The solve failed: u0 is zero, or, for a deadline or budget stop after completed SQP
+    /// iterations, the first control of the plan they made (see the module doc).
     Fallback(FailureKind),
 }
 
@@ -442,6 +448,7 @@ impl Nmpc {
             std::mem::swap(&mut self.plan, &mut self.work);
             self.plan.mark_solved();
             self.cold_next = false;
+            solution.u0 = self.settings.limits().clamp(self.plan.controls()[0]);
         }
         solution
     }
@@ -451,16 +458,16 @@ impl Nmpc {
         self.fallback(FailureKind::QpFailed, sqp, ipm, kkt)
     }
 
+    /// A failure's solution: zero command; `NoPreviousPlan` when there is no plan to warm start
+    /// from (a non-finite input keeps its own kind).
     fn fallback(&mut self, kind: FailureKind, sqp: u32, ipm: u32, kkt: f64) -> NmpcSolution {
-        let (u0, kind) = if self.plan.is_valid() {
-            (self.settings.limits().clamp(self.plan.controls()[0]), kind)
-        } else if kind == FailureKind::NonFiniteInput {
-            ([0.0; 4], kind)
+        let kind = if self.plan.is_valid() || kind == FailureKind::NonFiniteInput {
+            kind
         } else {
-            ([0.0; 4], FailureKind::NoPreviousPlan)
+            FailureKind::NoPreviousPlan
         };
         NmpcSolution {
-            u0,
+            u0: [0.0; 4],
             status: SolveStatus::Fallback(kind),
             sqp_iterations: sqp,
             ipm_iterations: ipm,

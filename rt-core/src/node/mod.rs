@@ -13,6 +13,7 @@ use nalgebra::Vector3;
 use thiserror::Error;
 
 use model::config::Config;
+use model::config::nmpc::FeatureHeadingPick;
 use model::kinematics::OmniKinematics;
 use publishers::Message;
 use publishers::msg::control::{ControlState, ControlStatus, MotorCommand};
@@ -114,6 +115,7 @@ pub struct ControlNode {
     differential_imu: DifferentialImu,
     follower: PlanFollower,
     blend: HeadingBlend,
+    feature_heading_pick: FeatureHeadingPick,
     nmpc: Nmpc,
     watchdog: Watchdog,
     last_stamp: [Option<u64>; inputs::STREAMS],
@@ -165,6 +167,7 @@ impl ControlNode {
                 config.nmpc.heading_blend_near,
                 config.nmpc.heading_blend_far,
             ),
+            feature_heading_pick: config.nmpc.feature_heading_pick,
             nmpc,
             watchdog: Watchdog::new(&config.rt.stale),
             last_stamp: [None; inputs::STREAMS],
@@ -375,8 +378,12 @@ impl ControlNode {
         heading_distance: f64,
         budget: &SolveBudget,
     ) -> NmpcSolution {
-        let phi_opt = HeadingBlend::best_feature_heading(self.headings.headings(), pose.camera_yaw)
-            .unwrap_or(phi_t);
+        let phi_opt = HeadingBlend::best_feature_heading(
+            self.headings.headings(),
+            pose.camera_yaw,
+            self.feature_heading_pick,
+        )
+        .unwrap_or(phi_t);
         let heading_ref = self
             .blend
             .reference(phi_t, phi_opt, heading_distance, pose.camera_yaw);

@@ -103,6 +103,7 @@ impl ControlNode {
             obstacle_discard_dist: _,
             max_obstacle_inflation: _,
             blend: _,
+            feature_heading_pick: _,
             robot,
             camera,
             wheel_odometry,
