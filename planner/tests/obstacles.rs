@@ -1,7 +1,9 @@
 //! The obstacle stage on simulator-like scans: a person-sized disc walking through a static room
 //! is tracked, listed first and given its velocity; a robot driving along a wall past pillars and
-//! table legs makes nothing move; the static list is the 10 nearest points in the odometry frame;
-//! and the outputs repeat bit for bit.
+//! table legs makes nothing move; the static list is the nearest point of each straight piece in
+//! the odometry frame (isolated returns: the 10 nearest), so both jambs of a door and both walls of
+//! a corner are on it where the 10 nearest raw returns all land on one; and the outputs repeat bit
+//! for bit.
 
 mod synthetic;
 
@@ -221,7 +223,9 @@ fn obstacles_static_points_are_the_ten_nearest_in_the_odometry_frame() {
     let mut t = tracker();
     let empty = t.obstacles(5, [0.0; 3]);
     assert_eq!((empty.count, empty.header.stamp_ns), (0, 5));
-    // Twelve isolated returns, at bearings whose sines and cosines are known by heart.
+    // Twelve isolated returns, at bearings whose sines and cosines are known by heart: each is a
+    // piece of its own, more than the filler spacing from the others, so the list is the 10
+    // nearest.
     let returns = [
         (0, 0.5),
         (90, 1.0),
@@ -319,4 +323,106 @@ fn obstacles_are_bit_identical_between_runs() {
     let a = run();
     assert!(a.len() > 40 * 10 * 5);
     assert_eq!(a, run());
+}
+
+/// The old rule, for comparison: the 10 nearest returns of `scan` taken at `pose`, in the world.
+fn ten_nearest_raw(scan: &Scan, pose: [f64; 3]) -> Vec<[f64; 2]> {
+    let mut all: Vec<(f64, [f64; 2])> = scan
+        .ranges()
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| r.is_finite())
+        .map(|(i, &r)| {
+            let a = pose[2] + scan.bearing(i);
+            (r, [pose[0] + r * a.cos(), pose[1] + r * a.sin()])
+        })
+        .collect();
+    all.sort_by(|a, b| a.0.total_cmp(&b.0));
+    all.iter().take(10).map(|&(_, p)| p).collect()
+}
+
+/// A door 0.8 m wide in a 0.1 m wall along y ∈ [0, 0.1]: the left jamb ends at x = 0, the right
+/// one starts at x = 0.8.
+fn door() -> World {
+    let mut w = World::empty(8.0);
+    w.grid.fill_rect([-3.0, 0.0], [0.0, 0.1], Cell::Occupied);
+    w.grid.fill_rect([0.8, 0.0], [3.0, 0.1], Cell::Occupied);
+    w
+}
+
+/// The static points of the message for one scan of `world` from `pose`.
+fn static_points(world: &World, pose: [f64; 3]) -> Vec<[f64; 2]> {
+    let mut t = tracker();
+    t.offer_scan(&world.scan(pose, 1_000_000_000, 7), pose);
+    let out = t.obstacles(1_000_000_000 + LAG_NS, pose);
+    assert!(out.obstacles().iter().all(|o| o.tracked == 0), "{out:?}");
+    out.obstacles().iter().map(|o| o.position).collect()
+}
+
+#[test]
+fn obstacles_in_front_of_a_door_both_jambs_are_listed() {
+    // Standing before the door, off its centre: the right jamb's corner is 0.40 m away, the left
+    // one's 0.69 m.
+    let world = door();
+    let pose = [0.6, -0.35, 0.3];
+    let scan = world.scan(pose, 1_000_000_000, 7);
+    let on_left = |p: &[f64; 2]| p[0] <= 0.05 && (-0.05..=0.15).contains(&p[1]);
+    let on_right = |p: &[f64; 2]| p[0] >= 0.75 && (-0.05..=0.15).contains(&p[1]);
+    // The old rule: all ten on the right jamb.
+    let old = ten_nearest_raw(&scan, pose);
+    assert!(old.iter().all(on_right), "{old:?}");
+    // One point per piece: both jambs, the left one at its corner.
+    let new = static_points(&world, pose);
+    assert_eq!(new.len(), 10, "{new:?}");
+    assert!(new.iter().any(on_right), "{new:?}");
+    let left_corner = new
+        .iter()
+        .filter(|p| on_left(p))
+        .map(|p| p[0].hypot(p[1]))
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        left_corner < 0.08,
+        "{left_corner} m from the corner: {new:?}"
+    );
+    // The nearest point overall is the same under both rules (to rounding: the planner projects
+    // the beam through the pose differently), and comes first.
+    assert!(
+        (new[0][0] - old[0][0]).hypot(new[0][1] - old[0][1]) < 1e-9,
+        "{new:?} {old:?}"
+    );
+}
+
+#[test]
+fn obstacles_in_a_room_corner_both_walls_are_listed() {
+    // Walls along x = 0 and y = 0 meeting at the origin; the robot 0.5 m from the first and
+    // 0.9 m from the second.
+    let mut world = World::empty(8.0);
+    world
+        .grid
+        .fill_rect([-0.1, -0.1], [0.0, 3.0], Cell::Occupied);
+    world
+        .grid
+        .fill_rect([-0.1, -0.1], [3.0, 0.0], Cell::Occupied);
+    let pose = [0.5, 0.9, -0.4];
+    let scan = world.scan(pose, 1_000_000_000, 7);
+    let on_side = |p: &[f64; 2]| p[0].abs() < 0.05 && p[1] > 0.05;
+    let on_floor = |p: &[f64; 2]| p[1].abs() < 0.05 && p[0] > 0.05;
+    let old = ten_nearest_raw(&scan, pose);
+    assert!(old.iter().all(on_side), "{old:?}");
+    let new = static_points(&world, pose);
+    assert!(new.iter().any(on_side), "{new:?}");
+    // The second wall's point is its nearest: the foot of the perpendicular at (0.5, 0).
+    let floor = new
+        .iter()
+        .filter(|p| on_floor(p))
+        .map(|p| (p[0] - 0.5).abs())
+        .fold(f64::INFINITY, f64::min);
+    assert!(floor < 0.05, "{floor}: {new:?}");
+    // Filler points keep their spacing.
+    for (i, p) in new.iter().enumerate() {
+        for q in &new[..i] {
+            let d = (p[0] - q[0]).hypot(p[1] - q[1]);
+            assert!(d >= 0.05, "{p:?} and {q:?} are {d} m apart");
+        }
+    }
 }

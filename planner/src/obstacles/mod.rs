@@ -1,5 +1,6 @@
-//! The obstacles message for the NMPC (`obstacles`): the nearest points of the latest scan in the
-//! odometry frame, with the velocity of the moving ones (a person walking) from a tracker.
+//! The obstacles message for the NMPC (`obstacles`): one point per obstacle surface around the
+//! robot from the latest scan, in the odometry frame, with the velocity of the moving ones (a
+//! person walking) from a tracker.
 //!
 //! [`ObstacleTracker::offer_scan`] splits each scan into [`segments`] at range discontinuities,
 //! turns the compact, unoccluded ones (a disc like a person: ≥ 3 points, ≤ 0.8 m across, both ends
@@ -7,18 +8,29 @@
 //! track becomes moving after 5 associations in a row with speed ≥ 0.15 m/s *and* evidence from
 //! [`free_space`]: its segment stands where a scan 0.4 s older saw through, or where it stood
 //! then the newest scan sees through. A wall's visible part sliding as the robot drives by, or a
-//! static object whose sampled side changes with the view, never gives that evidence.
+//! static object whose sampled side changes with the view, never gives that evidence. It also
+//! splits every segment into straight [`pieces`] (Douglas–Peucker, tolerance one 5 cm map cell
+//! plus 3σ of the range noise): a wall is one piece, a corner or a door jamb two or more.
 //!
-//! [`ObstacleTracker::obstacles`] lists moving points first (reference §2.2 `computeObsPos`:
-//! moving obstacles first, then static ones by distance): the 2 points of each moving segment
-//! nearest to the robot, at most 4 in all, moved along the track's velocity from the scan's stamp
-//! to the message's, with `tracked` = 1; then the nearest of the remaining points, static, up to
-//! 10. The control node inflates, filters and re-sorts them (`rt-core` `obstacle_select`).
+//! [`ObstacleTracker::obstacles`] follows original-implementation.md §2.2 `computeObsPos`, which
+//! keeps the nearest point of each costmap_converter polygon, moving obstacles first, then the
+//! static ones by distance: the 2 points of each moving segment nearest to the robot, at most 4
+//! in all, moved along the track's velocity from the scan's stamp to the message's, with
+//! `tracked` = 1; then the nearest point of each static piece, nearest pieces first, a point
+//! within one map cell of one already listed (two pieces meeting at a convex corner) listed once.
+//! Nearest raw points would all land on the nearest surface and drop the jamb or the corner on
+//! the other side. Where fewer pieces than slots remain, the rest are filled with the nearest
+//! other points at least [`FILL_SPACING`] from every listed one: the reference takes each
+//! polygon's nearest point anew for every predicted stage, while this list is made once for the
+//! robot's pose, so one point would leave the rest of a long wall beside the path unguarded.
+//! The control node inflates, filters and re-sorts them (`rt-core` `obstacle_select`).
 //!
 //! Pure and deterministic (DESIGN §2): time comes from the scan stamps and the caller's `now_ns`,
-//! buffers have fixed capacity, and nothing iterates a hash map.
+//! buffers have fixed capacity (no allocation per scan), ties go by beam order, and nothing
+//! iterates a hash map.
 
 mod free_space;
+mod pieces;
 mod segments;
 mod tracker;
 
@@ -31,7 +43,8 @@ use publishers::msg::scan::{SCAN_BEAMS, Scan};
 use thiserror::Error;
 
 use free_space::{FREE_MARGIN, History, RangeImage};
-use segments::{DiscView, Segments};
+use pieces::Pieces;
+use segments::{DiscView, NOISE_SIGMAS, SURFACE_STEP, Segments};
 use tracker::{Candidate, MAX_CANDIDATES, MAX_TRACKS, Tracks};
 
 /// Fewest points of a segment that may be a person: fewer cannot say where its centre is.
@@ -61,6 +74,13 @@ const MIN_FREE_POINTS: usize = 2;
 /// The region where a track stood at the baseline scan extends this far beyond half its
 /// segment's diameter, m: the error of extrapolating its position back 0.4 s.
 const BACKTRACK_SLACK: f64 = 0.1;
+/// Two static points closer than this are one obstacle for the NMPC, m: one map cell. Two
+/// pieces meeting at a convex corner both have the corner as their nearest point.
+const SAME_POINT: f64 = 0.05;
+/// Filler points (see the module doc) keep at least this from every listed point, m: a disc of
+/// the NMPC's min_dist (0.27 m) clear of two wall points this far apart stays √(0.27² − 0.125²)
+/// ≈ 0.24 m from the wall between them, outside the robot's 0.22 m footprint.
+pub const FILL_SPACING: f64 = 0.25;
 
 /// Why an [`ObstacleTracker`] could not be built.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -84,6 +104,10 @@ pub struct ObstacleTracker {
     latest: Box<RangeImage>,
     has_scan: bool,
     segments: Box<Segments>,
+    /// The straight pieces of `segments`.
+    pieces: Box<Pieces>,
+    /// Douglas–Peucker tolerance of the pieces, m.
+    line_tolerance: f64,
     history: Box<History>,
     tracks: Tracks,
 }
@@ -106,6 +130,11 @@ impl ObstacleTracker {
             latest: Box::new(RangeImage::EMPTY),
             has_scan: false,
             segments: Box::new(Segments::new()),
+            pieces: Box::new(Pieces::new()),
+            // A wall rasterised into 5 cm cells is a staircase up to a cell off its chord, and
+            // each return is off by the range noise; a corner of two walls much longer than a
+            // cell is farther off.
+            line_tolerance: SURFACE_STEP + NOISE_SIGMAS * noise,
             history: Box::new(History::new()),
             tracks: Tracks::new(),
         })
@@ -134,6 +163,7 @@ impl ObstacleTracker {
         };
         let image = RangeImage::new(scan, robot_pose);
         self.segments.split(&image, self.noise, MAX_DIAMETER);
+        self.pieces.split(&self.segments, self.line_tolerance);
 
         // Candidates: compact, whole segments within range, nearest first (ties by order).
         let mut near = [(0.0f64, 0usize); SCAN_BEAMS];
@@ -176,10 +206,11 @@ impl ObstacleTracker {
     }
 
     /// The obstacles message at `now_ns` (header stamp `now_ns`, `seq` 0 for the publisher to
-    /// set): the 10 nearest obstacle points to `robot_pose` from the latest scan, in the odometry
+    /// set): up to 10 obstacle points around `robot_pose` from the latest scan, in the odometry
     /// frame; points of segments that belong to a tracked moving obstacle first (see the module
-    /// doc), each with the track's velocity and `tracked` = 1; static points nearest first,
-    /// velocity 0. Empty (count 0) before any scan.
+    /// doc), each with the track's velocity and `tracked` = 1; then the nearest point of each
+    /// static piece, nearest first, then filler points, velocity 0. Empty (count 0) before any
+    /// scan.
     pub fn obstacles(&self, now_ns: u64, robot_pose: [f64; 3]) -> Obstacles {
         let mut msg: Obstacles = bytemuck::Zeroable::zeroed();
         msg.header = Header {
@@ -235,31 +266,77 @@ impl ObstacleTracker {
             }
         }
 
-        // Static: the nearest of the other points, ties by beam.
-        let mut best = [(f64::INFINITY, 0u16, [0.0; 2]); MAX_OBSTACLES];
-        let slots = MAX_OBSTACLES - k;
-        for (s, seg) in segs.segments().iter().enumerate() {
-            if is_moving[s] {
+        // Static: the nearest point of each piece, ties by beam, nearest pieces first.
+        type Near = (f64, u16, [f64; 2]);
+        let beams = segs.beams();
+        let mut near: [Near; SCAN_BEAMS] = [(f64::INFINITY, 0, [0.0; 2]); SCAN_BEAMS];
+        let mut n_near = 0;
+        for piece in self.pieces.pieces() {
+            if is_moving[piece.segment] {
                 continue;
             }
-            let beams = &segs.beams()[seg.first..seg.first + seg.len];
-            for (p, &b) in segs.points_of(seg).iter().zip(beams) {
-                if in_bounds(*p) {
-                    insert(&mut best[..slots], (dist(p), b, *p), |a, b| {
-                        (a.0, a.1) < (b.0, b.1)
-                    });
+            let mut best: Near = (f64::INFINITY, 0, [0.0; 2]);
+            for i in piece.first..piece.first + piece.len {
+                let p = segs.points()[i];
+                let item = (dist(&p), beams[i], p);
+                if in_bounds(p) && (item.0, item.1) < (best.0, best.1) {
+                    best = item;
                 }
             }
+            if best.0.is_finite() {
+                near[n_near] = best;
+                n_near += 1;
+            }
         }
-        for &(d, _, position) in &best[..slots] {
-            if d.is_finite() {
-                msg.obstacles[k] = Obstacle {
-                    position,
-                    velocity: [0.0; 2],
-                    tracked: 0,
-                    reserved: 0,
-                };
-                k += 1;
+        let by_distance = |a: &Near, b: &Near| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
+        near[..n_near].sort_unstable_by(by_distance);
+        let first_static = k;
+        let far_from_listed = |listed: &[Obstacle], p: [f64; 2], gap: f64| {
+            listed
+                .iter()
+                .all(|o| (o.position[0] - p[0]).hypot(o.position[1] - p[1]) >= gap)
+        };
+        let list = |msg: &mut Obstacles, k: &mut usize, position: [f64; 2]| {
+            msg.obstacles[*k] = Obstacle {
+                position,
+                velocity: [0.0; 2],
+                tracked: 0,
+                reserved: 0,
+            };
+            *k += 1;
+        };
+        for &(_, _, p) in &near[..n_near] {
+            if k == MAX_OBSTACLES {
+                break;
+            }
+            if far_from_listed(&msg.obstacles[first_static..k], p, SAME_POINT) {
+                list(&mut msg, &mut k, p);
+            }
+        }
+
+        // Filler: the nearest other static points, spaced from every listed one.
+        if k < MAX_OBSTACLES {
+            let mut n_all = 0;
+            for (s, seg) in segs.segments().iter().enumerate() {
+                if is_moving[s] {
+                    continue;
+                }
+                for i in seg.first..seg.first + seg.len {
+                    let p = segs.points()[i];
+                    if in_bounds(p) {
+                        near[n_all] = (dist(&p), beams[i], p);
+                        n_all += 1;
+                    }
+                }
+            }
+            near[..n_all].sort_unstable_by(by_distance);
+            for &(_, _, p) in &near[..n_all] {
+                if k == MAX_OBSTACLES {
+                    break;
+                }
+                if far_from_listed(&msg.obstacles[first_static..k], p, FILL_SPACING) {
+                    list(&mut msg, &mut k, p);
+                }
             }
         }
         msg.count = k as u32;

@@ -13,9 +13,9 @@ use super::free_space::{Beam, RangeImage};
 const BREAK_INCIDENCE: f64 = 15.0 * std::f64::consts::PI / 180.0;
 /// Added to the breakpoint distance, m: the simulator's walls are rasterised into 5 cm cells (a
 /// slanted wall is a staircase), and real ones have texture.
-const SURFACE_STEP: f64 = 0.05;
+pub(super) const SURFACE_STEP: f64 = 0.05;
 /// Added to the breakpoint distance, in σ of the range noise.
-const NOISE_SIGMAS: f64 = 3.0;
+pub(super) const NOISE_SIGMAS: f64 = 3.0;
 
 /// One segment: consecutive returns of one surface, in beam order.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -186,6 +186,11 @@ impl Segments {
     /// The points of `segment`.
     pub fn points_of(&self, segment: &Segment) -> &[[f64; 2]] {
         &self.points[segment.first..segment.first + segment.len]
+    }
+
+    /// All points, segment after segment.
+    pub fn points(&self) -> &[[f64; 2]] {
+        &self.points[..self.len]
     }
 
     /// The beam of each point, as [`points`](Self::points).
