@@ -16,13 +16,15 @@
 //! keeps the nearest point of each costmap_converter polygon, moving obstacles first, then the
 //! static ones by distance: the 2 points of each moving segment nearest to the robot, at most 4
 //! in all, moved along the track's velocity from the scan's stamp to the message's, with
-//! `tracked` = 1; then the nearest point of each static piece, nearest pieces first, a point
-//! within one map cell of one already listed (two pieces meeting at a convex corner) listed once.
-//! Nearest raw points would all land on the nearest surface and drop the jamb or the corner on
-//! the other side. Where fewer pieces than slots remain, the rest are filled with the nearest
-//! other points at least [`FILL_SPACING`] from every listed one: the reference takes each
-//! polygon's nearest point anew for every predicted stage, while this list is made once for the
-//! robot's pose, so one point would leave the rest of a long wall beside the path unguarded.
+//! `tracked` = 1; then, static, the nearest point of each piece together with the pieces' end
+//! points, nearest first, a point within one map cell of one already listed (two pieces meeting
+//! at a corner) listed once. Nearest raw points would all land on the nearest surface and drop
+//! the jamb or the corner on the other side. The end points stand in for the reference's
+//! per-stage choice: it takes each polygon's nearest point anew from every predicted stage, and
+//! from a stage ahead that is often a polygon corner (a jamb's far edge), while this list is
+//! made once for the robot's pose. Slots left over go to the nearest other points at least
+//! [`FILL_SPACING`] from every listed one, so that a long wall beside the path keeps points
+//! along it.
 //! The control node inflates, filters and re-sorts them (`rt-core` `obstacle_select`).
 //!
 //! Pure and deterministic (DESIGN §2): time comes from the scan stamps and the caller's `now_ns`,
@@ -209,7 +211,7 @@ impl ObstacleTracker {
     /// set): up to 10 obstacle points around `robot_pose` from the latest scan, in the odometry
     /// frame; points of segments that belong to a tracked moving obstacle first (see the module
     /// doc), each with the track's velocity and `tracked` = 1; then the nearest point of each
-    /// static piece, nearest first, then filler points, velocity 0. Empty (count 0) before any
+    /// static piece, nearest first, then the pieces' end points and filler points, velocity 0. Empty (count 0) before any
     /// scan.
     pub fn obstacles(&self, now_ns: u64, robot_pose: [f64; 3]) -> Obstacles {
         let mut msg: Obstacles = bytemuck::Zeroable::zeroed();
@@ -266,17 +268,20 @@ impl ObstacleTracker {
             }
         }
 
-        // Static: the nearest point of each piece, ties by beam, nearest pieces first.
+        // Static: the nearest point of each piece and its end points (the polygon corners a
+        // later stage would find nearest), all nearest first, ties by beam. A piece's nearest
+        // point never comes after its ends.
         type Near = (f64, u16, [f64; 2]);
         let beams = segs.beams();
-        let mut near: [Near; SCAN_BEAMS] = [(f64::INFINITY, 0, [0.0; 2]); SCAN_BEAMS];
+        let mut near: [Near; 3 * SCAN_BEAMS] = [(f64::INFINITY, 0, [0.0; 2]); 3 * SCAN_BEAMS];
         let mut n_near = 0;
         for piece in self.pieces.pieces() {
             if is_moving[piece.segment] {
                 continue;
             }
+            let last = piece.first + piece.len - 1;
             let mut best: Near = (f64::INFINITY, 0, [0.0; 2]);
-            for i in piece.first..piece.first + piece.len {
+            for i in piece.first..=last {
                 let p = segs.points()[i];
                 let item = (dist(&p), beams[i], p);
                 if in_bounds(p) && (item.0, item.1) < (best.0, best.1) {
@@ -286,6 +291,13 @@ impl ObstacleTracker {
             if best.0.is_finite() {
                 near[n_near] = best;
                 n_near += 1;
+            }
+            for i in [piece.first, last] {
+                let p = segs.points()[i];
+                if in_bounds(p) && beams[i] != best.1 {
+                    near[n_near] = (dist(&p), beams[i], p);
+                    n_near += 1;
+                }
             }
         }
         let by_distance = |a: &Near, b: &Near| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
