@@ -281,9 +281,9 @@ impl ObstacleTracker {
             }
             let last = piece.first + piece.len - 1;
             let mut best: Near = (f64::INFINITY, 0, [0.0; 2]);
-            for i in piece.first..=last {
-                let p = segs.points()[i];
-                let item = (dist(&p), beams[i], p);
+            let range = piece.first..=last;
+            for (&p, &b) in segs.points()[range.clone()].iter().zip(&beams[range]) {
+                let item = (dist(&p), b, p);
                 if in_bounds(p) && (item.0, item.1) < (best.0, best.1) {
                     best = item;
                 }
@@ -333,10 +333,10 @@ impl ObstacleTracker {
                 if is_moving[s] {
                     continue;
                 }
-                for i in seg.first..seg.first + seg.len {
-                    let p = segs.points()[i];
+                let range = seg.first..seg.first + seg.len;
+                for (&p, &b) in segs.points()[range.clone()].iter().zip(&beams[range]) {
                     if in_bounds(p) {
-                        near[n_all] = (dist(&p), beams[i], p);
+                        near[n_all] = (dist(&p), b, p);
                         n_all += 1;
                     }
                 }
