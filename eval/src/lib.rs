@@ -7,6 +7,7 @@
 pub mod ate;
 pub mod bac;
 pub mod bucket;
+pub mod control;
 pub mod csv_table;
 pub mod entropy;
 pub mod explored;
@@ -24,6 +25,7 @@ pub mod tum;
 
 pub use ate::{Association, AteError, AteStats, associate, ate};
 pub use bac::{Bac, BacError, bac};
+pub use control::{CONTROL_COUNTERS_JSON, ControlCounters, ControlMetrics};
 pub use explored::{Explored, ExploredError, explored};
 pub use loops::{LoopsError, loops_per_metre, path_length_m};
 pub use metrics::RunMetrics;

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::ate::AteStats;
 use crate::bac::Bac;
+use crate::control::ControlMetrics;
 use crate::explored::Explored;
 
 /// The metrics of one run.
@@ -43,6 +44,10 @@ pub struct RunMetrics {
     pub final_known_area_m2: f64,
     /// Contacts of the base with an obstacle.
     pub collisions: u64,
+    /// The control node's safety interventions and command smoothness, from
+    /// `control_counters.json` (`null` when the run wrote none).
+    #[serde(default)]
+    pub control: Option<ControlMetrics>,
 }
 
 impl RunMetrics {

@@ -151,6 +151,9 @@ pub fn evaluate_run(
         normalized_entropy: final_bucket.map_or(0.0, |b| b.normalized_entropy),
         final_known_area_m2: final_bucket.map_or(0.0, |b| b.known_area_m2),
         collisions: last.collisions - first.collisions.min(last.collisions),
+        control: crate::control::read_control_counters(dir)
+            .map_err(|e| err(crate::control::CONTROL_COUNTERS_JSON, e))?
+            .map(|c| crate::control::ControlMetrics::new(c, path_length_m)),
     };
     Ok(RunEvaluation {
         metrics,

@@ -65,6 +65,7 @@ fn metrics(bac: f64, ate: f64, wheel: Option<f64>) -> RunMetrics {
         normalized_entropy: 0.3,
         final_known_area_m2: 100.0,
         collisions: 0,
+        control: None,
     }
 }
 

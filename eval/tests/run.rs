@@ -92,6 +92,16 @@ fn run_metrics_round_trip_through_json() {
         normalized_entropy: 0.2,
         final_known_area_m2: 150.0,
         collisions: 1,
+        control: Some(eval::ControlMetrics::new(
+            eval::ControlCounters {
+                safety_scaled: 12,
+                safety_stopped: 3,
+                command_ticks: 60_000,
+                command_reversals: 40,
+                command_variation: 81.25,
+            },
+            50.0,
+        )),
     };
     let json = m.to_json().unwrap();
     for key in [

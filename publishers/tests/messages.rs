@@ -99,6 +99,12 @@ fn each_type_rejects_what_it_must() {
         OutOfRange,
     );
     rejected_as(diagnostics(1), |m| m.node = 9, UnknownVariant);
+    rejected_as(
+        diagnostics(1),
+        |m| m.command_variation = f64::NAN,
+        NonFinite,
+    );
+    rejected_as(diagnostics(1), |m| m.command_variation = -1.0, OutOfRange);
 }
 
 #[test]

@@ -9,3 +9,4 @@ pub mod nmpc;
 pub mod node;
 pub mod obstacle_select;
 pub mod replay;
+pub mod safety;

@@ -22,7 +22,7 @@ const HISTOGRAM_FIELDS: [&str; 8] = [
     "count", "p50_us", "p90_us", "p99_us", "p99_9_us", "max_us", "mean_us", "hgrm",
 ];
 
-const TOP_LEVEL_FIELDS: [&str; 21] = [
+const TOP_LEVEL_FIELDS: [&str; 22] = [
     "node",
     "loop_rate_hz",
     "period_us",
@@ -42,6 +42,7 @@ const TOP_LEVEL_FIELDS: [&str; 21] = [
     "transport",
     "recorder_dropped",
     "allocations_after_warm_up",
+    "control",
     "future_stamps",
     "histograms",
 ];

@@ -252,6 +252,12 @@ fn explore(
     let collisions = lockstep.sim().node().counters().collisions;
 
     crate::evaluation::write_truth_files(&dir, &truth)?;
+    // The control node's safety interventions and command smoothness, for metrics.json.
+    let totals = lockstep.control().node().totals();
+    write(
+        rt_core::safety::CONTROL_COUNTERS_JSON,
+        &(serde_json::to_string_pretty(&totals).map_err(|e| e.to_string())? + "\n"),
+    )?;
     let path_length_m = path_length(&truth);
 
     let (planner, metrics) = match lockstep.planner_mut() {

@@ -331,6 +331,11 @@ pub fn diagnostics(d: &Diagnostics) -> Value {
         "solver_failures": d.solver_failures,
         "stale_inputs": d.stale_inputs,
         "restarts": d.restarts,
+        "safety_scaled": d.safety_scaled,
+        "safety_stopped": d.safety_stopped,
+        "command_ticks": d.command_ticks,
+        "command_reversals": d.command_reversals,
+        "command_variation": d.command_variation,
     })
 }
 

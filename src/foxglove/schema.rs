@@ -716,6 +716,26 @@ pub fn diagnostics() -> Schema {
                 uint("Ticks on which a motor-critical input was stale"),
             ),
             ("restarts", uint("Restarts of the node's process")),
+            (
+                "safety_scaled",
+                uint("Control ticks the safety layer scaled the translation down"),
+            ),
+            (
+                "safety_stopped",
+                uint("Control ticks the safety layer stopped the translation"),
+            ),
+            (
+                "command_ticks",
+                uint("Commands the smoothness counters counted"),
+            ),
+            (
+                "command_reversals",
+                uint("Ticks whose Δu reversed the previous one, both > 10 % of range"),
+            ),
+            (
+                "command_variation",
+                number("Σ |Δu| / range over ticks and the four body controls"),
+            ),
         ],
     )
 }

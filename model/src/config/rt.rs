@@ -2,7 +2,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::validate::{Checked, Violation, count_at_least, count_within, not_above, positive};
+use super::validate::{
+    Checked, Violation, count_at_least, count_within, not_above, positive, within,
+};
 
 /// Linux's CPU_SETSIZE: no CPU index at or above it can be pinned to.
 const CPU_SET_SIZE: usize = 1024;
@@ -23,6 +25,21 @@ pub struct RtConfig {
     /// Consecutive missed deadlines after which the robot is stopped (zero command).
     pub miss_safe_stop_count: u32,
     pub stale: Stale,
+    pub safety: Safety,
+}
+
+/// The safety layer between the NMPC and the motors (DESIGN §4; rt-core's `safety` module).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Safety {
+    /// Check every command against the obstacle points.
+    pub enabled: bool,
+    /// Added to `robot.footprint_radius` for the swept disc, m.
+    pub margin: f64,
+    /// Deceleration the stopping distance assumes, m/s².
+    pub deceleration: f64,
+    /// Time from a command to the start of braking, s.
+    pub latency: f64,
 }
 
 /// Largest age of each motor-critical input before the command is zeroed, s.
@@ -71,6 +88,9 @@ impl RtConfig {
         positive("stale.wheel_encoders", self.stale.wheel_encoders)?;
         positive("stale.camera_encoder", self.stale.camera_encoder)?;
         positive("stale.imu", self.stale.imu)?;
-        positive("stale.obstacles", self.stale.obstacles)
+        positive("stale.obstacles", self.stale.obstacles)?;
+        within("safety.margin", self.safety.margin, 0.0, 0.5)?;
+        within("safety.deceleration", self.safety.deceleration, 0.1, 50.0)?;
+        within("safety.latency", self.safety.latency, 0.0, 1.0)
     }
 }

@@ -5,7 +5,7 @@ use iceoryx2::prelude::ZeroCopySend;
 
 use crate::header::Header;
 use crate::message::impl_message;
-use crate::validate::{Invalid, reserved_zero};
+use crate::validate::{Invalid, in_range, reserved_zero};
 
 /// Which node a diagnostics message comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -30,7 +30,7 @@ impl NodeId {
 
 /// Cumulative counters of one node since it started.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable, ZeroCopySend)]
 #[type_name("swivel.Diagnostics")]
 pub struct Diagnostics {
     pub header: Header,
@@ -53,11 +53,31 @@ pub struct Diagnostics {
     pub stale_inputs: u64,
     /// Restarts of the node's process.
     pub restarts: u64,
+    /// Control ticks on which the safety layer scaled the translation down (not to zero). The
+    /// remaining fields are the control node's (rt-core's `safety` module defines them), 0 from
+    /// the other nodes.
+    pub safety_scaled: u64,
+    /// Control ticks on which the safety layer stopped the translation.
+    pub safety_stopped: u64,
+    /// Commands counted by the smoothness counters (one per control tick).
+    pub command_ticks: u64,
+    /// Ticks on which some control's Δu reversed the previous tick's, both above 10 % of its
+    /// range.
+    pub command_reversals: u64,
+    /// Σ over ticks and the four body controls of |Δu| / range (range = 2 × the control's limit),
+    /// dimensionless, ≥ 0.
+    pub command_variation: f64,
 }
 
 impl Diagnostics {
     fn check(&self) -> Result<(), Invalid> {
         reserved_zero("reserved", self.reserved)?;
+        in_range(
+            "command_variation",
+            &[self.command_variation],
+            0.0,
+            f64::MAX,
+        )?;
         match NodeId::from_wire(self.node) {
             Some(_) => Ok(()),
             None => Err(Invalid::UnknownVariant {

@@ -277,5 +277,10 @@ pub fn diagnostics(k: u64) -> Diagnostics {
         solver_failures: 5,
         stale_inputs: 6,
         restarts: 0,
+        safety_scaled: 7,
+        safety_stopped: 8,
+        command_ticks: k * 100,
+        command_reversals: 9,
+        command_variation: 0.25 * k as f64,
     }
 }

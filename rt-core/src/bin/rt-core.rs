@@ -229,6 +229,7 @@ fn run(args: Args) -> Result<String, Failure> {
         h.finish()
             .map_err(|e| runtime(format!("{}: {e}", recording.display())))?;
     }
+    write_control_counters(&out, args.incarnation, &control.node().totals())?;
     let latency = LatencyReport::new(control.settings(), &report, control.latency());
     write_reports(&out, &latency, control.latency()).map_err(|e| {
         runtime(format!(
@@ -272,6 +273,7 @@ fn run_lockstep(
         h.finish()
             .map_err(|e| runtime(format!("{}: {e}", recording.display())))?;
     }
+    write_control_counters(out, args.incarnation, &control.node().totals())?;
     let hash = control.output_hash();
     let report = serde_json::json!({
         "executive": "multi-process lockstep",
@@ -298,6 +300,24 @@ fn run_lockstep(
         hash.hex(),
         out.display()
     ))
+}
+
+/// Writes the safety layer's and the smoothness counters to `control_counters.json` (incarnation
+/// K > 0: `control_counters.K.json`, beside the earlier incarnations' files) for the evaluation.
+fn write_control_counters(
+    out: &std::path::Path,
+    incarnation: u32,
+    totals: &rt_core::safety::Totals,
+) -> Result<(), Failure> {
+    let name = if incarnation == 0 {
+        rt_core::safety::CONTROL_COUNTERS_JSON.to_owned()
+    } else {
+        format!("control_counters.{incarnation}.json")
+    };
+    let path = out.join(name);
+    let text = serde_json::to_string_pretty(totals).map_err(runtime)?;
+    std::fs::write(&path, text + "\n")
+        .map_err(|e| runtime(format!("cannot write {}: {e}", path.display())))
 }
 
 fn main() -> ExitCode {

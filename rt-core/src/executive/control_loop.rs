@@ -135,6 +135,8 @@ pub struct RunReport {
     /// thread: the global allocator is not an [`RtAllocator`](super::rt_alloc::RtAllocator), or
     /// the thread already had an arena, or none could be mapped.
     pub allocations_after_warm_up: Option<RtAllocCounts>,
+    /// The control node's safety interventions and command smoothness at the end.
+    pub control: crate::safety::Totals,
 }
 
 /// The control node, its ports and the loop's book-keeping.
@@ -274,6 +276,7 @@ impl<Tr: Transport> ControlLoop<Tr> {
             t0_ns: schedule.release_ns(0),
             end_ns,
             allocations_after_warm_up,
+            control: self.node.totals(),
         };
         drop(setup);
         report

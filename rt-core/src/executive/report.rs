@@ -116,6 +116,9 @@ pub struct LatencyReport {
     /// allocator, which a real-time tick must not make: 0 is right). `null` when no pool served
     /// the thread (the process's global allocator is not the executive's `RtAllocator`).
     pub allocations_after_warm_up: Option<RtAllocCounts>,
+    /// The control node's safety-layer interventions (ticks scaled, ticks stopped) and command
+    /// smoothness (ticks, reversal ticks, Σ|Δu|/range) over the run.
+    pub control: crate::safety::Totals,
     /// Messages per input stamped later than their receipt (not in the age histograms).
     pub future_stamps: BTreeMap<&'static str, u64>,
     /// `wake`, `estimation`, `nmpc`, `tick` and `age/<topic>` per input, in µs.
@@ -150,6 +153,7 @@ impl LatencyReport {
             transport: run.transport.into(),
             recorder_dropped: run.recorder_dropped,
             allocations_after_warm_up: run.allocations_after_warm_up,
+            control: run.control,
             future_stamps: INPUTS
                 .iter()
                 .map(|&i| (i.topic(), book.future_stamps[i as usize]))

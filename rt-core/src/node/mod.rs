@@ -30,6 +30,7 @@ use crate::follower::{FollowerPose, FollowerSettings, HeadingBlend, PlanFollower
 use crate::nmpc::settings::NmpcSettings;
 use crate::nmpc::{Nmpc, NmpcInput, NmpcSolution, ObstaclePoint, SolveBudget, SolveStatus};
 use crate::obstacle_select;
+use crate::safety::{self, Intervention, SafetySettings, Smoothness};
 
 pub use inputs::{ControlInputs, Measurement, StampMerge, Stream};
 use watchdog::{Watchdog, Watched};
@@ -56,6 +57,10 @@ pub struct ControlCounters {
     pub solver_failures: u64,
     /// Ticks on which a motor-critical input was stale (command zeroed).
     pub stale_ticks: u64,
+    /// Ticks on which the safety layer scaled the translation down, not to zero.
+    pub safety_scaled: u64,
+    /// Ticks on which the safety layer stopped the translation.
+    pub safety_stopped: u64,
 }
 
 /// What one tick produces.
@@ -124,6 +129,8 @@ pub struct ControlNode {
     obstacle_buf: [ObstaclePoint; MAX_OBSTACLES],
     last_input: Option<NmpcInputCopy>,
     counters: ControlCounters,
+    safety: SafetySettings,
+    smoothness: Smoothness,
     seq: u64,
     next_diagnostics_ns: u64,
     outputs: ControlOutputs,
@@ -178,6 +185,8 @@ impl ControlNode {
             }; MAX_OBSTACLES],
             last_input: None,
             counters: ControlCounters::default(),
+            safety: SafetySettings::from_config(config),
+            smoothness: Smoothness::from_config(config),
             seq: 0,
             next_diagnostics_ns: 0,
             outputs: ControlOutputs {
@@ -424,7 +433,7 @@ impl ControlNode {
         robot: &RobotEstimate,
         camera: &CameraEstimate,
         pose: FollowerPose,
-        u: [f64; 4],
+        mut u: [f64; 4],
         solve: Option<NmpcSolution>,
         blocked: bool,
     ) {
@@ -433,6 +442,15 @@ impl ControlNode {
             stamp_ns: now_ns,
             seq: self.seq,
         };
+        // The safety layer between the NMPC and the motors (DESIGN §4), against the planner's
+        // latest obstacle points as they came (not the NMPC's inflated, distance-filtered copy).
+        let pose_xyt = [pose.x, pose.y, pose.theta];
+        match safety::limit(&self.safety, pose_xyt, &mut u, self.obstacles.obstacles()) {
+            Intervention::None => {}
+            Intervention::Scaled => self.counters.safety_scaled += 1,
+            Intervention::Stopped => self.counters.safety_stopped += 1,
+        }
+        self.smoothness.push(u);
         let rates = self
             .kinematics
             .motor_rates(&Vector3::new(u[0], u[1], u[2]), u[3]);
@@ -479,6 +497,12 @@ impl ControlNode {
             d.gated = robot_c.gated + camera_c.gated;
             d.solver_failures = self.counters.solver_failures;
             d.stale_inputs = self.counters.stale_ticks;
+            let t = self.totals();
+            d.safety_scaled = t.safety_scaled;
+            d.safety_stopped = t.safety_stopped;
+            d.command_ticks = t.command_ticks;
+            d.command_reversals = t.command_reversals;
+            d.command_variation = t.command_variation;
             self.outputs.diagnostics = Some(d);
         }
     }
@@ -486,6 +510,22 @@ impl ControlNode {
     /// The node's own counters.
     pub fn counters(&self) -> ControlCounters {
         self.counters
+    }
+
+    /// The safety layer's interventions and the smoothness counters so far.
+    pub fn totals(&self) -> safety::Totals {
+        safety::Totals {
+            safety_scaled: self.counters.safety_scaled,
+            safety_stopped: self.counters.safety_stopped,
+            command_ticks: self.smoothness.ticks,
+            command_reversals: self.smoothness.reversal_ticks,
+            command_variation: self.smoothness.variation,
+        }
+    }
+
+    /// The smoothness counters of the commands sent so far.
+    pub fn smoothness(&self) -> &Smoothness {
+        &self.smoothness
     }
 
     /// The robot EKF (read-only), for tests and diagnostics.

@@ -25,6 +25,7 @@ use crate::estimation::wheel_odometry::WheelOdometry;
 use crate::follower::PlanFollower;
 use crate::nmpc::{NmpcSolution, NmpcWarm, NmpcWarmRef, ObstaclePoint};
 use crate::node::watchdog::Watchdog;
+use crate::safety::Smoothness;
 
 /// Why a snapshot could not be taken or restored.
 #[derive(Debug, Error, PartialEq, Eq)]
@@ -55,6 +56,7 @@ struct Saved<'a> {
     obstacle_buf: &'a [ObstaclePoint; MAX_OBSTACLES],
     last_input: &'a Option<NmpcInputCopy>,
     counters: &'a ControlCounters,
+    smoothness: &'a Smoothness,
     seq: u64,
     next_diagnostics_ns: u64,
     command: PodRef<'a, MotorCommand>,
@@ -83,6 +85,7 @@ struct Loaded {
     obstacle_buf: [ObstaclePoint; MAX_OBSTACLES],
     last_input: Option<NmpcInputCopy>,
     counters: ControlCounters,
+    smoothness: Smoothness,
     seq: u64,
     next_diagnostics_ns: u64,
     command: PodOwned<MotorCommand>,
@@ -103,6 +106,7 @@ impl ControlNode {
             obstacle_discard_dist: _,
             max_obstacle_inflation: _,
             blend: _,
+            safety: _,
             robot,
             camera,
             wheel_odometry,
@@ -119,6 +123,7 @@ impl ControlNode {
             obstacle_buf,
             last_input,
             counters,
+            smoothness,
             seq,
             next_diagnostics_ns,
             outputs,
@@ -148,6 +153,7 @@ impl ControlNode {
             obstacle_buf,
             last_input,
             counters,
+            smoothness,
             seq: *seq,
             next_diagnostics_ns: *next_diagnostics_ns,
             command: PodRef(command),
@@ -186,6 +192,7 @@ impl ControlNode {
         self.obstacle_buf = l.obstacle_buf;
         self.last_input = l.last_input;
         self.counters = l.counters;
+        self.smoothness = l.smoothness;
         self.seq = l.seq;
         self.next_diagnostics_ns = l.next_diagnostics_ns;
         self.outputs = ControlOutputs {

@@ -150,6 +150,11 @@ impl Fields for Diagnostics {
         field!(Diagnostics, solver_failures: U64),
         field!(Diagnostics, stale_inputs: U64),
         field!(Diagnostics, restarts: U64),
+        field!(Diagnostics, safety_scaled: U64),
+        field!(Diagnostics, safety_stopped: U64),
+        field!(Diagnostics, command_ticks: U64),
+        field!(Diagnostics, command_reversals: U64),
+        field!(Diagnostics, command_variation: F64),
     ];
 }
 

@@ -257,3 +257,16 @@ fn a_missing_file_names_the_path() {
         "{error}"
     );
 }
+
+#[test]
+fn the_safety_layer_parameters_are_range_checked() {
+    let overlay = "name = \"hh\"\n[rt.safety]\ndeceleration = 0.0\n";
+    let error = message(resolve_with(vec![], Some(user("o.toml", overlay))));
+    assert!(
+        error.starts_with("o.toml:3:1: rt.safety.deceleration must be in [0.1, 50]"),
+        "{error}"
+    );
+    let overlay = "name = \"hh\"\n[rt.safety]\nmargin = -0.01\n";
+    let error = message(resolve_with(vec![], Some(user("o.toml", overlay))));
+    assert!(error.contains("safety.margin"), "{error}");
+}
