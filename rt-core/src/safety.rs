@@ -230,18 +230,17 @@ impl Smoothness {
     /// Counts the command `u` sent this tick.
     pub fn push(&mut self, u: [f64; 4]) {
         let mut reversed = false;
-        for j in 0..4 {
-            let du = u[j] - self.previous_u[j];
-            let range = self.range[j];
+        let controls = u.iter().zip(&self.previous_u).zip(&self.range);
+        for (((&now, &before), &range), prev) in controls.zip(&mut self.previous_du) {
+            let du = now - before;
             if range > 0.0 {
                 self.variation += du.abs() / range;
             }
             let big = REVERSAL_SHARE * range;
-            let prev = self.previous_du[j];
-            if du.abs() > big && prev.abs() > big && (du > 0.0) != (prev > 0.0) {
+            if du.abs() > big && prev.abs() > big && (du > 0.0) != (*prev > 0.0) {
                 reversed = true;
             }
-            self.previous_du[j] = du;
+            *prev = du;
         }
         self.previous_u = u;
         self.ticks += 1;

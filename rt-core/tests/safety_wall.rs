@@ -148,7 +148,7 @@ fn drive(safety: bool) -> Run {
             };
             plan_pub.send(&plan).unwrap();
         }
-        if (now - PERIOD_NS) % PLANNER_PERIOD_NS == 0 {
+        if (now - PERIOD_NS).is_multiple_of(PLANNER_PERIOD_NS) {
             planner_seq += 1;
             let header = Header {
                 stamp_ns: now,
@@ -156,7 +156,7 @@ fn drive(safety: bool) -> Run {
             };
             obstacles_pub.send(&obstacles(header, xy)).unwrap();
         }
-        if now % FIX_PERIOD_NS == 0 {
+        if now.is_multiple_of(FIX_PERIOD_NS) {
             let fix = LocFix {
                 header: Header {
                     stamp_ns: now,
