@@ -135,7 +135,11 @@ fn in_a_the_base_turns_to_the_heading_before_the_waypoint_is_left() {
     let hold = run(Scenario::A);
     assert_held(Scenario::A, &hold);
     // The camera is locked: the whole quarter turn is the base's.
-    assert!(hold.gamma_at_advance.abs() < 0.01, "{}", hold.gamma_at_advance);
+    assert!(
+        hold.gamma_at_advance.abs() < 0.01,
+        "{}",
+        hold.gamma_at_advance
+    );
     assert!(
         (hold.theta_at_advance - FRAC_PI_2).abs() < 0.15,
         "{}",
@@ -148,7 +152,11 @@ fn in_oc_the_camera_turns_and_in_hh_it_takes_part() {
     let hold = run(Scenario::Oc);
     assert_held(Scenario::Oc, &hold);
     // The base cannot turn: the quarter turn is the camera joint's.
-    assert!(hold.theta_at_advance.abs() < 0.01, "{}", hold.theta_at_advance);
+    assert!(
+        hold.theta_at_advance.abs() < 0.01,
+        "{}",
+        hold.theta_at_advance
+    );
     assert!(
         (hold.gamma_at_advance - FRAC_PI_2).abs() < 0.15,
         "{}",

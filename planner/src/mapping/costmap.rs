@@ -260,7 +260,9 @@ mod tests {
         let mut state = 12345u64;
         let cells: Vec<Cell> = (0..w * h)
             .map(|_| {
-                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                state = state
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
                 match state >> 60 {
                     0 => Cell::Occupied,
                     1..=3 => Cell::Unknown,
@@ -275,6 +277,10 @@ mod tests {
         one[w * h - 1] = Cell::Occupied;
         assert_eq!(squared_distances(&one, w, h), brute(&one, w, h));
         let none = vec![Cell::Free; w * h];
-        assert!(squared_distances(&none, w, h).iter().all(|d| d.is_infinite()));
+        assert!(
+            squared_distances(&none, w, h)
+                .iter()
+                .all(|d| d.is_infinite())
+        );
     }
 }

@@ -110,8 +110,14 @@ mod tests {
     fn nearest_pick_is_the_nearest_in_absolute_wrapped_angle() {
         let hs = [1.0, -0.2, 3.1];
         let pick = FeatureHeadingPick::Nearest;
-        assert_eq!(HeadingBlend::best_feature_heading(&hs, 0.0, pick), Some(-0.2));
-        assert_eq!(HeadingBlend::best_feature_heading(&hs, -3.1, pick), Some(3.1));
+        assert_eq!(
+            HeadingBlend::best_feature_heading(&hs, 0.0, pick),
+            Some(-0.2)
+        );
+        assert_eq!(
+            HeadingBlend::best_feature_heading(&hs, -3.1, pick),
+            Some(3.1)
+        );
         assert_eq!(HeadingBlend::best_feature_heading(&[], 0.0, pick), None);
     }
 
@@ -121,9 +127,18 @@ mod tests {
         // although −0.2 is nearer a camera at 0 and 3.1 nearer one at −3.1.
         let hs = [1.0, -0.2, 3.1];
         let pick = FeatureHeadingPick::Signed;
-        assert_eq!(HeadingBlend::best_feature_heading(&hs, 0.0, pick), Some(1.0));
-        assert_eq!(HeadingBlend::best_feature_heading(&hs, -3.1, pick), Some(1.0));
-        assert_eq!(HeadingBlend::best_feature_heading(&hs, 2.0 * PI + 0.5, pick), Some(1.0));
+        assert_eq!(
+            HeadingBlend::best_feature_heading(&hs, 0.0, pick),
+            Some(1.0)
+        );
+        assert_eq!(
+            HeadingBlend::best_feature_heading(&hs, -3.1, pick),
+            Some(1.0)
+        );
+        assert_eq!(
+            HeadingBlend::best_feature_heading(&hs, 2.0 * PI + 0.5, pick),
+            Some(1.0)
+        );
         assert_eq!(HeadingBlend::best_feature_heading(&[], 0.0, pick), None);
     }
 }
