@@ -181,3 +181,54 @@ impl QpData {
         }
     }
 }
+
+/// The SQP's merit at `plan` (whose x₀ is the measurement): the NMPC's cost ½ Σ w·r² with the
+/// residuals [`QpData::fill`] linearises, plus `penalty` times the ℓ1 norm of what the plan breaks
+/// that the QP holds as constraints: the multiple-shooting gaps ‖x_{k+1} − F(x_k, u_k)‖₁ and the
+/// obstacle distances below min_dist. The controls are always within their limits (the plan is
+/// clamped), so they add nothing. With `penalty` above every multiplier this is an exact penalty
+/// function, and the Gauss-Newton step is a descent direction for it (see `sqp`'s line search).
+pub fn merit(settings: &NmpcSettings, plan: &Plan, targets: &Targets, penalty: f64) -> f64 {
+    let n = plan.controls().len();
+    let dt = settings.dt();
+    let w = settings.weights();
+    let (x, u) = (plan.states(), plan.controls());
+    let mut cost = 0.0;
+    let mut broken = 0.0;
+    for k in 0..n {
+        for j in 0..NU {
+            cost += w.velocity[j] * u[k][j] * u[k][j];
+        }
+        let next = super::dynamics::rk4(&Vec4::from(x[k]), &Vec4::from(u[k]), dt);
+        for i in 0..NX {
+            broken += (next[i] - x[k + 1][i]).abs();
+        }
+    }
+    let scale = settings.obstacle_residual_scale();
+    for (k, xk) in x.iter().enumerate().take(n + 1).skip(1) {
+        let (ex, ey) = (xk[0] - targets.goal[0], xk[1] - targets.goal[1]);
+        cost += w.position[0] * ex * ex + w.position[1] * ey * ey;
+        let e = wrap(xk[3] - targets.heading);
+        cost += w.heading * e * e;
+        let e = wrap(xk[3] - xk[2]);
+        cost += w.gamma * e * e;
+        if w.yaw_robot > 0.0 {
+            let e = wrap(xk[2] - targets.yaw_ramp[k]);
+            cost += w.yaw_robot * e * e;
+        }
+        let t = k as f64 * dt;
+        for ob in targets.obstacles.iter().take(MAX_OBSTACLES) {
+            let at = [
+                ob.position[0] + ob.velocity[0] * t,
+                ob.position[1] + ob.velocity[1] * t,
+            ];
+            let dist = distance([xk[0], xk[1]], at);
+            broken += (targets.min_dist - dist.d).max(0.0);
+            if k < n && targets.q_obs > 0.0 {
+                let (r, _) = obstacle_residual(&dist, scale, targets.min_dist);
+                cost += targets.q_obs * r * r;
+            }
+        }
+    }
+    0.5 * cost + penalty * broken
+}

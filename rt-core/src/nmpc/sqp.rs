@@ -26,10 +26,16 @@ use super::kkt::kkt_value;
 use super::layout::Layout;
 use super::limits::Limits;
 use super::plan::Plan;
-use super::problem::{QpData, Targets};
+use super::problem::{COST_SCALE, QpData, Targets, merit};
 use super::qp::{QpSolver, QpStatus};
 use super::residuals::yaw_ramp;
 use super::settings::{MAX_OBSTACLES, NmpcError, NmpcSettings};
+
+/// Halvings of the step the line search tries before it takes the smallest one, α = 2⁻⁶.
+const LINE_SEARCH_HALVINGS: u32 = 6;
+
+/// Armijo's constant: the fraction of the predicted merit decrease a step must achieve.
+const ARMIJO: f64 = 1e-4;
 
 /// An obstacle point in the world (odom) frame; moving ones are predicted p + v·k·dt at stage k.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -117,6 +123,8 @@ pub struct Nmpc {
     cold_next: bool,
     /// Robot-yaw reference per stage.
     ramp: Vec<f64>,
+    /// The line search's trial iterate (scratch; nothing carried between solves).
+    trial: Plan,
 }
 
 /// What an [`Nmpc`] carries from one solve to the next (the warm start), borrowed for a snapshot.
@@ -189,21 +197,65 @@ fn representative_qp(layout: &Layout, settings: &NmpcSettings, data: &mut QpData
     data.fill(layout, settings, &plan, &targets);
 }
 
-/// z̄ += Δz, then the controls clamped into the limits (the IPM's solution is feasible only to its
+/// z̄ += α·Δz, then the controls clamped into the limits (the IPM's solution is feasible only to its
 /// tolerance; the next linearisation point and the fallback must be exactly feasible).
-fn apply_step(plan: &mut Plan, dz: &[f64], layout: &Layout, limits: &Limits) {
+fn apply_step(plan: &mut Plan, dz: &[f64], alpha: f64, layout: &Layout, limits: &Limits) {
     let n = layout.horizon();
     for (k, uk) in plan.controls_mut().iter_mut().enumerate() {
         for (j, v) in uk.iter_mut().enumerate() {
-            *v += dz[layout.u_col(k, j)];
+            *v += alpha * dz[layout.u_col(k, j)];
         }
     }
     for (k, xk) in plan.states_mut().iter_mut().enumerate().take(n + 1).skip(1) {
         for (i, v) in xk.iter_mut().enumerate() {
-            *v += dz[layout.x_col(k, i)];
+            *v += alpha * dz[layout.x_col(k, i)];
         }
     }
     plan.clamp_controls(limits);
+}
+
+/// Takes the step of the QP just solved (its data `data`) from `work`: the largest α in 1, ½, ¼, … (at most
+/// [`LINE_SEARCH_HALVINGS`] halvings) whose iterate decreases the ℓ1 merit function
+/// ([`merit`]) by Armijo's rule, and the smallest one tried if none does. See the module doc.
+fn line_search(
+    settings: &NmpcSettings,
+    layout: &Layout,
+    qp: &QpSolver,
+    data: &QpData,
+    work: &mut Plan,
+    trial: &mut Plan,
+    targets: &Targets,
+) {
+    let (dz, y) = (qp.primal(), qp.dual());
+    let limits = settings.limits();
+    // An exact penalty needs a weight above every constraint multiplier (in the NMPC's cost
+    // units; Clarabel's are COST_SCALE times those). The cones' multipliers belong to control
+    // limits, which every iterate satisfies exactly, so they do not enter.
+    let linear = layout.cone_rows_at();
+    let y_max = y[..linear].iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let penalty = 2.0 * y_max / COST_SCALE + 1.0;
+    let phi0 = merit(settings, work, targets, penalty);
+    // The merit's directional derivative along the step: the cost's, qᵀΔz, plus the penalty
+    // term's, −penalty·‖broken‖₁ (the QP's linearised constraints hold at the step's end).
+    let gradient: f64 = data.q.iter().zip(dz).map(|(q, d)| q * d).sum::<f64>() / COST_SCALE;
+    let broken0 = phi0 - merit(settings, work, targets, 0.0);
+    let slope = gradient - broken0;
+    let mut alpha = 1.0;
+    for halving in 0..=LINE_SEARCH_HALVINGS {
+        trial.copy_from(work);
+        apply_step(trial, dz, alpha, layout, limits);
+        // No descent direction to test against (a step at the optimum, or rounding): the full
+        // step, as plain Gauss-Newton.
+        if !(slope < 0.0) || halving == LINE_SEARCH_HALVINGS {
+            break;
+        }
+        let phi = merit(settings, trial, targets, penalty);
+        if phi <= phi0 + ARMIJO * alpha * slope {
+            break;
+        }
+        alpha *= 0.5;
+    }
+    std::mem::swap(work, trial);
 }
 
 impl Nmpc {
@@ -223,6 +275,7 @@ impl Nmpc {
             work: Plan::new(n),
             cold_next: false,
             ramp: vec![0.0; n + 1],
+            trial: Plan::new(n),
         })
     }
 
@@ -238,6 +291,7 @@ impl Nmpc {
             work,
             cold_next,
             ramp,
+            trial: _,
         } = self;
         NmpcWarmRef {
             plan,
@@ -365,7 +419,15 @@ impl Nmpc {
             if !step_kkt.is_finite() || dz.iter().any(|v| !v.is_finite()) {
                 return self.failed_qp(sqp, ipm, kkt);
             }
-            apply_step(&mut self.work, dz, &self.layout, self.settings.limits());
+            line_search(
+                &self.settings,
+                &self.layout,
+                &self.qp,
+                &self.data,
+                &mut self.work,
+                &mut self.trial,
+                &targets,
+            );
             kkt = step_kkt;
             if kkt < self.settings.kkt_tolerance() {
                 status = SolveStatus::Converged;
