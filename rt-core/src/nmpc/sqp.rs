@@ -2,9 +2,22 @@
 //! from the shifted previous plan, and the fallback when a solve fails or runs out of time.
 //!
 //! One `solve` (reference §2.2): shift the plan by one solve period; linearise around it with x₀
-//! the measurement; solve the QP; take the full step (Gauss-Newton, no line search, as ACADO's RTI);
-//! repeat up to `max_sqp_iterations` times, stopping once the KKT value ([`kkt`](super::kkt)) is
-//! below `kkt_tolerance`. One iteration is the real-time iteration (RTI).
+//! the measurement; solve the QP; take its step, shortened by a line search; repeat up to
+//! `max_sqp_iterations` times, stopping once the KKT value ([`kkt`](super::kkt)) is below
+//! `kkt_tolerance`. One iteration is the real-time iteration (RTI).
+//!
+//! The line search departs from the reference, whose ACADO RTI took the full Gauss-Newton step
+//! (§2.1–2.2). Full steps do not converge when the residuals are large: Gauss-Newton drops the
+//! residuals' curvature, here that of the positions in the robot yaw θ (driving at 1 m/s while θ
+//! turns by up to 2 rad over the horizon). When a waypoint 6.4 m away with ψ* = −π/2 arrived in
+//! `apartment_tour` (12.33 s), the iterates cycled between two plans, one turning the base
+//! (ω_r = −1, ω_c = 0) and one the camera (ω_r = 0, ω_c = −1), the KKT value ≈ 1.6e4 at every
+//! iteration; with 5 iterations per tick each solve ended on the other plan and warm-started the
+//! next tick from it, so `cmd/motors` alternated every tick for 2.5 s (`tests/nmpc_chatter.rs`).
+//! So each step is α·Δz with the largest α in 1, ½, ¼, … that decreases the ℓ1 exact-penalty merit
+//! function ([`merit`](super::problem::merit): the cost plus the penalty times the gaps and
+//! obstacle violations) by Armijo's rule (Nocedal & Wright, *Numerical Optimization*, §18.3). Near
+//! convergence the full step passes, so a converging solve is the reference's RTI.
 //!
 //! Failures never panic and always give a finite control within the limits (`Fallback`): the first
 //! control of the shifted previous plan, clamped, or zero without a plan.
