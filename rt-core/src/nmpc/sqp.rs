@@ -259,7 +259,7 @@ fn line_search(
         apply_step(trial, dz, alpha, layout, limits);
         // No descent direction to test against (a step at the optimum, or rounding): the full
         // step, as plain Gauss-Newton.
-        if !(slope < 0.0) || halving == LINE_SEARCH_HALVINGS {
+        if !slope.is_finite() || slope >= 0.0 || halving == LINE_SEARCH_HALVINGS {
             break;
         }
         let phi = merit(settings, trial, targets, penalty);
