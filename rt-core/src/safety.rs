@@ -4,8 +4,8 @@
 //!
 //! The reference has no such layer (`original-implementation.md` §2.2: the ACADO solution's first
 //! control goes straight to the wheels): its only protection was the NMPC's soft obstacle
-//! residuals and `min_dist` path constraint, which a solve cut by its budget, a fallback to a
-//! shifted plan, or an obstacle the linearisation misses can violate. This layer is a last,
+//! residuals and `min_dist` path constraint, which a solve cut by its budget, a plan solved
+//! against an older obstacle list, or an obstacle the linearisation misses can violate. This layer is a last,
 //! solver-independent check on every tick's command. It is deterministic (no clock, fixed
 //! iteration order over the obstacle list) and allocation-free.
 //!

@@ -1,29 +1,32 @@
 //! A 1 m waypoint that must be reached with its heading is held until the camera's world heading
 //! is within `angle_tolerance` (0.1 rad) of it (original-implementation.md §2.2 "Goal reached",
-//! §3.3 flag −1), in closed loop: the control node against the exact plant. Which joint produces
+//! §3.3 flag −1), in closed loop: the control node against the exact plant (no obstacles, no
+//! feature headings). Which joint produces
 //! the turn is only a limit (§2.2 "Variants"): in A the base turns, in OC the camera, in HH both.
-
-use std::f64::consts::FRAC_PI_2;
 
 use model::angle::wrap;
 use model::config::{Config, Scenario};
 use publishers::Header;
 use publishers::msg::control::ControlState;
-use publishers::msg::plan::{Plan, Waypoint};
+use publishers::msg::plan::{Obstacles, Plan, Waypoint};
 use rt_core::harness::plant::{ExactPlant, SensorBatch};
 use rt_core::nmpc::SolveBudget;
 use rt_core::node::{ControlInputs, ControlNode};
 
 const PERIOD_NS: u64 = 10_000_000;
 
-/// (0.5, 0) passed through, then (1, 0) to be reached facing +y, (1.5, 0) passed through, and the
-/// end (2, 0) facing +y too.
+/// The heading the 1 m waypoints demand: most of a half turn (2.8 s at the 1 rad/s rotation
+/// budget), far longer than the 0.5 m drive to the waypoint takes, so the robot must wait there.
+const HEADING: f64 = 2.8;
+
+/// (0.5, 0) passed through, then (1, 0) to be reached facing [`HEADING`], (1.5, 0) passed through,
+/// and the end (2, 0) facing it too.
 fn plan() -> Plan {
     let wps = [
-        ([0.5, 0.0], FRAC_PI_2, false),
-        ([1.0, 0.0], FRAC_PI_2, true),
-        ([1.5, 0.0], FRAC_PI_2, false),
-        ([2.0, 0.0], FRAC_PI_2, true),
+        ([0.5, 0.0], HEADING, false),
+        ([1.0, 0.0], HEADING, true),
+        ([1.5, 0.0], HEADING, false),
+        ([2.0, 0.0], HEADING, true),
     ];
     let mut p = <Plan as bytemuck::Zeroable>::zeroed();
     p.header = Header {
@@ -77,6 +80,13 @@ fn run(scenario: Scenario) -> Hold {
         batch.clear();
         plant.advance_to(now, &mut batch);
         let truth = plant.state();
+        // An empty obstacle list at 10 Hz, as the planner sends in open space: the watchdog stops
+        // a robot on a plan whose obstacle list goes stale.
+        let mut obstacles = <Obstacles as bytemuck::Zeroable>::zeroed();
+        obstacles.header = Header {
+            stamp_ns: now,
+            seq: tick,
+        };
         let inputs = ControlInputs {
             imu_base: &batch.imu_base,
             imu_camera: &batch.imu_camera,
@@ -86,12 +96,12 @@ fn run(scenario: Scenario) -> Hold {
             loc_fix: &[],
             plan: (tick == 1).then_some(&plan),
             headings: None,
-            obstacles: None,
+            obstacles: tick.is_multiple_of(10).then_some(&obstacles),
         };
         let out = *node.step(now, &inputs, &SolveBudget::default());
         plant.apply(&out.command);
         let [x, y, theta] = truth.pose;
-        let camera_error = wrap(theta + truth.camera_angle - FRAC_PI_2).abs();
+        let camera_error = wrap(theta + truth.camera_angle - HEADING).abs();
         let near_wp1 = (x - 1.0).hypot(y) < tolerance;
         let now_index = out.status.waypoint_index;
         if now_index == 1 && near_wp1 && camera_error > angle_tolerance {
@@ -116,7 +126,7 @@ const ESTIMATE_SLACK: f64 = 0.03;
 
 fn assert_held(scenario: Scenario, hold: &Hold) {
     assert!(hold.reached_end, "{scenario:?}: the plan was not finished");
-    // The robot arrives (0.5 m at up to 1 m/s) before the camera has turned π/2 (at most
+    // The robot arrives (0.5 m at up to 1 m/s) before the camera has turned 2.8 rad (at most
     // 1 rad/s): the follower must wait there, not pass through.
     assert!(
         hold.held_ticks >= 10,
@@ -134,14 +144,14 @@ fn assert_held(scenario: Scenario, hold: &Hold) {
 fn in_a_the_base_turns_to_the_heading_before_the_waypoint_is_left() {
     let hold = run(Scenario::A);
     assert_held(Scenario::A, &hold);
-    // The camera is locked: the whole quarter turn is the base's.
+    // The camera is locked: the whole turn is the base's.
     assert!(
         hold.gamma_at_advance.abs() < 0.01,
         "{}",
         hold.gamma_at_advance
     );
     assert!(
-        (hold.theta_at_advance - FRAC_PI_2).abs() < 0.15,
+        (hold.theta_at_advance - HEADING).abs() < 0.15,
         "{}",
         hold.theta_at_advance
     );
@@ -151,14 +161,14 @@ fn in_a_the_base_turns_to_the_heading_before_the_waypoint_is_left() {
 fn in_oc_the_camera_turns_and_in_hh_it_takes_part() {
     let hold = run(Scenario::Oc);
     assert_held(Scenario::Oc, &hold);
-    // The base cannot turn: the quarter turn is the camera joint's.
+    // The base cannot turn: the whole turn is the camera joint's.
     assert!(
         hold.theta_at_advance.abs() < 0.01,
         "{}",
         hold.theta_at_advance
     );
     assert!(
-        (hold.gamma_at_advance - FRAC_PI_2).abs() < 0.15,
+        (hold.gamma_at_advance - HEADING).abs() < 0.15,
         "{}",
         hold.gamma_at_advance
     );
