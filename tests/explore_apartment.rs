@@ -65,7 +65,14 @@ fn exploring_the_apartment_maps_most_of_it_without_a_collision() {
     let loops = std::fs::read_to_string(dir.join("loops.csv")).unwrap();
     assert!(loops.starts_with("stamp_s,kind,from,to,accepted"));
     let samples = std::fs::read_to_string(dir.join("map_samples.csv")).unwrap();
-    assert!(samples.lines().count() > 590, "a map sample a second");
+    // A map sample a second, for as long as the run went: it may end early, when exploration is
+    // complete (no reachable frontier after the recovery turn and the revisits).
+    let simulated = summary["simulated_s"].as_f64().unwrap();
+    assert!(simulated > 300.0, "ended after {simulated} s: {summary:#}");
+    assert!(
+        samples.lines().count() as f64 > simulated - 10.0,
+        "a map sample a second"
+    );
     // series.csv: exactly the paper's 300 two-second buckets, none padded (the map is sampled
     // from the first second), and the known area grows: the last knows far more than the first.
     let series = eval::bucket::read_series_csv(std::io::BufReader::new(

@@ -53,8 +53,8 @@ fn captured_ticks_resolved_in_sequence_do_not_alternate() {
     assert_eq!(u.len(), 8);
     assert_eq!(reversals(&u), 0, "{u:#?}");
     for w in u.windows(2) {
-        for j in 0..4 {
-            assert!((w[1][j] - w[0][j]).abs() < 0.2, "{u:#?}");
+        for (a, b) in w[0].iter().zip(&w[1]) {
+            assert!((b - a).abs() < 0.2, "{u:#?}");
         }
     }
 }
