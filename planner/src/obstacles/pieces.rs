@@ -116,27 +116,14 @@ fn farthest_from_chord(pts: &[[f64; 2]]) -> Option<(usize, f64)> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::free_space::RangeImage;
     use super::*;
-    use bytemuck::Zeroable;
-    use publishers::msg::scan::Scan;
-    use std::f64::consts::{PI, TAU};
 
     #[test]
     fn pieces_of_a_square_room_are_its_walls() {
         // A 4 × 4 m room around the laser: one ring segment, starting at −π in the middle of the
         // wall at x = −2, so that wall comes as two pieces and the others as one each.
-        let mut scan = Scan::zeroed();
-        scan.angle_min = -PI;
-        scan.angle_increment = TAU / SCAN_BEAMS as f64;
-        scan.range_min = 0.1;
-        scan.range_max = 50.0;
-        scan.count = SCAN_BEAMS as u32;
-        for i in 0..SCAN_BEAMS {
-            let b = scan.bearing(i);
-            scan.ranges[i] = 2.0 / b.cos().abs().max(b.sin().abs());
-        }
-        let image = RangeImage::new(&scan, [0.0; 3]);
+        let image =
+            super::super::segments::tests::image(|b| 2.0 / b.cos().abs().max(b.sin().abs()));
         let mut segments = Segments::new();
         segments.split(&image, 0.01, 0.8);
         assert_eq!(segments.segments().len(), 1);

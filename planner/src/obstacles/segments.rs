@@ -281,14 +281,15 @@ fn disc_view(pts: &[[f64; 2]], sensor: [f64; 2], increment: f64) -> DiscView {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use bytemuck::Zeroable;
     use publishers::msg::scan::Scan;
     use std::f64::consts::{PI, TAU};
 
-    /// A full 360-beam scan of `ranges(bearing)` from the origin facing +x.
-    fn image(ranges: impl Fn(f64) -> f64) -> RangeImage {
+    /// A full 360-beam scan of `ranges(bearing)` from the origin facing +x (the pieces' tests use
+    /// it too).
+    pub(in crate::obstacles) fn image(ranges: impl Fn(f64) -> f64) -> RangeImage {
         let mut s = Scan::zeroed();
         s.angle_min = -PI;
         s.angle_increment = TAU / SCAN_BEAMS as f64;
