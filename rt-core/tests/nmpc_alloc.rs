@@ -70,7 +70,7 @@ fn clarabel_per_qp(settings: &NmpcSettings) -> u64 {
         heading: 1.0,
         yaw_ramp: &ramp,
         obstacles: &[],
-        min_dist: 0.22,
+        min_dists: &[],
         q_obs: 3.0,
     };
     let mut data = QpData::new(&layout);

@@ -116,7 +116,7 @@ fn filled_qp_is_the_gauss_newton_model_of_the_cost_and_constraints() {
             heading: 0.8,
             yaw_ramp: &ramp,
             obstacles: &obstacles,
-            min_dist: 0.1,
+            min_dists: &[0.1; 3],
             q_obs: 3.0,
         };
         data.fill(&layout, &s, &plan, &targets);

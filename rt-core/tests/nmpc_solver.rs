@@ -53,7 +53,7 @@ fn qp(
         heading: rng.random_range(-3.0..3.0),
         yaw_ramp: &ramp,
         obstacles,
-        min_dist: 0.22,
+        min_dists: &vec![0.22; obstacles.len()],
         q_obs: 3.0,
     };
     let mut data = QpData::new(layout);

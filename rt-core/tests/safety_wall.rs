@@ -61,7 +61,7 @@ fn config(safety: bool) -> Config {
     c.rt.safety.enabled = safety;
     c.nmpc.q_obs = 0.0;
     c.nmpc.min_dist = 0.01;
-    c.nmpc.obstacle_discard_dist = 0.02;
+    c.nmpc.obstacle_discard_dist = 0.005;
     c
 }
 

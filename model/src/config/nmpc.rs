@@ -181,13 +181,14 @@ impl NmpcConfig {
         positive("min_dist", self.min_dist)?;
         positive("obstacle_discard_dist", self.obstacle_discard_dist)?;
         non_negative("max_obstacle_inflation", self.max_obstacle_inflation)?;
-        // A kept point nearer than min_dist would violate the constraint at stage 0 already,
-        // making the QP infeasible.
+        // Points nearer than min_dist are kept with a constraint at their current distance
+        // (rt-core `obstacle_clearances`); the drop distance only removes points the robot is
+        // already on, so it lies below min_dist.
         not_above(
-            "min_dist",
-            self.min_dist,
             "obstacle_discard_dist",
             self.obstacle_discard_dist,
+            "min_dist",
+            self.min_dist,
         )?;
 
         count_at_least("max_sqp_iterations", self.max_sqp_iterations, 1)?;

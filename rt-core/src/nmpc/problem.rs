@@ -37,8 +37,9 @@ pub struct Targets<'a> {
     pub yaw_ramp: &'a [f64],
     /// Obstacle points (≤ [`MAX_OBSTACLES`]) at the time of x₀; moving ones are predicted.
     pub obstacles: &'a [ObstaclePoint],
-    /// Smallest allowed distance, m.
-    pub min_dist: f64,
+    /// Smallest allowed distance to each of `obstacles`, m (same length; see
+    /// [`obstacle_clearances`](super::sqp::obstacle_clearances)).
+    pub min_dists: &'a [f64],
     /// Obstacle residual weight.
     pub q_obs: f64,
 }
@@ -158,11 +159,12 @@ impl QpData {
                     ob.position[1] + ob.velocity[1] * t,
                 ];
                 let dist = distance([xk[0], xk[1]], at);
-                // d(p̄) + ∇d·Δp ≥ min_dist.
+                // d(p̄) + ∇d·Δp ≥ min_dist (this obstacle's).
+                let min_dist = targets.min_dists[o];
                 layout.write_obstacle_row(&mut self.a, k, o, dist.grad);
-                self.b[row] = dist.d - targets.min_dist;
+                self.b[row] = dist.d - min_dist;
                 if k < n && targets.q_obs > 0.0 {
-                    let (r, jr) = obstacle_residual(&dist, scale, targets.min_dist);
+                    let (r, jr) = obstacle_residual(&dist, scale, min_dist);
                     let q = targets.q_obs;
                     h[0] += q * jr[0] * jr[0];
                     h[1] += q * jr[0] * jr[1];
@@ -217,15 +219,20 @@ pub fn merit(settings: &NmpcSettings, plan: &Plan, targets: &Targets, penalty: f
             cost += w.yaw_robot * e * e;
         }
         let t = k as f64 * dt;
-        for ob in targets.obstacles.iter().take(MAX_OBSTACLES) {
+        for (ob, &min_dist) in targets
+            .obstacles
+            .iter()
+            .zip(targets.min_dists)
+            .take(MAX_OBSTACLES)
+        {
             let at = [
                 ob.position[0] + ob.velocity[0] * t,
                 ob.position[1] + ob.velocity[1] * t,
             ];
             let dist = distance([xk[0], xk[1]], at);
-            broken += (targets.min_dist - dist.d).max(0.0);
+            broken += (min_dist - dist.d).max(0.0);
             if k < n && targets.q_obs > 0.0 {
-                let (r, _) = obstacle_residual(&dist, scale, targets.min_dist);
+                let (r, _) = obstacle_residual(&dist, scale, min_dist);
                 cost += targets.q_obs * r * r;
             }
         }

@@ -166,6 +166,31 @@ pub struct NmpcWarm {
     ramp: Vec<f64>,
 }
 
+/// How much nearer than it is now a point already inside min_dist may come over the horizon, m:
+/// 1 mm, so that a plan that keeps still is strictly inside the linearised constraint.
+pub const CLEARANCE_GIVE: f64 = 0.001;
+
+/// The smallest distance each obstacle point of `input` may come to, m: `min_dist`, or, for a
+/// point the robot is already nearer to than that, its current distance less [`CLEARANCE_GIVE`]
+/// ("no nearer than now").
+///
+/// A departure from the reference (`original-implementation.md` §2.2 `computeObsPos`), which
+/// drops points within 0.25 m (3 cm beyond its min_dist) instead, so its NMPC stops seeing a
+/// wall just where it matters. Issue 16 measured that on the small house (hh, seed 0): in a
+/// 0.525 m door both jambs were inside our drop distance, the NMPC planned straight through the
+/// near one and the robot touched it. Keeping the point with the constraint at its current
+/// distance is feasible at stage 0 (the QP stays solvable), forbids any approach, and leaves the
+/// soft obstacle cost to push the robot back out.
+pub fn obstacle_clearances(input: &NmpcInput) -> [f64; MAX_OBSTACLES] {
+    let mut out = [input.min_dist; MAX_OBSTACLES];
+    let p = [input.state[0], input.state[1]];
+    for (c, o) in out.iter_mut().zip(input.obstacles) {
+        let now = super::residuals::distance(p, o.position).d;
+        *c = input.min_dist.min(now - CLEARANCE_GIVE);
+    }
+    out
+}
+
 fn input_is_usable(input: &NmpcInput) -> bool {
     input.state.iter().all(|v| v.is_finite())
         && input.goal.iter().all(|v| v.is_finite())
@@ -210,7 +235,7 @@ fn representative_qp(layout: &Layout, settings: &NmpcSettings, data: &mut QpData
         heading: 1.0,
         yaw_ramp: &ramp,
         obstacles: &obstacles,
-        min_dist: settings.min_dist(),
+        min_dists: &[settings.min_dist(); MAX_OBSTACLES],
         q_obs: settings.q_obs(),
     };
     data.fill(layout, settings, &plan, &targets);
@@ -389,12 +414,13 @@ impl Nmpc {
             return self.fallback(FailureKind::NonFiniteInput, 0, 0, 0.0);
         }
         self.start_from(input);
+        let clearances = obstacle_clearances(input);
         let targets = Targets {
             goal: input.goal,
             heading: input.heading_ref,
             yaw_ramp: &self.ramp,
             obstacles: input.obstacles,
-            min_dist: input.min_dist,
+            min_dists: &clearances[..input.obstacles.len()],
             q_obs: input.q_obs,
         };
 
@@ -475,12 +501,13 @@ impl Nmpc {
             return false;
         }
         self.start_from(input);
+        let clearances = obstacle_clearances(input);
         let targets = Targets {
             goal: input.goal,
             heading: input.heading_ref,
             yaw_ramp: &self.ramp,
             obstacles: input.obstacles,
-            min_dist: input.min_dist,
+            min_dists: &clearances[..input.obstacles.len()],
             q_obs: input.q_obs,
         };
         self.data

@@ -37,7 +37,7 @@ fn nmpc_defaults_are_the_reference_values() {
     ] {
         assert_eq!(limit, 1.0);
     }
-    assert_eq!((nmpc.min_dist, nmpc.obstacle_discard_dist), (0.27, 0.28));
+    assert_eq!((nmpc.min_dist, nmpc.obstacle_discard_dist), (0.27, 0.05));
     assert_eq!((nmpc.max_sqp_iterations, nmpc.kkt_tolerance), (5, 0.01));
     assert_eq!((nmpc.dist_tolerance, nmpc.angle_tolerance), (0.2, 0.1));
     assert_eq!(
