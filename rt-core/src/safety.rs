@@ -17,7 +17,12 @@
 //! over the stop, from `d = q − p` to `d + w·t(|v|) − v̂·s(|v|)`, comes nearer than
 //! `R = footprint_radius + margin` (the disc swept along v and the point predicted along w; the
 //! relative path of a decelerating robot and a constant-velocity point is approximated by that
-//! straight segment). For a met point the robot's closing speed `c_r = v·d̂` is limited to the
+//! straight segment), widened sideways by `s(|v|)·sin δ` for the cone below. The actual direction
+//! of motion may differ from the commanded one by up to δ (`direction_uncertainty`: the wheels'
+//! lag while the command turns, slip, the yaw estimate's error), so the closing speed counted for
+//! a point at angle φ from the command is the cone's fastest, `|v|·cos(max(0, φ − δ))`: a robot
+//! sliding fast along a wall a few cm away is slowed, where with δ = 0 it counts as not
+//! approaching at all. For a met point the robot's closing speed `c_r` is limited to the
 //! largest `c` that still stops before the gap `g = |d| − R` closes, with the point's own closing
 //! speed `c_o = max(0, −w·d̂)` eating the gap meanwhile:
 //! `c·latency + c²/(2a) + c_o·(latency + c/a) ≤ g`. The translation is scaled by
@@ -56,6 +61,8 @@ pub struct SafetySettings {
     pub deceleration: f64,
     /// Time from the command to the start of braking, s.
     pub latency: f64,
+    /// Largest angle between the commanded and the actual direction of motion, rad.
+    pub direction_uncertainty: f64,
 }
 
 impl SafetySettings {
@@ -66,6 +73,7 @@ impl SafetySettings {
             radius: config.robot.footprint_radius + s.margin,
             deceleration: s.deceleration,
             latency: s.latency,
+            direction_uncertainty: s.direction_uncertainty,
         }
     }
 
@@ -123,6 +131,10 @@ pub fn limit(
     let reach = settings.stopping_distance(speed);
     let horizon = settings.stopping_time(speed);
     let r = settings.radius;
+    let delta = settings.direction_uncertainty;
+    // The cone of directions the robot may actually take spreads this far sideways at the end of
+    // the stop.
+    let spread = reach * delta.min(std::f64::consts::FRAC_PI_2).sin();
     let mut scale: f64 = 1.0;
     for o in obstacles {
         let d = [o.position[0] - pose[0], o.position[1] - pose[1]];
@@ -131,15 +143,18 @@ pub fn limit(
             continue;
         }
         let n = [d[0] / rho, d[1] / rho];
-        let closing = v[0] * n[0] + v[1] * n[1];
-        if closing <= CLOSING_EPS {
+        // The fastest approach of any direction within `delta` of the commanded one:
+        // speed·cos(max(0, φ − δ)), φ the angle between the command and the point.
+        let phi = (dir[0] * n[0] + dir[1] * n[1]).clamp(-1.0, 1.0).acos();
+        let closing = speed * (phi - delta).max(0.0).cos();
+        if phi - delta >= std::f64::consts::FRAC_PI_2 || closing <= CLOSING_EPS {
             continue;
         }
         let end = [
             d[0] + o.velocity[0] * horizon - dir[0] * reach,
             d[1] + o.velocity[1] * horizon - dir[1] * reach,
         ];
-        if segment_distance(d, end) >= r {
+        if segment_distance(d, end) >= r + spread {
             continue;
         }
         let c_o = (-(o.velocity[0] * n[0] + o.velocity[1] * n[1])).max(0.0);
@@ -258,6 +273,7 @@ mod tests {
             radius: 0.24,
             deceleration: 2.0,
             latency: 0.03,
+            direction_uncertainty: 0.0,
         }
     }
 
@@ -319,6 +335,39 @@ mod tests {
         assert_eq!(
             limit(&s, pose, &mut u, &[point(0.3, 0.2)]),
             Intervention::Scaled
+        );
+    }
+
+    #[test]
+    fn sliding_along_a_near_wall_is_slowed_by_the_direction_cone() {
+        let cone = SafetySettings {
+            direction_uncertainty: 0.17,
+            ..settings()
+        };
+        let pose = [0.0, 0.0, 0.0];
+        // A wall point abeam, 5 mm outside the disc; the robot slides along at 0.9 m/s.
+        let wall = [point(0.0, 0.245)];
+        let mut u = [0.9, 0.0, 0.0, 0.0];
+        assert_eq!(limit(&settings(), pose, &mut u, &wall), Intervention::None);
+        assert_eq!(
+            limit(&cone, pose, &mut u, &wall),
+            Intervention::Scaled,
+            "{u:?}"
+        );
+        // The counted approach, |v|·sin δ, is the largest that stops within the 5 mm gap.
+        let allowed = cone.max_closing_speed(0.005, 0.0);
+        assert!((u[0] * 0.17f64.sin() - allowed).abs() < 1e-12, "{u:?}");
+        // Inside the disc, sliding along stops; moving away beyond the cone is free.
+        let inside = [point(0.0, 0.235)];
+        let mut u = [0.9, 0.0, 0.0, 0.0];
+        assert_eq!(limit(&cone, pose, &mut u, &inside), Intervention::Stopped);
+        let mut u = [0.5, -0.9, 0.0, 0.0];
+        assert_eq!(limit(&cone, pose, &mut u, &inside), Intervention::None);
+        // 5 cm outside the disc it leaves the slide alone.
+        let mut u = [0.9, 0.0, 0.0, 0.0];
+        assert_eq!(
+            limit(&cone, pose, &mut u, &[point(0.0, 0.29)]),
+            Intervention::None
         );
     }
 

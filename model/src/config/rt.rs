@@ -40,6 +40,8 @@ pub struct Safety {
     pub deceleration: f64,
     /// Time from a command to the start of braking, s.
     pub latency: f64,
+    /// Largest angle between the commanded and the actual direction of motion, rad.
+    pub direction_uncertainty: f64,
 }
 
 /// Largest age of each motor-critical input before the command is zeroed, s.
@@ -91,6 +93,12 @@ impl RtConfig {
         positive("stale.obstacles", self.stale.obstacles)?;
         within("safety.margin", self.safety.margin, 0.0, 0.5)?;
         within("safety.deceleration", self.safety.deceleration, 0.1, 50.0)?;
-        within("safety.latency", self.safety.latency, 0.0, 1.0)
+        within("safety.latency", self.safety.latency, 0.0, 1.0)?;
+        within(
+            "safety.direction_uncertainty",
+            self.safety.direction_uncertainty,
+            0.0,
+            std::f64::consts::FRAC_PI_2,
+        )
     }
 }
