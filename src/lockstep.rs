@@ -8,7 +8,9 @@
 use model::config::Config;
 use model::world::{StartPose, World};
 use planner::active::{ActivePlanner, ActivePlannerError, ActiveProcess};
+use planner::obstacles::ObstacleError;
 use planner::process::{PlannerProcess, RouteProcess};
+use planner::route_mode::RoutePlanner;
 use planner::recording::{PlannerRecording, Published};
 use planner::route::Route;
 use publishers::lockstep::{MemberId, PHYSICS_STEP_NS, StepSchedule};
@@ -34,6 +36,8 @@ pub enum LockstepError {
     Control(#[from] ControlNodeError),
     #[error("planner: {0}")]
     Planner(#[from] ActivePlannerError),
+    #[error("planner: {0}")]
+    RoutePlanner(#[from] ObstacleError),
     #[error("{0}")]
     Transport(#[from] TransportError),
     #[error("recording: {0}")]
@@ -89,7 +93,8 @@ impl LockstepRun {
         control.set_lossless_recording(true);
         let planner = match mode {
             PlannerMode::Route(route) => {
-                PlannerProcess::Route(Box::new(RouteProcess::new(config, route, &transport)?))
+                let node = RoutePlanner::new(config, route)?;
+                PlannerProcess::Route(Box::new(RouteProcess::new(node, &transport)?))
             }
             PlannerMode::Explore => {
                 let node = ActivePlanner::new(config, [start.x, start.y, start.yaw], seed)?;

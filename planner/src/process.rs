@@ -4,7 +4,6 @@
 //! real-time loop of the `planner` binary (iceoryx2); and [`PlannerProcess`], either mode behind
 //! one step for the executives.
 
-use model::config::Config;
 use publishers::msg::control::ControlStatus;
 use publishers::msg::diagnostics::Diagnostics;
 use publishers::msg::plan::{Headings, Obstacles, Plan};
@@ -14,7 +13,6 @@ use publishers::topic;
 use publishers::transport::{Publisher, Subscriber, Transport, TransportError};
 
 use crate::active::ActiveProcess;
-use crate::route::Route;
 use crate::route_mode::{ResumePoint, RouteInputs, RouteOutputs, RoutePlanner};
 
 /// The route-mode planner with its subscribers (`scan`, `state`, `control/status`) and publishers
@@ -31,10 +29,10 @@ pub struct RouteProcess<Tr: Transport> {
 }
 
 impl<Tr: Transport> RouteProcess<Tr> {
-    /// The planner for `route`, with its ports on `transport`.
-    pub fn new(config: &Config, route: Route, transport: &Tr) -> Result<Self, TransportError> {
+    /// `planner` with its ports on `transport`.
+    pub fn new(planner: RoutePlanner, transport: &Tr) -> Result<Self, TransportError> {
         Ok(Self {
-            planner: RoutePlanner::new(config, route),
+            planner,
             scan: transport.subscriber(topic::SCAN)?,
             state: transport.subscriber(topic::STATE)?,
             status: transport.subscriber(topic::CONTROL_STATUS)?,

@@ -10,10 +10,12 @@
 //!   inside that second waits and goes out when allowed, unless the control node reports
 //!   OPERATING or REACHED for the current plan first. REACHED at the last waypoint of the current
 //!   plan ends the route ([`RoutePlanner::done`]): nothing is republished after that.
-//! * `obstacles` at `planner.obstacle_rate_hz`: the 10 nearest finite returns of the latest scan, in
-//!   the odometry frame by the latest state's robot pose, nearest first (ties by beam index),
-//!   static. Before both a scan and a state have arrived the list is empty but still sent, so the
-//!   control node's watchdog sees the planner alive.
+//! * `obstacles` at `planner.obstacle_rate_hz`: the exploring planner's list
+//!   ([`ObstacleTracker`]: the nearest point of each straight obstacle piece and the pieces' end
+//!   points, tracked movers first; original-implementation.md §2.2 `computeObsPos`), each scan
+//!   placed in the odometry frame by the latest state's robot pose. Before both a scan and a state
+//!   have arrived the list is empty but still sent, so the control node's watchdog sees the
+//!   planner alive.
 //! * `headings` at `planner.exploration.feature_heading_rate_hz`: always empty (no features in route
 //!   mode), so the control node steers the camera by the waypoint headings.
 //! * `diagnostics` at 1 Hz: received, rejected (failing `validate()` or a stamp going backwards)
@@ -29,12 +31,12 @@
 use model::config::Config;
 use publishers::msg::control::{ControlState, ControlStatus};
 use publishers::msg::diagnostics::{Diagnostics, NodeId};
-use publishers::msg::ground_truth::MAX_COORD;
-use publishers::msg::plan::{Headings, MAX_OBSTACLES, Obstacle, Obstacles, Plan};
+use publishers::msg::plan::{Headings, Obstacles, Plan};
 use publishers::msg::scan::Scan;
 use publishers::msg::state::State;
 
 use crate::node::{Admit, InputCounters, InputGate, Schedule, next_header};
+use crate::obstacles::{ObstacleError, ObstacleTracker};
 use crate::route::Route;
 
 /// Shortest time between two plans, ns.
@@ -83,7 +85,8 @@ pub struct RoutePlanner {
     /// Resumed: the first status decides where the next plan starts.
     awaiting_status: bool,
     done: bool,
-    scan: Option<Scan>,
+    /// The obstacle list's source (boxed: it holds its scans).
+    tracker: Box<ObstacleTracker>,
     pose: Option<[f64; 3]>,
     scan_in: InputGate,
     state_in: InputGate,
@@ -102,8 +105,9 @@ pub struct RoutePlanner {
 }
 
 impl RoutePlanner {
-    pub fn new(config: &Config, route: Route) -> Self {
-        Self {
+    /// The node for `route`; fails on a lidar configuration the obstacle tracker cannot use.
+    pub fn new(config: &Config, route: Route) -> Result<Self, ObstacleError> {
+        Ok(Self {
             route,
             plan_id: 0,
             plan_offset: 0,
@@ -112,7 +116,7 @@ impl RoutePlanner {
             pending_retry: None,
             awaiting_status: false,
             done: false,
-            scan: None,
+            tracker: Box::new(ObstacleTracker::new(config)?),
             pose: None,
             scan_in: InputGate::default(),
             state_in: InputGate::default(),
@@ -128,7 +132,7 @@ impl RoutePlanner {
             plans_sent: 0,
             last_stamp_ns: None,
             outputs: RouteOutputs::default(),
-        }
+        })
     }
 
     /// Continues after a previous incarnation that sent plan `resume.last_plan_id`, instead of
@@ -188,15 +192,16 @@ impl RoutePlanner {
         self.last_stamp_ns = Some(now);
         self.outputs = RouteOutputs::default();
 
-        if let Some(scan) = inputs.scan
-            && let Admit::Accepted = self.scan_in.admit(scan, &mut self.counters)
-        {
-            self.scan = Some(*scan);
-        }
         if let Some(state) = inputs.state
             && let Admit::Accepted = self.state_in.admit(state, &mut self.counters)
         {
             self.pose = Some(state.robot_pose);
+        }
+        if let Some(scan) = inputs.scan
+            && let Admit::Accepted = self.scan_in.admit(scan, &mut self.counters)
+            && let Some(pose) = self.pose
+        {
+            self.tracker.offer_scan(scan, pose);
         }
         if let Some(status) = inputs.status
             && let Admit::Accepted = self.status_in.admit(status, &mut self.counters)
@@ -207,7 +212,10 @@ impl RoutePlanner {
         self.plan_step(now);
 
         if self.obstacle_schedule.due(now) {
-            let mut msg = self.nearest_obstacles();
+            let mut msg = match self.pose {
+                Some(pose) => self.tracker.obstacles(now, pose),
+                None => bytemuck::Zeroable::zeroed(),
+            };
             msg.header = next_header(now, &mut self.obstacles_seq);
             self.outputs.obstacles = Some(msg);
         }
@@ -288,54 +296,5 @@ impl RoutePlanner {
         self.last_plan_ns = Some(now);
         self.plans_sent += 1;
         self.outputs.plan = Some(plan);
-    }
-
-    /// The nearest finite returns of the latest scan in the odometry frame (empty without a scan
-    /// and a pose).
-    fn nearest_obstacles(&self) -> Obstacles {
-        let mut msg: Obstacles = bytemuck::Zeroable::zeroed();
-        let (Some(scan), Some([x, y, theta])) = (&self.scan, self.pose) else {
-            return msg;
-        };
-        // Insertion into a fixed array sorted by (range, beam): nearest first, ties by beam index.
-        let mut best = [(0.0f64, 0usize); MAX_OBSTACLES];
-        let mut n = 0;
-        for (i, &r) in scan.ranges().iter().enumerate() {
-            if !r.is_finite() {
-                continue;
-            }
-            if n == MAX_OBSTACLES && r >= best[n - 1].0 {
-                continue;
-            }
-            let mut j = n.min(MAX_OBSTACLES - 1);
-            while j > 0 && best[j - 1].0 > r {
-                best[j] = best[j - 1];
-                j -= 1;
-            }
-            best[j] = (r, i);
-            n = (n + 1).min(MAX_OBSTACLES);
-        }
-        let (s, c) = theta.sin_cos();
-        let mut k = 0;
-        for &(r, i) in &best[..n] {
-            let b = scan.bearing(i);
-            let (px, py) = (r * b.cos(), r * b.sin());
-            let position = [x + c * px - s * py, y + s * px + c * py];
-            if position
-                .iter()
-                .any(|v| !v.is_finite() || v.abs() > MAX_COORD)
-            {
-                continue;
-            }
-            msg.obstacles[k] = Obstacle {
-                position,
-                velocity: [0.0; 2],
-                tracked: 0,
-                reserved: 0,
-            };
-            k += 1;
-        }
-        msg.count = k as u32;
-        msg
     }
 }

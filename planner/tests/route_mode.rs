@@ -2,6 +2,7 @@
 //! determinism.
 
 use model::config::{Config, Scenario};
+use planner::obstacles::ObstacleTracker;
 use planner::route::Route;
 use planner::route_mode::{RouteInputs, RouteOutputs, RoutePlanner};
 use publishers::Message;
@@ -78,7 +79,7 @@ fn check_valid(out: &RouteOutputs) {
 #[test]
 fn the_first_step_publishes_plan_1_with_the_routes_waypoints() {
     let route = route();
-    let mut node = RoutePlanner::new(&config(), route.clone());
+    let mut node = RoutePlanner::new(&config(), route.clone()).unwrap();
     let out = node.step(5 * MS, RouteInputs::default()).clone();
     check_valid(&out);
     let plan = out.plan.expect("plan on the first step");
@@ -101,75 +102,60 @@ fn the_first_step_publishes_plan_1_with_the_routes_waypoints() {
 }
 
 #[test]
-fn obstacles_are_the_ten_nearest_finite_returns_in_the_odometry_frame() {
-    let mut node = RoutePlanner::new(&config(), route());
+fn obstacles_are_the_trackers_list_of_the_scan_in_the_odometry_frame() {
+    let mut node = RoutePlanner::new(&config(), route()).unwrap();
     // Before a scan and a state: an empty list still goes out.
     let out = node.step(0, RouteInputs::default());
     let obstacles = out.obstacles.expect("obstacles on the first step");
     assert_eq!(obstacles.count, 0);
     obstacles.validate().unwrap();
 
-    // 12 finite beams at ranges 1.0 + 0.1·k (k = 0..12) on beams 10·k + 3, plus one beyond
-    // range_max that is +∞ (no return). Beam i has bearing angle_min + i·increment.
+    // A wall 1 m in front of the robot (body x = 1, |y| ≤ 1.5), seen by every beam that meets it.
     let mut scan = empty_scan(90 * MS);
-    let beams: Vec<(usize, f64)> = (0..12)
-        .map(|k| (10 * k + 3, 1.0 + 0.1 * k as f64))
-        .collect();
-    // Put them in the scan in a scrambled order of ranges (reverse), so sorting matters.
-    for (j, &(i, _)) in beams.iter().enumerate() {
-        scan.ranges[i] = beams[11 - j].1;
+    for i in 0..SCAN_BEAMS {
+        let b = scan.angle_min + i as f64 * scan.angle_increment;
+        if b.cos() > 0.0 && (b.tan()).abs() <= 1.5 {
+            scan.ranges[i] = 1.0 / b.cos();
+        }
     }
     let pose = [2.0, -1.0, 0.5];
     let state = state_at(95 * MS, pose);
-    let out = node
-        .step(
-            100 * MS,
-            RouteInputs {
-                scan: Some(&scan),
-                state: Some(&state),
-                status: None,
-            },
-        )
-        .clone();
+    let inputs = RouteInputs {
+        scan: Some(&scan),
+        state: Some(&state),
+        status: None,
+    };
+    let out = node.step(100 * MS, inputs).clone();
     check_valid(&out);
     let obstacles = out.obstacles.expect("obstacles at 10 Hz");
-    assert_eq!(obstacles.count, 10);
-    // Hand computation: nearest first, base-frame point rotated by θ and shifted by (x, y).
+    // The exploring planner's tracker, fed the same scan at the same pose, gives the same list.
+    let mut tracker = ObstacleTracker::new(&config()).unwrap();
+    tracker.offer_scan(&scan, pose);
+    let mut want = tracker.obstacles(100 * MS, pose);
+    want.header = obstacles.header;
+    assert_eq!(obstacles.as_bytes(), want.as_bytes());
+    // Not the ten nearest returns (which crowd round the foot of the wall): the wall's nearest
+    // point comes first, 1 m straight ahead in the odometry frame, and its end points are listed.
+    assert!(obstacles.count >= 3, "{}", obstacles.count);
     let (s, c) = pose[2].sin_cos();
-    let mut expected: Vec<(f64, usize)> = beams
-        .iter()
-        .enumerate()
-        .map(|(j, &(i, _))| (beams[11 - j].1, i))
-        .collect();
-    expected.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap());
-    for (o, &(r, i)) in obstacles.obstacles().iter().zip(&expected[..10]) {
-        let b = scan.angle_min + i as f64 * scan.angle_increment;
-        let (px, py) = (r * b.cos(), r * b.sin());
-        let want = [pose[0] + c * px - s * py, pose[1] + s * px + c * py];
-        assert!(
-            (o.position[0] - want[0]).abs() < 1e-12 && (o.position[1] - want[1]).abs() < 1e-12,
-            "{:?} vs {want:?}",
-            o.position
-        );
-        assert_eq!(o.velocity, [0.0, 0.0]);
-        assert_eq!(o.tracked, 0);
-        let d = (o.position[0] - pose[0]).hypot(o.position[1] - pose[1]);
-        assert!((d - r).abs() < 1e-12);
-    }
-    // One concrete point by hand: the nearest is r = 1.0 on beam 113 (j = 11).
-    let b = -std::f64::consts::PI + std::f64::consts::PI / 180.0 * 114.0;
-    let p = obstacles.obstacles[0].position;
-    let want = [2.0 + (0.5 + b).cos(), -1.0 + (0.5 + b).sin()];
+    let ahead = [pose[0] + c, pose[1] + s];
+    let first = obstacles.obstacles[0].position;
     assert!(
-        (p[0] - want[0]).abs() < 1e-12 && (p[1] - want[1]).abs() < 1e-12,
-        "{p:?} vs {want:?}"
+        (first[0] - ahead[0]).hypot(first[1] - ahead[1]) < 0.02,
+        "{first:?} vs {ahead:?}"
     );
+    let far = obstacles
+        .obstacles()
+        .iter()
+        .map(|o| (o.position[0] - pose[0]).hypot(o.position[1] - pose[1]))
+        .fold(0.0, f64::max);
+    assert!(far > 1.7, "the wall's ends (1.8 m away) are listed: farthest {far}");
 }
 
 #[test]
 fn invalid_at_waypoint_3_triggers_plan_2_from_waypoint_3_at_most_once_a_second() {
     let route = route();
-    let mut node = RoutePlanner::new(&config(), route.clone());
+    let mut node = RoutePlanner::new(&config(), route.clone()).unwrap();
     let first = node.step(0, RouteInputs::default()).plan.unwrap();
     assert_eq!(first.plan_id, 1);
     // The control node follows plan 1 and fails at waypoint 3, 1.5 s later.
@@ -241,7 +227,7 @@ fn invalid_at_waypoint_3_triggers_plan_2_from_waypoint_3_at_most_once_a_second()
 
 #[test]
 fn a_request_inside_the_second_is_dropped_if_the_control_node_recovers() {
-    let mut node = RoutePlanner::new(&config(), route());
+    let mut node = RoutePlanner::new(&config(), route()).unwrap();
     node.step(0, RouteInputs::default());
     let bad = status(200 * MS, 0, 1, 2, ControlState::Invalid);
     assert!(
@@ -275,7 +261,7 @@ fn a_request_inside_the_second_is_dropped_if_the_control_node_recovers() {
 
 #[test]
 fn reached_at_the_last_waypoint_ends_the_route() {
-    let mut node = RoutePlanner::new(&config(), route());
+    let mut node = RoutePlanner::new(&config(), route()).unwrap();
     node.step(0, RouteInputs::default());
     // REACHED at an intermediate waypoint is not the end.
     let mid = status(S, 0, 1, 2, ControlState::Reached);
@@ -315,7 +301,7 @@ fn reached_at_the_last_waypoint_ends_the_route() {
 
 #[test]
 fn messages_go_out_at_their_rates_with_increasing_seq() {
-    let mut node = RoutePlanner::new(&config(), route());
+    let mut node = RoutePlanner::new(&config(), route()).unwrap();
     let (mut obstacles, mut headings, mut diagnostics) = (Vec::new(), Vec::new(), Vec::new());
     // 5 s of 1 kHz steps.
     for k in 0..5000u64 {
@@ -360,7 +346,7 @@ fn messages_go_out_at_their_rates_with_increasing_seq() {
 
 #[test]
 fn diagnostics_count_received_and_rejected_inputs() {
-    let mut node = RoutePlanner::new(&config(), route());
+    let mut node = RoutePlanner::new(&config(), route()).unwrap();
     node.step(0, RouteInputs::default());
     let good = state_at(10 * MS, [1.0, 1.0, 0.0]);
     let mut nan = state_at(20 * MS, [1.0, 1.0, 0.0]);
@@ -408,7 +394,7 @@ fn diagnostics_count_received_and_rejected_inputs() {
 #[test]
 fn same_inputs_give_byte_identical_outputs() {
     fn run() -> Vec<u8> {
-        let mut node = RoutePlanner::new(&config(), route());
+        let mut node = RoutePlanner::new(&config(), route()).unwrap();
         let mut bytes = Vec::new();
         let mut scan = empty_scan(0);
         for i in 0..SCAN_BEAMS {

@@ -4,7 +4,7 @@
 use model::config::{Config, Scenario};
 use planner::process::RouteProcess;
 use planner::route::Route;
-use planner::route_mode::ResumePoint;
+use planner::route_mode::{ResumePoint, RoutePlanner};
 use publishers::msg::control::{ControlState, ControlStatus};
 use publishers::msg::plan::Plan;
 use publishers::topic;
@@ -53,7 +53,7 @@ fn plan_1_goes_out_and_reaches_a_late_subscriber() {
     let t = transport();
     let mut early = t.subscriber(topic::PLAN).unwrap();
     let mut obstacles = t.subscriber(topic::OBSTACLES).unwrap();
-    let mut process = RouteProcess::new(&config(), route(), &t).unwrap();
+    let mut process = RouteProcess::new(RoutePlanner::new(&config(), route()).unwrap(), &t).unwrap();
     process.step(10 * MS).unwrap();
     let plans = all_plans(&mut early);
     assert_eq!(plans.len(), 1);
@@ -75,7 +75,7 @@ fn resumed(resume: ResumePoint, reply: Option<ControlStatus>) -> (Vec<Plan>, Vec
     let t = transport();
     let mut plans = t.subscriber(topic::PLAN).unwrap();
     let mut status_pub = t.publisher(topic::CONTROL_STATUS).unwrap();
-    let mut process = RouteProcess::new(&config(), route(), &t)
+    let mut process = RouteProcess::new(RoutePlanner::new(&config(), route()).unwrap(), &t)
         .unwrap()
         .with_resume(resume);
     // Nothing until the control node has said where it is.

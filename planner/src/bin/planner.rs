@@ -18,6 +18,7 @@ use model::config::{Config, ConfigSources};
 use planner::active::outputs::write_run_outputs;
 use planner::active::{ActivePlanner, ActiveProcess};
 use planner::process::{PlannerProcess, RouteProcess};
+use planner::route_mode::RoutePlanner;
 use planner::recording::{PlannerRecording, PlannerTopics, Published};
 use planner::resume::{last_recorded_ns, recording_path, resume_point};
 use planner::route::Route;
@@ -251,7 +252,8 @@ fn run(args: Args) -> Result<String, Failure> {
     let transport = IpcTransport::new(&run, NODE_NAME).map_err(runtime)?;
     let mut process = match (route, &args.mode) {
         (Some(route), _) => {
-            let mut p = RouteProcess::new(&config, route, &transport).map_err(runtime)?;
+            let node = RoutePlanner::new(&config, route).map_err(bad_input)?;
+            let mut p = RouteProcess::new(node, &transport).map_err(runtime)?;
             if let Some(resume) = resume {
                 p = p.with_resume(resume);
             }
