@@ -149,7 +149,10 @@ fn obstacles_are_the_trackers_list_of_the_scan_in_the_odometry_frame() {
         .iter()
         .map(|o| (o.position[0] - pose[0]).hypot(o.position[1] - pose[1]))
         .fold(0.0, f64::max);
-    assert!(far > 1.7, "the wall's ends (1.8 m away) are listed: farthest {far}");
+    assert!(
+        far > 1.7,
+        "the wall's ends (1.8 m away) are listed: farthest {far}"
+    );
 }
 
 #[test]

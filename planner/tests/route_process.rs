@@ -53,7 +53,8 @@ fn plan_1_goes_out_and_reaches_a_late_subscriber() {
     let t = transport();
     let mut early = t.subscriber(topic::PLAN).unwrap();
     let mut obstacles = t.subscriber(topic::OBSTACLES).unwrap();
-    let mut process = RouteProcess::new(RoutePlanner::new(&config(), route()).unwrap(), &t).unwrap();
+    let mut process =
+        RouteProcess::new(RoutePlanner::new(&config(), route()).unwrap(), &t).unwrap();
     process.step(10 * MS).unwrap();
     let plans = all_plans(&mut early);
     assert_eq!(plans.len(), 1);
