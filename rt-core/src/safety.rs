@@ -146,8 +146,9 @@ pub fn limit(
         // The fastest approach of any direction within `delta` of the commanded one:
         // speed·cos(max(0, φ − δ)), φ the angle between the command and the point.
         let phi = (dir[0] * n[0] + dir[1] * n[1]).clamp(-1.0, 1.0).acos();
+        // Past a right angle the cosine is ≤ 0: no direction in the cone approaches the point.
         let closing = speed * (phi - delta).max(0.0).cos();
-        if phi - delta >= std::f64::consts::FRAC_PI_2 || closing <= CLOSING_EPS {
+        if closing <= CLOSING_EPS {
             continue;
         }
         let end = [
