@@ -88,6 +88,8 @@ pub struct RoutePlanner {
     /// The obstacle list's source (boxed: it holds its scans).
     tracker: Box<ObstacleTracker>,
     pose: Option<[f64; 3]>,
+    /// The latest state's body twist (for the obstacle list's look-ahead).
+    twist: [f64; 3],
     scan_in: InputGate,
     state_in: InputGate,
     status_in: InputGate,
@@ -118,6 +120,7 @@ impl RoutePlanner {
             done: false,
             tracker: Box::new(ObstacleTracker::new(config)?),
             pose: None,
+            twist: [0.0; 3],
             scan_in: InputGate::default(),
             state_in: InputGate::default(),
             status_in: InputGate::default(),
@@ -196,6 +199,7 @@ impl RoutePlanner {
             && let Admit::Accepted = self.state_in.admit(state, &mut self.counters)
         {
             self.pose = Some(state.robot_pose);
+            self.twist = state.robot_twist;
         }
         if let Some(scan) = inputs.scan
             && let Admit::Accepted = self.scan_in.admit(scan, &mut self.counters)
@@ -213,7 +217,7 @@ impl RoutePlanner {
 
         if self.obstacle_schedule.due(now) {
             let mut msg = match self.pose {
-                Some(pose) => self.tracker.obstacles(now, pose),
+                Some(pose) => self.tracker.obstacles(now, pose, self.twist),
                 None => bytemuck::Zeroable::zeroed(),
             };
             msg.header = next_header(now, &mut self.obstacles_seq);

@@ -119,7 +119,9 @@ fn obstacles_are_the_trackers_list_of_the_scan_in_the_odometry_frame() {
         }
     }
     let pose = [2.0, -1.0, 0.5];
-    let state = state_at(95 * MS, pose);
+    // Driving sideways along the wall: the look-ahead picks its points from the twist.
+    let mut state = state_at(95 * MS, pose);
+    state.robot_twist = [0.0, 0.8, 0.0];
     let inputs = RouteInputs {
         scan: Some(&scan),
         state: Some(&state),
@@ -131,7 +133,9 @@ fn obstacles_are_the_trackers_list_of_the_scan_in_the_odometry_frame() {
     // The exploring planner's tracker, fed the same scan at the same pose, gives the same list.
     let mut tracker = ObstacleTracker::new(&config()).unwrap();
     tracker.offer_scan(&scan, pose);
-    let mut want = tracker.obstacles(100 * MS, pose);
+    let mut want = tracker.obstacles(100 * MS, pose, state.robot_twist);
+    let still = tracker.obstacles(100 * MS, pose, [0.0; 3]);
+    assert_ne!(want.as_bytes(), still.as_bytes(), "the twist is passed on");
     want.header = obstacles.header;
     assert_eq!(obstacles.as_bytes(), want.as_bytes());
     // Not the ten nearest returns (which crowd round the foot of the wall): the wall's nearest

@@ -282,7 +282,8 @@ impl ActivePlanner {
 
         if self.obstacle_schedule.due(now) {
             let pose = self.odometry.latest().map_or([0.0; 3], |p| p.estimate);
-            let mut msg = self.tracker.obstacles(now, pose);
+            let twist = self.odometry.latest_twist();
+            let mut msg = self.tracker.obstacles(now, pose, twist);
             msg.header = next_header(now, &mut self.seq.obstacles);
             self.outputs.obstacles = Some(msg);
         }

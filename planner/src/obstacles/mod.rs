@@ -19,10 +19,12 @@
 //! `tracked` = 1; then, static, the nearest point of each piece together with the pieces' end
 //! points, nearest first, a point within one map cell of one already listed (two pieces meeting
 //! at a corner) listed once. Nearest raw points would all land on the nearest surface and drop
-//! the jamb or the corner on the other side. The end points stand in for the reference's
-//! per-stage choice: it takes each polygon's nearest point anew from every predicted stage, and
-//! from a stage ahead that is often a polygon corner (a jamb's far edge), while this list is
-//! made once for the robot's pose. Slots left over go to the nearest other points at least
+//! the jamb or the corner on the other side. The reference takes each polygon's nearest point
+//! anew from every predicted stage; this list is made once per message, so two stand-ins cover
+//! the stages ahead: the end points (from a stage ahead the nearest point is often a polygon
+//! corner, a jamb's far edge), and each piece's nearest point to the robot's positions
+//! [`LOOKAHEAD_S`] ahead along its current velocity (a wall's stretch ahead, a step in it),
+//! ranked by its distance to that position. Slots left over go to the nearest other points at least
 //! [`FILL_SPACING`] from every listed one, so that a long wall beside the path keeps points
 //! along it.
 //! The control node inflates, filters and re-sorts them (`rt-core` `obstacle_select`).
@@ -79,6 +81,18 @@ const BACKTRACK_SLACK: f64 = 0.1;
 /// Two static points closer than this are one obstacle for the NMPC, m: one map cell. Two
 /// pieces meeting at a convex corner both have the corner as their nearest point.
 const SAME_POINT: f64 = 0.05;
+/// Times ahead, s, at which the robot's position, extrapolated along its current velocity, picks
+/// each piece's nearest point once more (the reference's per-stage nearest point, §2.2 step 4, at
+/// two of its 20 stages): a robot sliding along a wall sees the wall ahead of it, and a step or a
+/// jamb it will pass, not only the point abeam it was nearest to when the scan was taken (the
+/// list is up to a scan period old when the NMPC uses it, 0.1 m at 1 m/s). Half and all of the
+/// first second of the NMPC's 2 s horizon: what the robot reaches before the next lists can steer
+/// it away.
+pub const LOOKAHEAD_S: [f64; 2] = [0.5, 1.0];
+/// Speeds above this are taken as this for the look-ahead, m/s: the NMPC's 1 m/s bound
+/// (`nmpc.v_tr_max`) with room for the estimate's noise; a wild twist cannot throw the stage
+/// positions across the room.
+const MAX_LOOKAHEAD_SPEED: f64 = 1.5;
 /// Filler points (see the module doc) keep at least this from every listed point, m: a disc of
 /// the NMPC's min_dist (0.27 m) clear of two wall points this far apart stays √(0.27² − 0.125²)
 /// ≈ 0.24 m from the wall between them, outside the robot's 0.22 m footprint.
@@ -210,10 +224,12 @@ impl ObstacleTracker {
     /// The obstacles message at `now_ns` (header stamp `now_ns`, `seq` 0 for the publisher to
     /// set): up to 10 obstacle points around `robot_pose` from the latest scan, in the odometry
     /// frame; points of segments that belong to a tracked moving obstacle first (see the module
-    /// doc), each with the track's velocity and `tracked` = 1; then the nearest point of each
-    /// static piece, nearest first, then the pieces' end points and filler points, velocity 0. Empty (count 0) before any
-    /// scan.
-    pub fn obstacles(&self, now_ns: u64, robot_pose: [f64; 3]) -> Obstacles {
+    /// doc), each with the track's velocity and `tracked` = 1; then, velocity 0, the nearest
+    /// point of each static piece to the robot and to its positions [`LOOKAHEAD_S`] ahead along
+    /// `twist` (body vx, vy, ω as in `State`; ω unused), and the pieces' end points, all by their
+    /// distance to the position they were picked for, then filler points. Empty (count 0) before
+    /// any scan.
+    pub fn obstacles(&self, now_ns: u64, robot_pose: [f64; 3], twist: [f64; 3]) -> Obstacles {
         let mut msg: Obstacles = bytemuck::Zeroable::zeroed();
         msg.header = Header {
             stamp_ns: now_ns,
@@ -227,6 +243,7 @@ impl ObstacleTracker {
             return msg;
         }
         let dist = |p: &[f64; 2]| (p[0] - robot_pose[0]).hypot(p[1] - robot_pose[1]);
+        let stages = lookahead_positions(robot_pose, twist);
         let ahead = (now_ns.saturating_sub(image.stamp_ns) as f64 * 1e-9).min(MAX_EXTRAPOLATION_S);
         let segs = &*self.segments;
 
@@ -268,12 +285,14 @@ impl ObstacleTracker {
             }
         }
 
-        // Static: the nearest point of each piece and its end points (the polygon corners a
-        // later stage would find nearest), all nearest first, ties by beam. A piece's nearest
-        // point never comes after its ends.
+        // Static: the nearest point of each piece to the robot and to its look-ahead positions,
+        // and its end points (the polygon corners a later stage would find nearest), all nearest
+        // first, ties by beam. A piece's nearest point never comes after its ends.
         type Near = (f64, u16, [f64; 2]);
+        const PER_PIECE: usize = 3 + LOOKAHEAD_S.len();
         let beams = segs.beams();
-        let mut near: [Near; 3 * SCAN_BEAMS] = [(f64::INFINITY, 0, [0.0; 2]); 3 * SCAN_BEAMS];
+        let mut near: [Near; PER_PIECE * SCAN_BEAMS] =
+            [(f64::INFINITY, 0, [0.0; 2]); PER_PIECE * SCAN_BEAMS];
         let mut n_near = 0;
         for piece in self.pieces.pieces() {
             if is_moving[piece.segment] {
@@ -282,7 +301,10 @@ impl ObstacleTracker {
             let last = piece.first + piece.len - 1;
             let mut best: Near = (f64::INFINITY, 0, [0.0; 2]);
             let range = piece.first..=last;
-            for (&p, &b) in segs.points()[range.clone()].iter().zip(&beams[range]) {
+            for (&p, &b) in segs.points()[range.clone()]
+                .iter()
+                .zip(&beams[range.clone()])
+            {
                 let item = (dist(&p), b, p);
                 if in_bounds(p) && (item.0, item.1) < (best.0, best.1) {
                     best = item;
@@ -291,6 +313,22 @@ impl ObstacleTracker {
             if best.0.is_finite() {
                 near[n_near] = best;
                 n_near += 1;
+            }
+            for stage in stages.iter().flatten() {
+                let mut ahead: Near = (f64::INFINITY, 0, [0.0; 2]);
+                for (&p, &b) in segs.points()[range.clone()]
+                    .iter()
+                    .zip(&beams[range.clone()])
+                {
+                    let item = ((p[0] - stage[0]).hypot(p[1] - stage[1]), b, p);
+                    if in_bounds(p) && (item.0, item.1) < (ahead.0, ahead.1) {
+                        ahead = item;
+                    }
+                }
+                if ahead.0.is_finite() && ahead.1 != best.1 {
+                    near[n_near] = ahead;
+                    n_near += 1;
+                }
             }
             for i in [piece.first, last] {
                 let p = segs.points()[i];
@@ -381,6 +419,30 @@ fn insert<T: Copy>(best: &mut [T], item: T, less: impl Fn(&T, &T) -> bool) {
         i -= 1;
     }
     best[i] = item;
+}
+
+/// The robot's positions [`LOOKAHEAD_S`] ahead of `pose` (odometry frame) at its body `twist`,
+/// the speed capped at [`MAX_LOOKAHEAD_SPEED`]; `None` for one less than [`SAME_POINT`] away
+/// (it would pick the robot's own nearest points again) and for a non-finite twist.
+fn lookahead_positions(pose: [f64; 3], twist: [f64; 3]) -> [Option<[f64; 2]>; LOOKAHEAD_S.len()] {
+    let mut out = [None; LOOKAHEAD_S.len()];
+    if !(twist[0].is_finite() && twist[1].is_finite() && pose[2].is_finite()) {
+        return out;
+    }
+    let (s, c) = pose[2].sin_cos();
+    let v = [c * twist[0] - s * twist[1], s * twist[0] + c * twist[1]];
+    let speed = v[0].hypot(v[1]);
+    let scale = if speed > MAX_LOOKAHEAD_SPEED {
+        MAX_LOOKAHEAD_SPEED / speed
+    } else {
+        1.0
+    };
+    for (slot, &t) in out.iter_mut().zip(&LOOKAHEAD_S) {
+        if speed * scale * t >= SAME_POINT {
+            *slot = Some([pose[0] + v[0] * scale * t, pose[1] + v[1] * scale * t]);
+        }
+    }
+    out
 }
 
 /// Whether a position is one the message admits.
