@@ -330,3 +330,45 @@ fn two_lockstep_runs_at_once_give_what_each_gives_alone() {
         "run 2 differs when run next to run 1"
     );
 }
+
+/// Issue 18's first drill: a 20 s lockstep run in which sim-bridge (the time master), rt-core and
+/// the planner are each stopped (SIGSTOP) for 2 s, one after the other, then continued. While the
+/// master is stopped the members wait without ticks and repeat their last reply; repeating the
+/// hello pushed the `Done` the stopped master had yet to read out of its 4-sample queue after 1 s,
+/// and all three then waited on each other for ever. Now the run completes, nothing restarts, and
+/// its control outputs are bit-identical to the in-process run's: a stall costs time, not
+/// determinism.
+#[test]
+fn each_process_stopped_for_2_s_in_lockstep_the_run_completes_unchanged() {
+    let dir = run_dir("stall");
+    let mut run = start_run(&dir, &["--duration", "20", "--route", ROUTE]);
+    let p = wait_all_running(&dir);
+    let start = std::time::Instant::now();
+    while recorded::<GroundTruth>(&dir, "sim", "ground_truth").len() < 100 {
+        assert!(
+            start.elapsed() < common::PATIENCE,
+            "the run does not advance"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    for name in ["sim-bridge", "rt-core", "planner"] {
+        let pid = child(&p, name)["pid"].as_u64().unwrap();
+        common::signal(pid, libc::SIGSTOP);
+        std::thread::sleep(Duration::from_secs(2));
+        common::signal(pid, libc::SIGCONT);
+        std::thread::sleep(Duration::from_millis(300));
+    }
+    // A deadlock shows as `wait_exit` running out of patience.
+    assert_eq!(wait_exit(&mut run), Some(0), "the run did not complete");
+    let p = common::processes(&dir).unwrap();
+    for name in ["sim-bridge", "rt-core", "planner"] {
+        assert_eq!(child(&p, name)["restarts"], 0, "{name} was restarted");
+    }
+    let control = json_file(&dir.join("control.json"));
+    assert_eq!(control["ticks"], 2000, "{control}");
+    assert_eq!(
+        control["output_hash"].as_str().unwrap(),
+        explore_hash("1", "20"),
+        "the stalls changed the run"
+    );
+}

@@ -4,8 +4,13 @@
 //! Protocol, per member (`clock/<member>/tick` master → member, `clock/<member>/reply` member →
 //! master, plus a wake-up event each way so that nobody spins):
 //! 1. A member creates every port it needs, then says hello (its last stepped time, 0 when fresh)
-//!    and repeats the hello while it waits without a tick, so a master that starts or restarts
-//!    later still hears it.
+//!    and, while it waits without a tick, repeats its latest reply: the hello until it has taken
+//!    a step, then the `Done` of its last step. A master that starts or restarts later still
+//!    hears it (either kind from an unknown process is a join), and a master that stalled after
+//!    sending a step (SIGSTOP, a swapped-out machine) still finds that step's `Done` however long
+//!    it stalled: the reply queue keeps its newest samples, and every repeat is the same `Done`.
+//!    (Repeating the hello instead pushed the `Done` out of the 4-sample queue after 1 s, and
+//!    master and members then waited on each other for ever: issue 18.)
 //! 2. The master publishes everything due at instant `t`, then sends `Step(t)` to the first member
 //!    due and waits for its `Done(t)`, then the next one (order sim → rt-core → planner). iceoryx2
 //!    delivers a sample into the subscriber's queue inside `send`, so a member that has the tick
@@ -190,6 +195,8 @@ pub struct Member {
     incarnation: u32,
     seq: u64,
     last_ns: u64,
+    /// What the member repeats while it waits: `Hello` until its first step, then `Done`.
+    repeat: ReplyKind,
     master_pid: Option<u32>,
 }
 
@@ -215,6 +222,7 @@ impl Member {
             incarnation,
             seq: 0,
             last_ns,
+            repeat: ReplyKind::Hello,
             master_pid: None,
         };
         member.reply(ReplyKind::Hello, last_ns)?;
@@ -241,7 +249,8 @@ impl Member {
     }
 
     /// Blocks until the master's next tick, the end of the run, or `stop`. While no tick comes it
-    /// repeats its hello, so a master that (re)starts later finds it.
+    /// repeats its latest reply (see the module doc), so a master that (re)starts or stalls
+    /// finds it.
     pub fn wait(&mut self, stop: &AtomicBool) -> Result<Barrier, TransportError> {
         let mut last_hello = Instant::now();
         loop {
@@ -262,7 +271,7 @@ impl Member {
             }
             if last_hello.elapsed() >= HELLO_PERIOD {
                 last_hello = Instant::now();
-                self.reply(ReplyKind::Hello, self.last_ns)?;
+                self.reply(self.repeat, self.last_ns)?;
             }
             sleep_on(&self.listener, self.wake_name, &self.run)?;
         }
@@ -271,6 +280,7 @@ impl Member {
     /// Reports the step at `now_ns` finished: everything it published is sent.
     pub fn done(&mut self, now_ns: u64) -> Result<(), TransportError> {
         self.last_ns = now_ns;
+        self.repeat = ReplyKind::Done;
         self.reply(ReplyKind::Done, now_ns)
     }
 
@@ -390,7 +400,9 @@ impl Master {
         Ok(())
     }
 
-    /// Books one reply; returns whether it is member `i`'s done for `step_ns`.
+    /// Books one reply; returns whether it is member `i`'s done for `step_ns`. Any reply from a
+    /// process not known as the member (a hello, or a repeated `Done` heard by a restarted
+    /// master) is its join.
     fn take_reply(&mut self, i: usize, reply: &ClockReply, step_ns: Option<u64>) -> bool {
         let m = &mut self.members[i];
         let known = m.presence
@@ -399,7 +411,7 @@ impl Master {
                 incarnation: reply.incarnation,
             };
         match reply.reply_kind() {
-            Some(ReplyKind::Hello) if !known => {
+            Some(ReplyKind::Hello | ReplyKind::Done) if !known => {
                 m.presence = Presence::Present {
                     pid: reply.pid,
                     incarnation: reply.incarnation,
