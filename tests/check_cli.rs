@@ -433,6 +433,12 @@ fn the_papers_maps_check_with_the_references_counts() {
     ] {
         let path = shared.join(format!("{name}.yaml"));
         if !path.exists() {
+            // CI (`CI` set, as `.ci/run` runs) has the paper's maps: there, absent is a failure.
+            assert!(
+                std::env::var_os("CI").is_none(),
+                "{} is absent under CI",
+                path.display()
+            );
             println!(
                 "note: {} is absent; skipping the paper's map {name}",
                 path.display()
@@ -670,4 +676,38 @@ fn check_help_says_how_worlds_and_configs_are_told_apart() {
         help.contains("Anything else is a configuration file"),
         "{help}"
     );
+}
+
+#[test]
+fn a_negative_or_zero_duration_is_refused_by_its_range_not_taken_as_a_flag() {
+    for (command, value) in [
+        ("explore", "-1"),
+        ("run", "-1"),
+        ("explore", "0"),
+        ("sweep", "-5"),
+    ] {
+        let mut args = vec![
+            Path::new(command),
+            Path::new("--duration"),
+            Path::new(value),
+        ];
+        if command == "sweep" {
+            args.extend([
+                Path::new("--worlds"),
+                Path::new("apartment"),
+                Path::new("--out"),
+                Path::new("/nonexistent/swivel/sweep"),
+            ]);
+        }
+        let output = swivel(&args);
+        let err = stderr(&output);
+        assert_eq!(output.status.code(), Some(2), "{command} {value}: {err}");
+        assert!(
+            err.contains(&format!(
+                "--duration expects seconds in (0, 1e7], got {value}"
+            )),
+            "{command} {value}: {err}"
+        );
+        assert_eq!(err.lines().count(), 1, "{command} {value}: {err}");
+    }
 }

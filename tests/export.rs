@@ -391,6 +391,31 @@ fn a_directory_without_a_recording_is_exit_2() {
 }
 
 #[test]
+fn recordings_of_garbage_are_exit_2_and_write_nothing() {
+    // Bytes that are not MCAP (issue 18: this exported 0 messages and exited 0).
+    let dir = damaged_copy("garbage", |b| {
+        let mut x = 0x9e37_79b9_u32;
+        for byte in b.iter_mut().take(4096) {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            *byte = x as u8;
+        }
+        b.truncate(4096);
+    });
+    std::fs::copy(dir.join("control.mcap"), dir.join("sim.mcap")).unwrap();
+    let out = swivel(&["export", s(&dir)]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("no readable message") && err.contains("bad magic"),
+        "{err}"
+    );
+    assert!(!dir.join("foxglove.mcap").exists());
+}
+
+#[test]
 fn the_export_never_overwrites_a_recording() {
     let dir = damaged_copy("overwrite", |_| {});
     let recording = dir.join("control.mcap");

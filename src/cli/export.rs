@@ -1,7 +1,8 @@
 //! `swivel export RUN_DIR [--out FILE] [--json]`: writes a companion MCAP (default
 //! `RUN_DIR/foxglove.mcap`) that Foxglove shows without knowing swivel's message types; see
 //! [`crate::foxglove`] for its channels. A damaged recording is exported up to its damage, with
-//! one warning line on stderr; a directory without a recording is bad input (exit 2).
+//! one warning line on stderr; a directory without a recording, or whose recordings hold nothing
+//! readable, is bad input (exit 2, nothing written).
 
 use std::io::Write;
 use std::path::PathBuf;

@@ -26,7 +26,12 @@ pub struct SceneArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Simulated seconds to run
-    #[arg(long, value_name = "S", default_value_t = 600.0)]
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 600.0,
+        allow_negative_numbers = true
+    )]
     pub duration: f64,
     /// Route file (TOML waypoints with headings) to follow instead of exploring (route mode;
     /// shipped: configs/routes/)

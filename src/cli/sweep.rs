@@ -46,7 +46,12 @@ pub struct Args {
     #[arg(long, value_name = "N", default_value_t = 20)]
     trials: u32,
     /// Simulated seconds per trial
-    #[arg(long, value_name = "S", default_value_t = 600.0)]
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 600.0,
+        allow_negative_numbers = true
+    )]
     duration: f64,
     /// Trials run at once; default: the number of CPUs
     #[arg(long, value_name = "J")]

@@ -50,6 +50,10 @@ pub enum ExportError {
     NoRecording(PathBuf),
     #[error("{}: is one of the run's recordings; choose another --out", .0.display())]
     WouldOverwrite(PathBuf),
+    /// Every recording is damaged before its first message (or holds none): there is nothing
+    /// to show, so no file is written. The reason is the first warning.
+    #[error("{}: no readable message in its recordings ({reason})", dir.display())]
+    NothingReadable { dir: PathBuf, reason: String },
     #[error("{}: {source}", path.display())]
     Io {
         path: PathBuf,
@@ -70,6 +74,7 @@ impl ExportError {
             ExportError::NotADirectory(_)
                 | ExportError::NoRecording(_)
                 | ExportError::WouldOverwrite(_)
+                | ExportError::NothingReadable { .. }
         )
     }
 }
@@ -184,6 +189,15 @@ pub fn export_run(dir: &Path, out: Option<&Path>) -> Result<ExportReport, Export
     let (first, last) = (stamps.clone().min().unwrap_or(0), stamps.max().unwrap_or(0));
     channels.extend(run_file_channels(dir, first, last, &mut warnings));
     channels.retain(|c| !c.messages.is_empty());
+    if channels.is_empty() {
+        return Err(ExportError::NothingReadable {
+            dir: dir.to_path_buf(),
+            reason: warnings
+                .first()
+                .cloned()
+                .unwrap_or_else(|| "they hold no message".to_owned()),
+        });
+    }
 
     let bytes = write_mcap(&out, &channels)?;
     Ok(ExportReport {
