@@ -384,10 +384,10 @@ fn shipped_worlds_report_size_areas_and_a_free_start() {
         [
             "ok apartment: 350×280 cells at 0.05 m (17.50×14.00 m); free 161.3 m² (64512 cells), \
              occupied 53.2 m² (21288 cells), unknown 30.5 m² (12200 cells); start (2.50, 3.60, \
-             0.00) free",
+             0.00) free for the robot's 0.22 m disc",
             "ok configs/worlds/bistro.yaml: 340×290 cells at 0.05 m (17.00×14.50 m); free 179.2 \
              m² (71680 cells), occupied 36.8 m² (14720 cells), unknown 30.5 m² (12200 cells); \
-             start (2.00, 8.00, 0.00) free",
+             start (2.00, 8.00, 0.00) free for the robot's 0.22 m disc",
         ]
     );
 }
@@ -401,7 +401,8 @@ fn a_good_map_reports_its_areas_and_configs_still_check_beside_it() {
     assert!(output.status.success(), "{err}");
     let want = format!(
         "ok {}: 20×16 cells at 0.1 m (2.00×1.60 m); free 2.3 m² (234 cells), occupied 0.7 m² \
-         (74 cells), unknown 0.1 m² (12 cells); start (0.05, 0.05, 1.50) free\nok configs/nmpc.toml\n",
+         (74 cells), unknown 0.1 m² (12 cells); start (0.05, 0.05, 1.50) free for the robot's 0.22 m disc\nok \
+         configs/nmpc.toml\n",
         yaml.display()
     );
     assert_eq!(err, want);
@@ -710,4 +711,42 @@ fn a_negative_or_zero_duration_is_refused_by_its_range_not_taken_as_a_flag() {
         );
         assert_eq!(err.lines().count(), 1, "{command} {value}: {err}");
     }
+}
+
+#[test]
+fn a_start_whose_disc_overlaps_a_wall_is_refused_alike_by_check_explore_and_run() {
+    // The start's cell is free, but the block's edge (x = −0.5) is 0.2 m away, inside the
+    // robot's 0.22 m disc (issue 18: check said "free", explore exited 1, run exited 2).
+    let dir = scratch("crowded_start");
+    let crowded = GOOD_YAML.replace("start: [0.05, 0.05, 1.5]", "start: [-0.3, -0.5, 0.0]");
+    let yaml = write_world(&dir, &crowded, &good_pgm());
+    let want = "start (-0.30, -0.50, 0.00) in";
+    let run_dir = dir.join("run");
+    let out = run_dir.to_str().unwrap();
+    let with_yaml = |args: &[&str]| -> Vec<PathBuf> {
+        let mut v: Vec<PathBuf> = args.iter().map(PathBuf::from).collect();
+        v.insert(1, yaml.clone());
+        v
+    };
+    for args in [
+        with_yaml(&["check"]),
+        with_yaml(&["explore", "--duration", "1", "--out", out]),
+        with_yaml(&["run", "--duration", "1", "--out", out]),
+    ] {
+        let mut args = args;
+        if args[0] != Path::new("check") {
+            // `explore` and `run` take the world by flag.
+            args.insert(1, PathBuf::from("--world"));
+        }
+        let refs: Vec<&Path> = args.iter().map(PathBuf::as_path).collect();
+        let output = swivel(&refs);
+        let err = stderr(&output);
+        assert_eq!(output.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+        assert!(
+            err.contains(want) && err.contains("the robot's 0.22 m disc overlaps the blocked cell"),
+            "{args:?}: {err}"
+        );
+    }
+    assert!(!run_dir.exists(), "a refused run wrote its directory");
 }

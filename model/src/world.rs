@@ -296,6 +296,22 @@ impl World {
 
     /// The start pose: `override_start` (from `--start`) if given, else the world's `start`, else
     /// an error that says to pass `--start`. An override is checked like the YAML's start.
+    /// Whether a robot disc of `radius` (m) fits at `pose`: the simulator's collision rule
+    /// ([`swept_disc_contact`]) at rest. `check`, `explore`, `run` and `sweep` all refuse a start
+    /// it fails with this one error (bad input), before the simulator would.
+    pub fn check_start_disc(&self, pose: StartPose, radius: f64) -> Result<(), WorldError> {
+        match swept_disc_contact(self.grid(), [pose.x, pose.y], [pose.x, pose.y], radius) {
+            None => Ok(()),
+            Some(cell) => Err(WorldError::BadStart {
+                at: format!("start {pose} in {}", self.name),
+                message: format!(
+                    "the robot's {radius} m disc overlaps the blocked cell at ({:.3}, {:.3})",
+                    cell[0], cell[1]
+                ),
+            }),
+        }
+    }
+
     pub fn start_pose(&self, override_start: Option<StartPose>) -> Result<StartPose, WorldError> {
         match override_start {
             Some(pose) => match StartProblem::of(pose, self.grid()) {

@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use model::config::{Config, ConfigSources};
+use model::config::{Config, ConfigSources, Scenario};
 use model::world::{World, WorldError};
 
 use super::{EXIT_BAD_INPUT, say};
@@ -87,7 +87,12 @@ fn check_world(path: &Path, name: Option<&str>) -> Result<String, WorldError> {
     let [free, occupied, unknown] = g.areas_m2();
     let [sx, sy] = g.size_m();
     let start = match world.start {
-        Some(pose) => format!("start {pose} free"),
+        Some(pose) => {
+            // The robot section is the same in every scenario.
+            let radius = Config::default_for(Scenario::Hh).robot.footprint_radius;
+            world.check_start_disc(pose, radius)?;
+            format!("start {pose} free for the robot's {radius} m disc")
+        }
         None => "no start pose (pass --start X,Y,YAW)".to_owned(),
     };
     Ok(format!(

@@ -90,6 +90,9 @@ impl SceneArgs {
             None => None,
         };
         let start = world.start_pose(start).map_err(|e| e.to_string())?;
+        world
+            .check_start_disc(start, config.robot.footprint_radius)
+            .map_err(|e| e.to_string())?;
         let route = match &self.route {
             Some(path) => {
                 let text = std::fs::read_to_string(path)
