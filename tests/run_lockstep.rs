@@ -103,6 +103,19 @@ fn lockstep_run_is_bit_identical_to_in_process_and_reaches_waypoints() {
     assert!(explore["waypoints_visited"].as_u64().unwrap() >= 3);
 }
 
+/// Waits until the run in `dir` has recorded `n` ground-truth samples (at most
+/// [`common::PATIENCE`]).
+fn wait_for_ground_truth(dir: &Path, n: usize) {
+    let start = std::time::Instant::now();
+    while recorded::<GroundTruth>(dir, "sim", "ground_truth").len() < n {
+        assert!(
+            start.elapsed() < common::PATIENCE,
+            "the run does not advance"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
 /// Starts a 40 s lockstep run, kills `name` with SIGKILL once the run is a few seconds in, and
 /// waits for the run to complete; returns the run directory. While a member is gone the sim runs
 /// at wall-clock pace, so the 1 s restart delay is about 1 s of simulated time.
@@ -122,14 +135,7 @@ fn run_and_kill(name: &str) -> std::path::PathBuf {
     );
     let p = wait_all_running(&dir);
     // Let the run get going: the sim has recorded a few seconds of ground truth.
-    let start = std::time::Instant::now();
-    while recorded::<GroundTruth>(&dir, "sim", "ground_truth").len() < 300 {
-        assert!(
-            start.elapsed() < common::PATIENCE,
-            "the run does not advance"
-        );
-        std::thread::sleep(Duration::from_millis(100));
-    }
+    wait_for_ground_truth(&dir, 300);
     let pid = child(&p, name)["pid"].as_u64().unwrap();
     common::signal(pid, libc::SIGKILL);
     assert_eq!(wait_exit(&mut run), Some(0), "the run did not complete");
@@ -343,14 +349,7 @@ fn each_process_stopped_for_2_s_in_lockstep_the_run_completes_unchanged() {
     let dir = run_dir("stall");
     let mut run = start_run(&dir, &["--duration", "20", "--route", ROUTE]);
     let p = wait_all_running(&dir);
-    let start = std::time::Instant::now();
-    while recorded::<GroundTruth>(&dir, "sim", "ground_truth").len() < 100 {
-        assert!(
-            start.elapsed() < common::PATIENCE,
-            "the run does not advance"
-        );
-        std::thread::sleep(Duration::from_millis(50));
-    }
+    wait_for_ground_truth(&dir, 100);
     for name in ["sim-bridge", "rt-core", "planner"] {
         let pid = child(&p, name)["pid"].as_u64().unwrap();
         common::signal(pid, libc::SIGSTOP);
