@@ -299,34 +299,27 @@ impl ObstacleTracker {
                 continue;
             }
             let last = piece.first + piece.len - 1;
-            let mut best: Near = (f64::INFINITY, 0, [0.0; 2]);
-            let range = piece.first..=last;
-            for (&p, &b) in segs.points()[range.clone()]
-                .iter()
-                .zip(&beams[range.clone()])
-            {
-                let item = (dist(&p), b, p);
-                if in_bounds(p) && (item.0, item.1) < (best.0, best.1) {
-                    best = item;
+            // The piece's point nearest to `at` (ties by beam), +∞ if none is in bounds.
+            let nearest_to = |at: [f64; 2]| -> Near {
+                let mut best: Near = (f64::INFINITY, 0, [0.0; 2]);
+                let range = piece.first..=last;
+                for (&p, &b) in segs.points()[range.clone()].iter().zip(&beams[range]) {
+                    let item = ((p[0] - at[0]).hypot(p[1] - at[1]), b, p);
+                    if in_bounds(p) && (item.0, item.1) < (best.0, best.1) {
+                        best = item;
+                    }
                 }
-            }
+                best
+            };
+            let best = nearest_to([robot_pose[0], robot_pose[1]]);
             if best.0.is_finite() {
                 near[n_near] = best;
                 n_near += 1;
             }
-            for stage in stages.iter().flatten() {
-                let mut ahead: Near = (f64::INFINITY, 0, [0.0; 2]);
-                for (&p, &b) in segs.points()[range.clone()]
-                    .iter()
-                    .zip(&beams[range.clone()])
-                {
-                    let item = ((p[0] - stage[0]).hypot(p[1] - stage[1]), b, p);
-                    if in_bounds(p) && (item.0, item.1) < (ahead.0, ahead.1) {
-                        ahead = item;
-                    }
-                }
-                if ahead.0.is_finite() && ahead.1 != best.1 {
-                    near[n_near] = ahead;
+            for &stage in stages.iter().flatten() {
+                let picked = nearest_to(stage);
+                if picked.0.is_finite() && picked.1 != best.1 {
+                    near[n_near] = picked;
                     n_near += 1;
                 }
             }
