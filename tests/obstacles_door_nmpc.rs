@@ -158,7 +158,7 @@ fn door_the_ten_nearest_points_let_the_plan_cut_the_far_jamb_and_one_per_piece_d
     // The new one lists the left jamb's corner too.
     let mut tracker = ObstacleTracker::new(&config).unwrap();
     tracker.offer_scan(&scan, pose);
-    let new = tracker.obstacles(STAMP_NS, pose, [0.0; 3]);
+    let new = tracker.obstacles(STAMP_NS, pose, []);
     assert!(
         new.obstacles()
             .iter()

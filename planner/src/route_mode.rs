@@ -13,7 +13,8 @@
 //! * `obstacles` at `planner.obstacle_rate_hz`: the exploring planner's list
 //!   ([`ObstacleTracker`]: the nearest point of each straight obstacle piece and the pieces' end
 //!   points, tracked movers first; original-implementation.md §2.2 `computeObsPos`), each scan
-//!   placed in the odometry frame by the latest state's robot pose. Before both a scan and a state
+//!   placed in the odometry frame by the latest state's robot pose, looking ahead along the route
+//!   from the waypoint the control node last reported heading to. Before both a scan and a state
 //!   have arrived the list is empty but still sent, so the control node's watchdog sees the
 //!   planner alive.
 //! * `headings` at `planner.exploration.feature_heading_rate_hz`: always empty (no features in route
@@ -88,8 +89,9 @@ pub struct RoutePlanner {
     /// The obstacle list's source (boxed: it holds its scans).
     tracker: Box<ObstacleTracker>,
     pose: Option<[f64; 3]>,
-    /// The latest state's body twist (for the obstacle list's look-ahead).
-    twist: [f64; 3],
+    /// Route index of the waypoint the control node last reported heading to (the obstacle
+    /// list's look-ahead follows the route from there).
+    target: usize,
     scan_in: InputGate,
     state_in: InputGate,
     status_in: InputGate,
@@ -120,7 +122,7 @@ impl RoutePlanner {
             done: false,
             tracker: Box::new(ObstacleTracker::new(config)?),
             pose: None,
-            twist: [0.0; 3],
+            target: 0,
             scan_in: InputGate::default(),
             state_in: InputGate::default(),
             status_in: InputGate::default(),
@@ -147,6 +149,7 @@ impl RoutePlanner {
         let last = self.route.waypoints.len().saturating_sub(1);
         self.plan_id = resume.last_plan_id;
         self.plan_offset = resume.route_index.min(last);
+        self.target = self.plan_offset;
         self.plan_count = (self.route.waypoints.len() - self.plan_offset)
             .clamp(1, publishers::msg::plan::PLAN_MAX_WAYPOINTS);
         self.awaiting_status = true;
@@ -199,7 +202,6 @@ impl RoutePlanner {
             && let Admit::Accepted = self.state_in.admit(state, &mut self.counters)
         {
             self.pose = Some(state.robot_pose);
-            self.twist = state.robot_twist;
         }
         if let Some(scan) = inputs.scan
             && let Admit::Accepted = self.scan_in.admit(scan, &mut self.counters)
@@ -217,7 +219,11 @@ impl RoutePlanner {
 
         if self.obstacle_schedule.due(now) {
             let mut msg = match self.pose {
-                Some(pose) => self.tracker.obstacles(now, pose, self.twist),
+                Some(pose) => {
+                    let ahead = self.route.waypoints.get(self.target..).unwrap_or(&[]);
+                    self.tracker
+                        .obstacles(now, pose, ahead.iter().map(|w| w.position))
+                }
                 None => bytemuck::Zeroable::zeroed(),
             };
             msg.header = next_header(now, &mut self.obstacles_seq);
@@ -261,6 +267,7 @@ impl RoutePlanner {
             return;
         }
         let index = (status.waypoint_index as usize).min(self.plan_count.saturating_sub(1));
+        self.target = self.plan_offset + index;
         match ControlState::from_wire(status.state) {
             Some(ControlState::Invalid | ControlState::Oscillating) => {
                 self.pending_retry = Some(self.plan_offset + index);
@@ -296,6 +303,7 @@ impl RoutePlanner {
         let mut plan = self.route.to_plan_from(self.plan_id, first);
         plan.header = next_header(now, &mut self.plan_seq);
         self.plan_offset = first.min(self.route.waypoints.len().saturating_sub(1));
+        self.target = self.plan_offset;
         self.plan_count = plan.count as usize;
         self.last_plan_ns = Some(now);
         self.plans_sent += 1;

@@ -55,7 +55,7 @@ fn walk(
         let lag = LAG_NS as f64 * 1e-9;
         let started = std::time::Instant::now();
         t.offer_scan(&scan, robot);
-        let out = t.obstacles(now, robot, [0.0; 3]);
+        let out = t.obstacles(now, robot, []);
         cost += started.elapsed();
         steps.push(Step {
             now_ns: now,
@@ -127,7 +127,7 @@ fn obstacles_a_disc_walking_across_a_static_room_is_tracked_with_its_velocity_an
     let scan = world.scan(robot, 1_000_000_000 + 81 * DT_NS, 9);
     let before = allocations();
     t.offer_scan(&scan, robot);
-    let out = t.obstacles(1_000_000_000 + 81 * DT_NS + LAG_NS, robot, [0.0; 3]);
+    let out = t.obstacles(1_000_000_000 + 81 * DT_NS + LAG_NS, robot, []);
     assert_eq!(allocations(), before, "offer_scan + obstacles allocated");
     assert_eq!(out.obstacles()[0].tracked, 1);
     eprintln!(
@@ -193,7 +193,7 @@ fn obstacles_a_robot_driving_along_a_wall_past_furniture_makes_nothing_move() {
             let stamp = 1_000_000_000 + k * DT_NS;
             let scan = world.scan(truth, stamp, 2000 + k);
             t.offer_scan(&scan, pose);
-            let out = t.obstacles(stamp + LAG_NS, pose, [0.0; 3]);
+            let out = t.obstacles(stamp + LAG_NS, pose, []);
             assert!(
                 out.obstacles().iter().all(|p| p.tracked == 0),
                 "yaw {yaw}, step {k}: {out:?}"
@@ -221,7 +221,7 @@ fn sparse_scan(stamp_ns: u64, returns: &[(i32, f64)]) -> Scan {
 #[test]
 fn obstacles_static_points_are_the_ten_nearest_in_the_odometry_frame() {
     let mut t = tracker();
-    let empty = t.obstacles(5, [0.0; 3], [0.0; 3]);
+    let empty = t.obstacles(5, [0.0; 3], []);
     assert_eq!((empty.count, empty.header.stamp_ns), (0, 5));
     // Twelve isolated returns, at bearings whose sines and cosines are known by heart: each is a
     // piece of its own, more than the filler spacing from the others, so the list is the 10
@@ -244,7 +244,7 @@ fn obstacles_static_points_are_the_ten_nearest_in_the_odometry_frame() {
     // stands at (1, 2) facing +y.
     let pose = [1.0, 2.0, std::f64::consts::FRAC_PI_2];
     t.offer_scan(&sparse_scan(1_000, &returns), pose);
-    let out = t.obstacles(2_000, pose, [0.0; 3]);
+    let out = t.obstacles(2_000, pose, []);
     // Beam at bearing b and range r lands at (1 − r·sin b, 2 + r·cos b).
     const H: f64 = std::f64::consts::FRAC_1_SQRT_2;
     /// √3/2 = sin 60° = cos 30°.
@@ -273,7 +273,7 @@ fn obstacles_static_points_are_the_ten_nearest_in_the_odometry_frame() {
     }
     // Asked from elsewhere, the same points are sorted by the distance from there.
     let there = [4.0, 0.0, -1.0];
-    let out = t.obstacles(2_000, there, [0.0; 3]);
+    let out = t.obstacles(2_000, there, []);
     let d = |p: [f64; 2]| (p[0] - there[0]).hypot(p[1] - there[1]);
     let got: Vec<f64> = out.obstacles().iter().map(|o| d(o.position)).collect();
     assert!(got.windows(2).all(|w| w[0] <= w[1]), "{got:?}");
@@ -293,7 +293,7 @@ fn obstacles_static_points_are_the_ten_nearest_in_the_odometry_frame() {
     let mut bad = sparse_scan(3_000, &returns);
     bad.ranges[3] = f64::NAN;
     t.offer_scan(&bad, pose);
-    assert_eq!(t.obstacles(2_000, there, [0.0; 3]), out);
+    assert_eq!(t.obstacles(2_000, there, []), out);
 }
 
 #[test]
@@ -354,7 +354,7 @@ fn door() -> World {
 fn static_points(world: &World, pose: [f64; 3]) -> Vec<[f64; 2]> {
     let mut t = tracker();
     t.offer_scan(&world.scan(pose, 1_000_000_000, 7), pose);
-    let out = t.obstacles(1_000_000_000 + LAG_NS, pose, [0.0; 3]);
+    let out = t.obstacles(1_000_000_000 + LAG_NS, pose, []);
     assert!(out.obstacles().iter().all(|o| o.tracked == 0), "{out:?}");
     out.obstacles().iter().map(|o| o.position).collect()
 }
@@ -441,7 +441,7 @@ fn corridor_with_a_step() -> World {
 }
 
 #[test]
-fn obstacles_a_robot_sliding_along_a_wall_gets_the_step_ahead_of_it() {
+fn obstacles_a_robot_sliding_along_a_wall_gets_the_step_ahead_of_it_on_its_path() {
     // 0.245 m from the wall, 0.25 m before the step: its own nearest points are abeam, and the
     // step's face, which the disc (0.22 m) would hit, is 0.195 m from its line of motion.
     let world = corridor_with_a_step();
@@ -449,17 +449,21 @@ fn obstacles_a_robot_sliding_along_a_wall_gets_the_step_ahead_of_it() {
     let mut t = tracker();
     t.offer_scan(&world.scan(pose, 1_000_000_000, 7), pose);
     let on_step_ahead = |o: &[f64; 2]| (0.5..=1.3).contains(&o[0]) && (0.03..=0.07).contains(&o[1]);
-    let still = t.obstacles(1_000_000_000 + LAG_NS, pose, [0.0; 3]);
+    let still = t.obstacles(1_000_000_000 + LAG_NS, pose, []);
     let still: Vec<[f64; 2]> = still.obstacles().iter().map(|o| o.position).collect();
     assert_eq!(still.len(), 10, "{still:?}");
     assert!(!still.iter().any(on_step_ahead), "{still:?}");
-    // Driving along the wall at 1 m/s: the step's face 0.5 m and 1 m ahead is listed.
-    let moving = t.obstacles(1_000_000_000 + LAG_NS, pose, [1.0, 0.0, 0.0]);
-    let moving: Vec<[f64; 2]> = moving.obstacles().iter().map(|o| o.position).collect();
-    assert!(moving.iter().any(on_step_ahead), "{moving:?}");
-    // In the body frame: the same when the robot faces the other way and drives backwards.
-    let turned = [pose[0], pose[1], std::f64::consts::PI];
-    let backwards = t.obstacles(1_000_000_000 + LAG_NS, turned, [-1.0, 0.0, 0.0]);
-    let backwards: Vec<[f64; 2]> = backwards.obstacles().iter().map(|o| o.position).collect();
-    assert!(backwards.iter().any(on_step_ahead), "{backwards:?}");
+    // A plan along the wall: the step's face 0.5 m and 1 m ahead on the path is listed.
+    let along = t.obstacles(1_000_000_000 + LAG_NS, pose, [[1.25, 0.245], [2.5, 0.245]]);
+    let along: Vec<[f64; 2]> = along.obstacles().iter().map(|o| o.position).collect();
+    assert!(along.iter().any(on_step_ahead), "{along:?}");
+    // The same through a waypoint 2 cm ahead: the walk goes on along the next segment.
+    let bent = t.obstacles(1_000_000_000 + LAG_NS, pose, [[0.27, 0.245], [2.5, 0.245]]);
+    let bent: Vec<[f64; 2]> = bent.obstacles().iter().map(|o| o.position).collect();
+    assert!(bent.iter().any(on_step_ahead), "{bent:?}");
+    // The same pose with the plan leading back the other way: the step is not listed. The
+    // look-ahead follows the path, whatever the robot faces.
+    let back = t.obstacles(1_000_000_000 + LAG_NS, pose, [[-1.0, 0.245]]);
+    let back: Vec<[f64; 2]> = back.obstacles().iter().map(|o| o.position).collect();
+    assert!(!back.iter().any(on_step_ahead), "{back:?}");
 }

@@ -119,9 +119,7 @@ fn obstacles_are_the_trackers_list_of_the_scan_in_the_odometry_frame() {
         }
     }
     let pose = [2.0, -1.0, 0.5];
-    // Driving sideways along the wall: the look-ahead picks its points from the twist.
-    let mut state = state_at(95 * MS, pose);
-    state.robot_twist = [0.0, 0.8, 0.0];
+    let state = state_at(95 * MS, pose);
     let inputs = RouteInputs {
         scan: Some(&scan),
         state: Some(&state),
@@ -130,14 +128,43 @@ fn obstacles_are_the_trackers_list_of_the_scan_in_the_odometry_frame() {
     let out = node.step(100 * MS, inputs).clone();
     check_valid(&out);
     let obstacles = out.obstacles.expect("obstacles at 10 Hz");
-    // The exploring planner's tracker, fed the same scan at the same pose, gives the same list.
+    // The exploring planner's tracker, fed the same scan at the same pose, gives the same list,
+    // looking ahead along the route from its first waypoint (no status yet).
     let mut tracker = ObstacleTracker::new(&config()).unwrap();
     tracker.offer_scan(&scan, pose);
-    let mut want = tracker.obstacles(100 * MS, pose, state.robot_twist);
-    let still = tracker.obstacles(100 * MS, pose, [0.0; 3]);
-    assert_ne!(want.as_bytes(), still.as_bytes(), "the twist is passed on");
+    let along = |from: usize| {
+        route().waypoints[from..]
+            .iter()
+            .map(|w| w.position)
+            .collect::<Vec<_>>()
+    };
+    let mut want = tracker.obstacles(100 * MS, pose, along(0));
+    let still = tracker.obstacles(100 * MS, pose, []);
+    assert_ne!(
+        want.as_bytes(),
+        still.as_bytes(),
+        "the route ahead is passed on"
+    );
     want.header = obstacles.header;
     assert_eq!(obstacles.as_bytes(), want.as_bytes());
+    // Once the control node reports heading to waypoint 4, the look-ahead starts there.
+    let later = RouteInputs {
+        scan: None,
+        state: None,
+        status: Some(&status(150 * MS, 1, 1, 4, ControlState::Operating)),
+    };
+    let from_4 = node
+        .step(200 * MS, later)
+        .obstacles
+        .expect("obstacles at 10 Hz");
+    let mut want_4 = tracker.obstacles(200 * MS, pose, along(4));
+    assert_ne!(
+        want_4.as_bytes(),
+        want.as_bytes(),
+        "waypoint 4 looks elsewhere"
+    );
+    want_4.header = from_4.header;
+    assert_eq!(from_4.as_bytes(), want_4.as_bytes());
     // Not the ten nearest returns (which crowd round the foot of the wall): the wall's nearest
     // point comes first, 1 m straight ahead in the odometry frame, and its end points are listed.
     assert!(obstacles.count >= 3, "{}", obstacles.count);

@@ -281,9 +281,21 @@ impl ActivePlanner {
         self.explore(now, status);
 
         if self.obstacle_schedule.due(now) {
-            let pose = self.odometry.latest().map_or([0.0; 3], |p| p.estimate);
-            let twist = self.odometry.latest_twist();
-            let mut msg = self.tracker.obstacles(now, pose, twist);
+            let latest = self.odometry.latest();
+            let pose = latest.map_or([0.0; 3], |p| p.estimate);
+            // The plan's waypoints still ahead, from the map frame into the estimate's.
+            let (ahead, to_estimate) = match (&self.plan, latest) {
+                (Some(plan), Some(l)) => (
+                    plan.waypoints.get(plan.index..).unwrap_or(&[]),
+                    self.estimate_from_map(&l),
+                ),
+                _ => (&[][..], Pose2::new(0.0, 0.0, 0.0)),
+            };
+            let path = ahead.iter().map(|w| {
+                let p = to_estimate.compose(&Pose2::new(w.position[0], w.position[1], 0.0));
+                [p.x, p.y]
+            });
+            let mut msg = self.tracker.obstacles(now, pose, path);
             msg.header = next_header(now, &mut self.seq.obstacles);
             self.outputs.obstacles = Some(msg);
         }

@@ -153,11 +153,6 @@ impl OdometryFrame {
         }
     }
 
-    /// The body twist (vx, vy, ω) of the newest state; zero before any.
-    pub fn latest_twist(&self) -> [f64; 3] {
-        self.last_twist
-    }
-
     /// The newest pose.
     pub fn latest(&self) -> Option<FramePose> {
         self.history.get(self.newest).copied()

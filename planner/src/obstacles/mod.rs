@@ -22,9 +22,9 @@
 //! the jamb or the corner on the other side. The reference takes each polygon's nearest point
 //! anew from every predicted stage; this list is made once per message, so two stand-ins cover
 //! the stages ahead: the end points (from a stage ahead the nearest point is often a polygon
-//! corner, a jamb's far edge), and each piece's nearest point to the robot's positions
-//! [`LOOKAHEAD_S`] ahead along its current velocity (a wall's stretch ahead, a step in it),
-//! ranked by its distance to that position. Slots left over go to the nearest other points at least
+//! corner, a jamb's far edge), and each piece's nearest point to the positions
+//! [`LOOKAHEAD_M`] ahead of the robot along its planned path (a wall's stretch ahead, a step in
+//! it), ranked by its distance to that position. Slots left over go to the nearest other points at least
 //! [`FILL_SPACING`] from every listed one, so that a long wall beside the path keeps points
 //! along it.
 //! The control node inflates, filters and re-sorts them (`rt-core` `obstacle_select`).
@@ -81,18 +81,20 @@ const BACKTRACK_SLACK: f64 = 0.1;
 /// Two static points closer than this are one obstacle for the NMPC, m: one map cell. Two
 /// pieces meeting at a convex corner both have the corner as their nearest point.
 const SAME_POINT: f64 = 0.05;
-/// Times ahead, s, at which the robot's position, extrapolated along its current velocity, picks
-/// each piece's nearest point once more (the reference's per-stage nearest point, §2.2 step 4, at
+/// Distances along the planned path ahead of the robot, m, at whose positions each piece's
+/// nearest point is picked once more (the reference's per-stage nearest point, §2.2 step 4, at
 /// two of its 20 stages): a robot sliding along a wall sees the wall ahead of it, and a step or a
 /// jamb it will pass, not only the point abeam it was nearest to when the scan was taken (the
 /// list is up to a scan period old when the NMPC uses it, 0.1 m at 1 m/s). Half and all of the
-/// first second of the NMPC's 2 s horizon: what the robot reaches before the next lists can steer
-/// it away.
-pub const LOOKAHEAD_S: [f64; 2] = [0.5, 1.0];
-/// Speeds above this are taken as this for the look-ahead, m/s: the NMPC's 1 m/s bound
-/// (`nmpc.v_tr_max`) with room for the estimate's noise; a wild twist cannot throw the stage
-/// positions across the room.
-const MAX_LOOKAHEAD_SPEED: f64 = 1.5;
+/// first second of the NMPC's 2 s horizon at its 1 m/s bound: what the robot reaches before the
+/// next lists can steer it away.
+///
+/// Along the path, not along the robot's velocity: issue 16 measured the velocity's look-ahead
+/// closing a loop near walls (small house, a, seed 0, 435–465 s). Points picked ahead of the
+/// motion pushed the NMPC back, the reversed motion picked points on the other side, and the
+/// command's x speed changed sign from one list to the next (0.21 % of ticks reversed). The path
+/// changes only when the planner sends a new one.
+pub const LOOKAHEAD_M: [f64; 2] = [0.5, 1.0];
 /// Filler points (see the module doc) keep at least this from every listed point, m: a disc of
 /// the NMPC's min_dist (0.27 m) clear of two wall points this far apart stays √(0.27² − 0.125²)
 /// ≈ 0.24 m from the wall between them, outside the robot's 0.22 m footprint.
@@ -225,11 +227,16 @@ impl ObstacleTracker {
     /// set): up to 10 obstacle points around `robot_pose` from the latest scan, in the odometry
     /// frame; points of segments that belong to a tracked moving obstacle first (see the module
     /// doc), each with the track's velocity and `tracked` = 1; then, velocity 0, the nearest
-    /// point of each static piece to the robot and to its positions [`LOOKAHEAD_S`] ahead along
-    /// `twist` (body vx, vy, ω as in `State`; ω unused), and the pieces' end points, all by their
-    /// distance to the position they were picked for, then filler points. Empty (count 0) before
-    /// any scan.
-    pub fn obstacles(&self, now_ns: u64, robot_pose: [f64; 3], twist: [f64; 3]) -> Obstacles {
+    /// point of each static piece to the robot and to the positions [`LOOKAHEAD_M`] along
+    /// `path_ahead` (the waypoints still ahead of the robot, in order, in `robot_pose`'s frame;
+    /// empty without a plan), and the pieces' end points, all by their distance to the position
+    /// they were picked for, then filler points. Empty (count 0) before any scan.
+    pub fn obstacles(
+        &self,
+        now_ns: u64,
+        robot_pose: [f64; 3],
+        path_ahead: impl IntoIterator<Item = [f64; 2]>,
+    ) -> Obstacles {
         let mut msg: Obstacles = bytemuck::Zeroable::zeroed();
         msg.header = Header {
             stamp_ns: now_ns,
@@ -243,7 +250,7 @@ impl ObstacleTracker {
             return msg;
         }
         let dist = |p: &[f64; 2]| (p[0] - robot_pose[0]).hypot(p[1] - robot_pose[1]);
-        let stages = lookahead_positions(robot_pose, twist);
+        let stages = lookahead_positions([robot_pose[0], robot_pose[1]], path_ahead);
         let ahead = (now_ns.saturating_sub(image.stamp_ns) as f64 * 1e-9).min(MAX_EXTRAPOLATION_S);
         let segs = &*self.segments;
 
@@ -289,7 +296,7 @@ impl ObstacleTracker {
         // and its end points (the polygon corners a later stage would find nearest), all nearest
         // first, ties by beam. A piece's nearest point never comes after its ends.
         type Near = (f64, u16, [f64; 2]);
-        const PER_PIECE: usize = 3 + LOOKAHEAD_S.len();
+        const PER_PIECE: usize = 3 + LOOKAHEAD_M.len();
         let beams = segs.beams();
         let mut near: [Near; PER_PIECE * SCAN_BEAMS] =
             [(f64::INFINITY, 0, [0.0; 2]); PER_PIECE * SCAN_BEAMS];
@@ -414,26 +421,32 @@ fn insert<T: Copy>(best: &mut [T], item: T, less: impl Fn(&T, &T) -> bool) {
     best[i] = item;
 }
 
-/// The robot's positions [`LOOKAHEAD_S`] ahead of `pose` (odometry frame) at its body `twist`,
-/// the speed capped at [`MAX_LOOKAHEAD_SPEED`]; `None` for one less than [`SAME_POINT`] away
-/// (it would pick the robot's own nearest points again) and for a non-finite twist.
-fn lookahead_positions(pose: [f64; 3], twist: [f64; 3]) -> [Option<[f64; 2]>; LOOKAHEAD_S.len()] {
-    let mut out = [None; LOOKAHEAD_S.len()];
-    if !(twist[0].is_finite() && twist[1].is_finite() && pose[2].is_finite()) {
-        return out;
-    }
-    let (s, c) = pose[2].sin_cos();
-    let v = [c * twist[0] - s * twist[1], s * twist[0] + c * twist[1]];
-    let speed = v[0].hypot(v[1]);
-    let scale = if speed > MAX_LOOKAHEAD_SPEED {
-        MAX_LOOKAHEAD_SPEED / speed
-    } else {
-        1.0
-    };
-    for (slot, &t) in out.iter_mut().zip(&LOOKAHEAD_S) {
-        if speed * scale * t >= SAME_POINT {
-            *slot = Some([pose[0] + v[0] * scale * t, pose[1] + v[1] * scale * t]);
+/// The positions [`LOOKAHEAD_M`] along the polyline from `from` through `path`; where the path
+/// ends sooner, its end stands for the first position beyond it (the robot stops there). `None`
+/// for a position less than [`SAME_POINT`] from `from` (it would pick the robot's own nearest
+/// points again) and past a point the message would not admit.
+fn lookahead_positions(
+    from: [f64; 2],
+    path: impl IntoIterator<Item = [f64; 2]>,
+) -> [Option<[f64; 2]>; LOOKAHEAD_M.len()] {
+    let mut out = [None; LOOKAHEAD_M.len()];
+    let (mut at, mut walked, mut k) = (from, 0.0, 0);
+    for next in path {
+        if !in_bounds(next) || k == out.len() {
+            break;
         }
+        let len = (next[0] - at[0]).hypot(next[1] - at[1]);
+        // len > 0 here: LOOKAHEAD_M[k] > walked, or the last segment would have placed it.
+        while k < out.len() && walked + len >= LOOKAHEAD_M[k] {
+            let f = (LOOKAHEAD_M[k] - walked) / len;
+            out[k] = Some([at[0] + f * (next[0] - at[0]), at[1] + f * (next[1] - at[1])]);
+            k += 1;
+        }
+        walked += len;
+        at = next;
+    }
+    if k < out.len() && walked >= SAME_POINT {
+        out[k] = Some(at);
     }
     out
 }
