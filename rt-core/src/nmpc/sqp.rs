@@ -167,8 +167,11 @@ pub struct NmpcWarm {
 }
 
 /// How much nearer than it is now a point already inside min_dist may come over the horizon, m:
-/// 1 mm, so that a plan that keeps still is strictly inside the linearised constraint.
-pub const CLEARANCE_GIVE: f64 = 0.001;
+/// 0.1 mm, so that a plan that keeps still is strictly inside the linearised constraint. Every
+/// solve measures "now" again, so this is also the creep allowed towards such a point per 0.1 s
+/// stage: 1 mm/s. At 1 mm (1 cm/s) a robot working back and forth along a wall for 20 s crept
+/// from min_dist into contact (issue 16, small house oc seed 6; docs/motion.md).
+pub const CLEARANCE_GIVE: f64 = 1e-4;
 
 /// The smallest distance each obstacle point of `input` may come to, m: `min_dist`, or, for a
 /// point the robot is already nearer to than that, its current distance less [`CLEARANCE_GIVE`]
