@@ -4,7 +4,11 @@ use std::fmt;
 
 use serde::{Deserialize, Serialize};
 
-use super::validate::{Checked, Violation, non_negative, positive};
+use super::validate::{Checked, MAX_VARIANCE, Violation, non_negative_at_most, positive_at_most};
+
+/// Oldest a measurement may be and still be fused, s: the filters do not keep a history, and a
+/// fix older than 10 s fused at the filter's time only misplaces the robot.
+const MAX_MEASUREMENT_LAG: f64 = 10.0;
 use StateField::{Ax, Ay, Vx, Vy, Vyaw, X, Y, Yaw};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -171,14 +175,22 @@ impl EstimationConfig {
 impl RobotEkf {
     fn validate(&self) -> Checked {
         // A zero variance would make the innovation covariance singular.
-        positive("initial_covariance", self.initial_covariance)?;
-        positive("wheel_odom_variance", self.wheel_odom_variance)?;
-        positive("imu_gyro_variance", self.imu_gyro_variance)?;
-        positive("imu_accel_variance", self.imu_accel_variance)?;
+        positive_at_most("initial_covariance", self.initial_covariance, MAX_VARIANCE)?;
+        positive_at_most(
+            "wheel_odom_variance",
+            self.wheel_odom_variance,
+            MAX_VARIANCE,
+        )?;
+        positive_at_most("imu_gyro_variance", self.imu_gyro_variance, MAX_VARIANCE)?;
+        positive_at_most("imu_accel_variance", self.imu_accel_variance, MAX_VARIANCE)?;
         self.process_noise
             .validate()
             .map_err(|v| v.under("process_noise"))?;
-        non_negative("max_measurement_lag", self.max_measurement_lag)?;
+        non_negative_at_most(
+            "max_measurement_lag",
+            self.max_measurement_lag,
+            MAX_MEASUREMENT_LAG,
+        )?;
         let inputs: [(&str, &EkfInput, &[StateField]); 5] = [
             ("wheel_odom", &self.wheel_odom, &[Vx, Vy, Vyaw]),
             ("icp_odom", &self.icp_odom, &[Vx, Vy, Vyaw]),
@@ -195,26 +207,40 @@ impl RobotEkf {
 
 impl RobotProcessNoise {
     fn validate(&self) -> Checked {
-        non_negative("x", self.x)?;
-        non_negative("y", self.y)?;
-        non_negative("yaw", self.yaw)?;
-        non_negative("vx", self.vx)?;
-        non_negative("vy", self.vy)?;
-        non_negative("vyaw", self.vyaw)?;
-        non_negative("ax", self.ax)?;
-        non_negative("ay", self.ay)
+        for (field, value) in [
+            ("x", self.x),
+            ("y", self.y),
+            ("yaw", self.yaw),
+            ("vx", self.vx),
+            ("vy", self.vy),
+            ("vyaw", self.vyaw),
+            ("ax", self.ax),
+            ("ay", self.ay),
+        ] {
+            non_negative_at_most(field, value, MAX_VARIANCE)?;
+        }
+        Ok(())
     }
 }
 
 impl CameraEkf {
     fn validate(&self) -> Checked {
-        positive("initial_covariance", self.initial_covariance)?;
-        positive("encoder_variance", self.encoder_variance)?;
-        positive("differential_imu_variance", self.differential_imu_variance)?;
-        positive("imu_pairing_tolerance", self.imu_pairing_tolerance)?;
-        non_negative("process_noise.yaw", self.process_noise.yaw)?;
-        non_negative("process_noise.vyaw", self.process_noise.vyaw)?;
-        non_negative("max_measurement_lag", self.max_measurement_lag)?;
+        positive_at_most("initial_covariance", self.initial_covariance, MAX_VARIANCE)?;
+        positive_at_most("encoder_variance", self.encoder_variance, MAX_VARIANCE)?;
+        positive_at_most(
+            "differential_imu_variance",
+            self.differential_imu_variance,
+            MAX_VARIANCE,
+        )?;
+        // Also below half the IMU period (a rule across sections).
+        positive_at_most("imu_pairing_tolerance", self.imu_pairing_tolerance, 1.0)?;
+        non_negative_at_most("process_noise.yaw", self.process_noise.yaw, MAX_VARIANCE)?;
+        non_negative_at_most("process_noise.vyaw", self.process_noise.vyaw, MAX_VARIANCE)?;
+        non_negative_at_most(
+            "max_measurement_lag",
+            self.max_measurement_lag,
+            MAX_MEASUREMENT_LAG,
+        )?;
         self.encoder
             .validate(&[Yaw, Vyaw])
             .map_err(|v| v.under("encoder"))?;

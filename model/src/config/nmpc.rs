@@ -8,8 +8,15 @@ use std::f64::consts::PI;
 use serde::{Deserialize, Serialize};
 
 use super::validate::{
-    Checked, Violation, count_at_least, less_than, non_negative, not_above, positive, within,
+    Checked, MAX_DISTANCE, MAX_DURATION, MAX_SPEED, MAX_WEIGHT, MAX_YAW_RATE, Violation, at_least,
+    count_at_least, count_at_most, less_than, non_negative_at_most, not_above, positive,
+    positive_at_most, within,
 };
+
+/// Most stages the NMPC may predict: ten times the shipped 20, and 20 s at dt = 0.1 s. The QP and
+/// its warm start are sized by the horizon (issue 18: 5000 stages hung `explore`, 10⁹ aborted it
+/// allocating 32 GB).
+pub const MAX_HORIZON: usize = 200;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -120,7 +127,10 @@ pub enum FeatureHeadingPick {
 impl NmpcConfig {
     pub(crate) fn validate(&self) -> Checked {
         count_at_least("horizon", self.horizon, 1)?;
-        positive("dt", self.dt)?;
+        count_at_most("horizon", self.horizon, MAX_HORIZON)?;
+        // From 1 ms (a stage per control tick at 1 kHz) to 1 s per stage.
+        positive_at_most("dt", self.dt, 1.0)?;
+        at_least("dt", self.dt, 1e-3)?;
 
         for (field, weight) in [
             ("q_vel_x", self.q_vel_x),
@@ -134,19 +144,25 @@ impl NmpcConfig {
             ("q_yaw_robot", self.q_yaw_robot),
             ("q_gamma", self.q_gamma),
         ] {
-            non_negative(field, weight)?;
+            non_negative_at_most(field, weight, MAX_WEIGHT)?;
         }
-        positive("obstacle_residual_scale", self.obstacle_residual_scale)?;
+        // exp(scale/d²) − 1: at 10 m² the residual is e^10 at 1 m already, e^4000 (inf) at 5 cm.
+        positive_at_most(
+            "obstacle_residual_scale",
+            self.obstacle_residual_scale,
+            10.0,
+        )?;
 
-        for (field, limit) in [
-            ("v_x_max", self.v_x_max),
-            ("v_y_max", self.v_y_max),
-            ("v_tr_max", self.v_tr_max),
-            ("v_yaw_rob_max", self.v_yaw_rob_max),
-            ("v_yaw_cam_max", self.v_yaw_cam_max),
-            ("v_rot_max", self.v_rot_max),
+        for (field, limit, max) in [
+            ("v_x_max", self.v_x_max, MAX_SPEED),
+            ("v_y_max", self.v_y_max, MAX_SPEED),
+            ("v_tr_max", self.v_tr_max, MAX_SPEED),
+            ("v_yaw_rob_max", self.v_yaw_rob_max, MAX_YAW_RATE),
+            ("v_yaw_cam_max", self.v_yaw_cam_max, MAX_YAW_RATE),
+            // The budget of |ω_r| + |ω_c|: both at their largest.
+            ("v_rot_max", self.v_rot_max, 2.0 * MAX_YAW_RATE),
         ] {
-            non_negative(field, limit)?;
+            non_negative_at_most(field, limit, max)?;
         }
         // A zero budget would silently veto what the per-axis limits allow.
         if self.v_tr_max == 0.0 && (self.v_x_max > 0.0 || self.v_y_max > 0.0) {
@@ -178,9 +194,10 @@ impl NmpcConfig {
                 ),
             ));
         }
-        positive("min_dist", self.min_dist)?;
-        positive("obstacle_discard_dist", self.obstacle_discard_dist)?;
-        non_negative("max_obstacle_inflation", self.max_obstacle_inflation)?;
+        // Clearances of more than 10 m leave no room to move indoors.
+        positive_at_most("min_dist", self.min_dist, 10.0)?;
+        positive_at_most("obstacle_discard_dist", self.obstacle_discard_dist, 10.0)?;
+        non_negative_at_most("max_obstacle_inflation", self.max_obstacle_inflation, 10.0)?;
         // Points nearer than min_dist are kept with a constraint at their current distance
         // (rt-core `obstacle_clearances`); the drop distance only removes points the robot is
         // already on, so it lies below min_dist.
@@ -191,10 +208,15 @@ impl NmpcConfig {
             self.min_dist,
         )?;
 
+        // Iteration budgets far beyond what fits in a tick's deadline are a typo.
         count_at_least("max_sqp_iterations", self.max_sqp_iterations, 1)?;
-        positive("kkt_tolerance", self.kkt_tolerance)?;
+        count_at_most("max_sqp_iterations", self.max_sqp_iterations, 100)?;
+        positive_at_most("kkt_tolerance", self.kkt_tolerance, MAX_WEIGHT)?;
         count_at_least("qp_max_iterations", self.qp_max_iterations, 1)?;
+        count_at_most("qp_max_iterations", self.qp_max_iterations, 1000)?;
+        // Below 1e-12 the interior-point solver cannot converge in double precision.
         positive("qp_tolerance", self.qp_tolerance)?;
+        at_least("qp_tolerance", self.qp_tolerance, 1e-12)?;
         not_above(
             "qp_tolerance",
             self.qp_tolerance,
@@ -202,7 +224,10 @@ impl NmpcConfig {
             self.kkt_tolerance,
         )?;
         positive("solve_deadline", self.solve_deadline)?;
-        positive("solve_period", self.solve_period)?;
+        // No QP of this size is solved in under 0.1 ms; a shorter budget fails every tick.
+        at_least("solve_deadline", self.solve_deadline, 1e-4)?;
+        // At most one solve per second (rt.loop_rate_hz >= 1 Hz).
+        positive_at_most("solve_period", self.solve_period, 1.0)?;
         // A solve may not take longer than the time until the next one.
         not_above(
             "solve_deadline",
@@ -211,14 +236,34 @@ impl NmpcConfig {
             self.solve_period,
         )?;
         count_at_least("max_consecutive_failures", self.max_consecutive_failures, 1)?;
+        // An hour of ticks at 100 Hz.
+        count_at_most(
+            "max_consecutive_failures",
+            self.max_consecutive_failures,
+            360_000,
+        )?;
 
-        positive("dist_tolerance", self.dist_tolerance)?;
+        // A waypoint reached from more than 10 m away was never approached.
+        positive_at_most("dist_tolerance", self.dist_tolerance, 10.0)?;
         positive("angle_tolerance", self.angle_tolerance)?;
         within("angle_tolerance", self.angle_tolerance, 0.0, PI)?;
-        positive("oscillation_timeout", self.oscillation_timeout)?;
-        non_negative("oscillation_min_distance", self.oscillation_min_distance)?;
-        non_negative("oscillation_min_rotation", self.oscillation_min_rotation)?;
-        positive("odom_jump_distance", self.odom_jump_distance)?;
+        positive_at_most(
+            "oscillation_timeout",
+            self.oscillation_timeout,
+            MAX_DURATION,
+        )?;
+        non_negative_at_most(
+            "oscillation_min_distance",
+            self.oscillation_min_distance,
+            MAX_DISTANCE,
+        )?;
+        // More than a full turn per check period is never "stuck".
+        non_negative_at_most(
+            "oscillation_min_rotation",
+            self.oscillation_min_rotation,
+            2.0 * PI,
+        )?;
+        positive_at_most("odom_jump_distance", self.odom_jump_distance, MAX_DISTANCE)?;
         // Otherwise every "not stuck" motion would also count as a jump.
         less_than(
             "oscillation_min_distance",
@@ -226,7 +271,7 @@ impl NmpcConfig {
             "odom_jump_distance",
             self.odom_jump_distance,
         )?;
-        positive("invalid_timeout", self.invalid_timeout)?;
+        positive_at_most("invalid_timeout", self.invalid_timeout, MAX_DURATION)?;
         positive("invalid_min_dist_scale", self.invalid_min_dist_scale)?;
         within(
             "invalid_min_dist_scale",
@@ -234,9 +279,15 @@ impl NmpcConfig {
             0.0,
             1.0,
         )?;
-        non_negative("invalid_q_obs_decrement", self.invalid_q_obs_decrement)?;
+        non_negative_at_most(
+            "invalid_q_obs_decrement",
+            self.invalid_q_obs_decrement,
+            MAX_WEIGHT,
+        )?;
 
-        positive("heading_blend_near", self.heading_blend_near)?;
-        positive("heading_blend_far", self.heading_blend_far)
+        // With near·far < 745² the two weights e^(−near·d) and e^(−far/d) never both underflow
+        // to 0 (which would make the blend 0/0); 100 each keeps far from that.
+        positive_at_most("heading_blend_near", self.heading_blend_near, 100.0)?;
+        positive_at_most("heading_blend_far", self.heading_blend_far, 100.0)
     }
 }

@@ -2,9 +2,18 @@
 
 use serde::{Deserialize, Serialize};
 
+use std::f64::consts::TAU;
+
 use super::validate::{
-    Checked, above, below, count_at_least, less_than, non_negative, positive, probability, within,
+    Checked, MAX_DISTANCE, MAX_DURATION, MAX_WEIGHT, MAX_YAW_RATE, above, at_least, below,
+    count_at_least, count_at_most, count_within, less_than, non_negative, non_negative_at_most,
+    positive, positive_at_most, probability, rate_hz, within,
 };
+
+/// Most keyframes a graph depth or memory count may span: over a day of keyframes at 1 Hz.
+const MAX_GRAPH_NODES: usize = 100_000;
+/// Most cells along one side of the occupancy grid: 8000² = 64 M cells.
+const MAX_GRID_SIDE_CELLS: f64 = 8000.0;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -171,8 +180,8 @@ pub struct Recovery {
 
 impl PlannerConfig {
     pub(crate) fn validate(&self) -> Checked {
-        positive("decision_rate_hz", self.decision_rate_hz)?;
-        positive("obstacle_rate_hz", self.obstacle_rate_hz)?;
+        rate_hz("decision_rate_hz", self.decision_rate_hz)?;
+        rate_hz("obstacle_rate_hz", self.obstacle_rate_hz)?;
         self.slam.validate().map_err(|v| v.under("slam"))?;
         self.grid.validate().map_err(|v| v.under("grid"))?;
         self.exploration
@@ -184,20 +193,33 @@ impl PlannerConfig {
 
 impl Slam {
     fn validate(&self) -> Checked {
-        positive("keyframe_rate_hz", self.keyframe_rate_hz)?;
-        positive("linear_update", self.linear_update)?;
-        positive("angular_update", self.angular_update)?;
-        // Fewer than 3 correspondences cannot determine a relative pose at all.
-        count_at_least("min_inliers", self.min_inliers, 3)?;
-        positive("optimize_max_error", self.optimize_max_error)?;
-        positive("max_loop_closure_distance", self.max_loop_closure_distance)?;
+        rate_hz("keyframe_rate_hz", self.keyframe_rate_hz)?;
+        positive_at_most("linear_update", self.linear_update, MAX_DISTANCE)?;
+        // A keyframe at least every full turn.
+        positive_at_most("angular_update", self.angular_update, TAU)?;
+        // Fewer than 3 correspondences cannot determine a relative pose at all; no camera frame
+        // holds 10 000 verified features.
+        count_within("min_inliers", self.min_inliers, 3, 10_000)?;
+        positive_at_most("optimize_max_error", self.optimize_max_error, 1000.0)?;
+        positive_at_most(
+            "max_loop_closure_distance",
+            self.max_loop_closure_distance,
+            MAX_DISTANCE,
+        )?;
+        count_at_most("short_term_memory", self.short_term_memory, MAX_GRAPH_NODES)?;
         within("loop_score_threshold", self.loop_score_threshold, 0.0, 1.0)?;
-        count_at_least("loop_candidates", self.loop_candidates, 1)?;
-        positive("proximity_radius", self.proximity_radius)?;
+        // Each candidate is verified geometrically within the keyframe's budget.
+        count_within("loop_candidates", self.loop_candidates, 1, 100)?;
+        positive_at_most("proximity_radius", self.proximity_radius, MAX_DISTANCE)?;
         count_at_least(
             "proximity_min_graph_depth",
             self.proximity_min_graph_depth,
             1,
+        )?;
+        count_at_most(
+            "proximity_max_graph_depth",
+            self.proximity_max_graph_depth,
+            MAX_GRAPH_NODES,
         )?;
         less_than(
             "proximity_min_graph_depth",
@@ -206,15 +228,23 @@ impl Slam {
             self.proximity_max_graph_depth,
         )?;
         count_at_least("icp_covariance_scale", self.icp_covariance_scale, 1.0)?;
-        positive("fix_sigma", self.fix_sigma)
+        non_negative_at_most(
+            "icp_covariance_scale",
+            self.icp_covariance_scale,
+            MAX_WEIGHT,
+        )?;
+        positive_at_most("fix_sigma", self.fix_sigma, MAX_DISTANCE)
     }
 }
 
 impl Grid {
     fn validate(&self) -> Checked {
-        positive("cell_size", self.cell_size)?;
+        // From 1 cm to 1 m cells: finer is beyond any depth sensor, coarser maps no door.
+        positive_at_most("cell_size", self.cell_size, 1.0)?;
+        at_least("cell_size", self.cell_size, 0.01)?;
         non_negative("range_min", self.range_min)?;
-        positive("range_max", self.range_max)?;
+        // range_max is at most sensors.camera.depth_max (a rule across sections), itself bounded.
+        positive_at_most("range_max", self.range_max, MAX_DISTANCE)?;
         less_than("range_min", self.range_min, "range_max", self.range_max)?;
         probability("prob_hit", self.prob_hit)?;
         probability("prob_miss", self.prob_miss)?;
@@ -237,22 +267,48 @@ impl Grid {
             "clamp_max",
             self.clamp_max,
         )?;
-        // At least ten cells, and no more than a 200 m square (64 M cells at 2.5 cm).
-        within("map_size", self.map_size, 10.0 * self.cell_size, 200.0)?;
-        non_negative("reassembly_interval", self.reassembly_interval)
+        // At least ten cells, and no more than a 200 m square of at most 8000² = 64 M cells (200 m
+        // at 2.5 cm); the grid and its costmaps are allocated at this size.
+        within(
+            "map_size",
+            self.map_size,
+            10.0 * self.cell_size,
+            200.0_f64.min(MAX_GRID_SIDE_CELLS * self.cell_size),
+        )?;
+        non_negative_at_most(
+            "reassembly_interval",
+            self.reassembly_interval,
+            MAX_DURATION,
+        )
     }
 }
 
 impl Exploration {
     fn validate(&self) -> Checked {
-        non_negative("frontier_clearance", self.frontier_clearance)?;
-        non_negative("frontier_min_distance", self.frontier_min_distance)?;
-        positive("waypoint_spacing", self.waypoint_spacing)?;
-        count_at_least("max_paths", self.max_paths, 1)?;
-        non_negative("utility_decay", self.utility_decay)?;
+        // A cluster is at most the whole grid (64 M cells).
+        count_at_most(
+            "frontier_size_threshold",
+            self.frontier_size_threshold,
+            64_000_000,
+        )?;
+        // The clearance is checked over a square of (2·clearance/cell + 1)² cells per centroid.
+        non_negative_at_most("frontier_clearance", self.frontier_clearance, 10.0)?;
+        non_negative_at_most(
+            "frontier_min_distance",
+            self.frontier_min_distance,
+            MAX_DISTANCE,
+        )?;
+        // Paths are sub-sampled into length/spacing waypoints: below 1 cm, a long path would
+        // allocate millions of them.
+        positive_at_most("waypoint_spacing", self.waypoint_spacing, 100.0)?;
+        at_least("waypoint_spacing", self.waypoint_spacing, 0.01)?;
+        // Each candidate path is planned and scored within one decision.
+        count_within("max_paths", self.max_paths, 1, 100)?;
+        non_negative_at_most("utility_decay", self.utility_decay, 100.0)?;
         positive("fov_deg", self.fov_deg)?;
         within("fov_deg", self.fov_deg, 0.0, 360.0)?;
-        positive("camera_depth", self.camera_depth)?;
+        // camera_depth is at most sensors.camera.depth_max (a rule across sections).
+        positive_at_most("camera_depth", self.camera_depth, MAX_DISTANCE)?;
         non_negative("min_visible_distance", self.min_visible_distance)?;
         less_than(
             "min_visible_distance",
@@ -261,9 +317,13 @@ impl Exploration {
             self.camera_depth,
         )?;
         probability("occupied_threshold", self.occupied_threshold)?;
-        positive("feature_heading_rate_hz", self.feature_heading_rate_hz)?;
-        positive("max_feature_distance", self.max_feature_distance)?;
-        non_negative("goal_tolerance", self.goal_tolerance)?;
+        rate_hz("feature_heading_rate_hz", self.feature_heading_rate_hz)?;
+        positive_at_most(
+            "max_feature_distance",
+            self.max_feature_distance,
+            MAX_DISTANCE,
+        )?;
+        non_negative_at_most("goal_tolerance", self.goal_tolerance, MAX_DISTANCE)?;
         // Up to a 10 m radius: a wider inflation is meaningless indoors and costs time per map.
         within("inflation_radius", self.inflation_radius, 0.0, 10.0)?;
         non_negative("cost_scaling", self.cost_scaling)?;
@@ -280,11 +340,24 @@ impl Recovery {
     fn validate(&self) -> Checked {
         positive("spin_step_deg", self.spin_step_deg)?;
         within("spin_step_deg", self.spin_step_deg, 0.0, 360.0)?;
-        positive("revisit_radius", self.revisit_radius)?;
-        count_at_least("max_failures", self.max_failures, 1)?;
-        positive("emergency_spin_rate", self.emergency_spin_rate)?;
-        non_negative("emergency_spin_duration", self.emergency_spin_duration)?;
-        count_at_least("max_failed_plans", self.max_failed_plans, 1)?;
-        count_at_least("revisit_draws", self.revisit_draws, 1)
+        positive_at_most("revisit_radius", self.revisit_radius, MAX_DISTANCE)?;
+        // No keyframe holds a million visual words.
+        count_at_most("revisit_min_words", self.revisit_min_words, 1_000_000)?;
+        // Attempt counts beyond a thousand never end a stuck exploration.
+        count_within("max_failures", self.max_failures, 1, 1000)?;
+        count_at_most("max_replans", self.max_replans, 1000)?;
+        positive_at_most(
+            "emergency_spin_rate",
+            self.emergency_spin_rate,
+            MAX_YAW_RATE,
+        )?;
+        non_negative_at_most(
+            "emergency_spin_duration",
+            self.emergency_spin_duration,
+            MAX_DURATION,
+        )?;
+        count_within("max_failed_plans", self.max_failed_plans, 1, 1000)?;
+        // Each draw is a graph search; a day of keyframes is the most there is to draw from.
+        count_within("revisit_draws", self.revisit_draws, 1, 100_000)
     }
 }

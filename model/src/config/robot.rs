@@ -2,7 +2,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::validate::{Checked, Violation, non_negative, not_above, positive, within};
+use super::validate::{
+    Checked, MAX_DURATION, MAX_WEIGHT, Violation, non_negative_at_most, not_above, positive,
+    positive_at_most, within,
+};
 
 /// Largest wheel rate a motor command may carry, rad/s (`publishers::msg::control::MAX_WHEEL_RATE`;
 /// `model` may not depend on `publishers`, so a test of the simulator keeps the two equal).
@@ -74,9 +77,10 @@ pub struct CameraJoint {
 
 impl RobotConfig {
     pub(crate) fn validate(&self) -> Checked {
-        positive("wheel_radius", self.wheel_radius)?;
-        positive("base_radius", self.base_radius)?;
-        positive("footprint_radius", self.footprint_radius)?;
+        // A wheel of more than 1 m or a robot wider than 10 m is no indoor robot.
+        positive_at_most("wheel_radius", self.wheel_radius, 1.0)?;
+        positive_at_most("base_radius", self.base_radius, 5.0)?;
+        positive_at_most("footprint_radius", self.footprint_radius, 5.0)?;
         // The footprint must at least enclose the wheels, or collision checks would let them touch.
         not_above(
             "base_radius",
@@ -84,7 +88,7 @@ impl RobotConfig {
             "footprint_radius",
             self.footprint_radius,
         )?;
-        positive("wheel_inertia", self.wheel_inertia)?;
+        positive_at_most("wheel_inertia", self.wheel_inertia, 100.0)?;
         positive("wheel_rate_limit", self.wheel_rate_limit)?;
         if self.wheel_rate_limit > MAX_COMMAND_WHEEL_RATE {
             return Err(Violation::new(
@@ -96,7 +100,8 @@ impl RobotConfig {
                 ),
             ));
         }
-        positive("motor_watchdog", self.motor_watchdog)?;
+        // A motor running on for more than 10 s without a command is no watchdog.
+        positive_at_most("motor_watchdog", self.motor_watchdog, 10.0)?;
         self.wheel_pid
             .validate()
             .map_err(|v| v.under("wheel_pid"))?;
@@ -111,10 +116,10 @@ impl RobotConfig {
 
 impl Pid {
     fn validate(&self) -> Checked {
-        non_negative("kp", self.kp)?;
-        non_negative("ki", self.ki)?;
-        non_negative("kd", self.kd)?;
-        positive("output_limit", self.output_limit)
+        non_negative_at_most("kp", self.kp, MAX_WEIGHT)?;
+        non_negative_at_most("ki", self.ki, MAX_WEIGHT)?;
+        non_negative_at_most("kd", self.kd, MAX_WEIGHT)?;
+        positive_at_most("output_limit", self.output_limit, MAX_WEIGHT)
     }
 }
 
@@ -122,14 +127,15 @@ impl WheelSlip {
     fn validate(&self) -> Checked {
         // A slip of ±100 % would reverse the wheel's ground speed; keep σ far below that.
         within("sigma", self.sigma, 0.0, 0.5)?;
-        positive("correlation_time", self.correlation_time)
+        positive_at_most("correlation_time", self.correlation_time, MAX_DURATION)
     }
 }
 
 impl CameraJoint {
     fn validate(&self) -> Checked {
-        positive("pid_period", self.pid_period)?;
-        non_negative("start_delay", self.start_delay)?;
+        // An integration step of the joint's PID: at most a second.
+        positive_at_most("pid_period", self.pid_period, 1.0)?;
+        non_negative_at_most("start_delay", self.start_delay, 10.0)?;
         self.pid.validate().map_err(|v| v.under("pid"))
     }
 }

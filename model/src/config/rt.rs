@@ -3,8 +3,12 @@
 use serde::{Deserialize, Serialize};
 
 use super::validate::{
-    Checked, Violation, count_at_least, count_within, not_above, positive, within,
+    Checked, Violation, count_at_least, count_at_most, count_within, not_above, positive_at_most,
+    rate_hz, within,
 };
+
+/// Longest age a watchdog may allow a motor-critical input, s: past 10 s it guards nothing.
+const MAX_STALE_AGE: f64 = 10.0;
 
 /// Linux's CPU_SETSIZE: no CPU index at or above it can be pinned to.
 const CPU_SET_SIZE: usize = 1024;
@@ -60,7 +64,7 @@ pub struct Stale {
 
 impl RtConfig {
     pub(crate) fn validate(&self) -> Checked {
-        positive("loop_rate_hz", self.loop_rate_hz)?;
+        rate_hz("loop_rate_hz", self.loop_rate_hz)?;
         count_within("sched_priority", self.sched_priority, 1, 99)?;
         for (i, &cpu) in self.cpu_affinity.iter().enumerate() {
             if cpu >= CPU_SET_SIZE {
@@ -87,10 +91,16 @@ impl RtConfig {
             "miss_safe_stop_count",
             self.miss_safe_stop_count,
         )?;
-        positive("stale.wheel_encoders", self.stale.wheel_encoders)?;
-        positive("stale.camera_encoder", self.stale.camera_encoder)?;
-        positive("stale.imu", self.stale.imu)?;
-        positive("stale.obstacles", self.stale.obstacles)?;
+        // 100 s of missed deadlines at 100 Hz: a larger count never stops the robot.
+        count_at_most("miss_safe_stop_count", self.miss_safe_stop_count, 10_000)?;
+        for (field, age) in [
+            ("stale.wheel_encoders", self.stale.wheel_encoders),
+            ("stale.camera_encoder", self.stale.camera_encoder),
+            ("stale.imu", self.stale.imu),
+            ("stale.obstacles", self.stale.obstacles),
+        ] {
+            positive_at_most(field, age, MAX_STALE_AGE)?;
+        }
         within("safety.margin", self.safety.margin, 0.0, 0.5)?;
         within("safety.deceleration", self.safety.deceleration, 0.1, 50.0)?;
         within("safety.latency", self.safety.latency, 0.0, 1.0)?;

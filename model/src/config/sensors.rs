@@ -3,8 +3,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::validate::{
-    Checked, Violation, below, count_at_least, count_within, less_than, non_negative, not_above,
-    positive, within,
+    Checked, MAX_YAW_RATE, Violation, at_least, at_most, below, count_at_least, count_at_most,
+    count_within, less_than, non_negative_at_most, not_above, positive, rate_hz, within,
 };
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -171,18 +171,20 @@ impl SensorsConfig {
         self.lidar.validate().map_err(|v| v.under("lidar"))?;
         self.camera.validate().map_err(|v| v.under("camera"))?;
         self.texture.validate().map_err(|v| v.under("texture"))?;
-        positive("ground_truth.rate_hz", self.ground_truth.rate_hz)
+        rate_hz("ground_truth.rate_hz", self.ground_truth.rate_hz)
     }
 }
 
 impl Imu {
     fn validate(&self) -> Checked {
-        positive("rate_hz", self.rate_hz)?;
-        non_negative("accel_noise", self.accel_noise)?;
-        non_negative("gyro_noise_base", self.gyro_noise_base)?;
-        non_negative("gyro_noise_camera", self.gyro_noise_camera)?;
-        non_negative("gyro_drift", self.gyro_drift)?;
-        non_negative("timestamp_jitter", self.timestamp_jitter)?;
+        rate_hz("rate_hz", self.rate_hz)?;
+        // Noise of 10 g, or of the fastest yaw rate, drowns any signal.
+        non_negative_at_most("accel_noise", self.accel_noise, 100.0)?;
+        non_negative_at_most("gyro_noise_base", self.gyro_noise_base, MAX_YAW_RATE)?;
+        non_negative_at_most("gyro_noise_camera", self.gyro_noise_camera, MAX_YAW_RATE)?;
+        non_negative_at_most("gyro_drift", self.gyro_drift, MAX_YAW_RATE)?;
+        // Also below half the period of rate_hz (checked next).
+        non_negative_at_most("timestamp_jitter", self.timestamp_jitter, 1.0)?;
         within(
             "camera_yaw_offset",
             self.camera_yaw_offset,
@@ -215,29 +217,33 @@ impl Imu {
 
 impl Encoder {
     fn validate(&self) -> Checked {
-        positive("rate_hz", self.rate_hz)?;
+        rate_hz("rate_hz", self.rate_hz)?;
         count_at_least("ticks_per_rev", self.ticks_per_rev, 1)?;
-        non_negative("rate_noise", self.rate_noise)
+        // A 24-bit encoder.
+        count_at_most("ticks_per_rev", self.ticks_per_rev, 1 << 24)?;
+        non_negative_at_most("rate_noise", self.rate_noise, MAX_YAW_RATE)
     }
 }
 
 impl Lidar {
     fn validate(&self) -> Checked {
-        positive("rate_hz", self.rate_hz)?;
+        rate_hz("rate_hz", self.rate_hz)?;
         count_within("beams", self.beams, 1, MAX_SCAN_BEAMS)?;
         positive("range_min", self.range_min)?;
         positive("range_max", self.range_max)?;
         within("range_max", self.range_max, 0.0, MAX_SCAN_RANGE)?;
         less_than("range_min", self.range_min, "range_max", self.range_max)?;
-        non_negative("range_noise", self.range_noise)?;
-        non_negative("range_resolution", self.range_resolution)
+        // A σ or a quantisation step of 10 m is no range sensor.
+        non_negative_at_most("range_noise", self.range_noise, 10.0)?;
+        non_negative_at_most("range_resolution", self.range_resolution, 10.0)
     }
 }
 
 impl Camera {
     fn validate(&self) -> Checked {
-        positive("rate_hz", self.rate_hz)?;
-        count_at_least("width_px", self.width_px, 1)?;
+        rate_hz("rate_hz", self.rate_hz)?;
+        // A 16K sensor; the bearing table may be sized by the width.
+        count_within("width_px", self.width_px, 1, 16_384)?;
         // A pinhole camera cannot see 180° or more.
         positive("hfov_deg", self.hfov_deg)?;
         below("hfov_deg", self.hfov_deg, 180.0)?;
@@ -266,8 +272,9 @@ impl Camera {
                 ),
             ));
         }
-        non_negative("bearing_noise", self.bearing_noise)?;
-        non_negative("depth_noise", self.depth_noise)?;
+        // A bearing σ of 1 rad (57°) is no camera; at 1/m the depth σ is 400 m at 20 m.
+        non_negative_at_most("bearing_noise", self.bearing_noise, 1.0)?;
+        non_negative_at_most("depth_noise", self.depth_noise, 1.0)?;
         self.detection
             .validate(self.depth_min, self.depth_max)
             .map_err(|v| v.under("detection"))
@@ -279,7 +286,7 @@ impl Detection {
         within("near_prob", self.near_prob, 0.0, 1.0)?;
         within("near_range", self.near_range, depth_min, depth_max)?;
         within("far_prob", self.far_prob, 0.0, 1.0)?;
-        non_negative("incidence_exponent", self.incidence_exponent)?;
+        non_negative_at_most("incidence_exponent", self.incidence_exponent, 100.0)?;
         positive("max_incidence_deg", self.max_incidence_deg)?;
         below("max_incidence_deg", self.max_incidence_deg, 90.0)
     }
@@ -288,8 +295,15 @@ impl Detection {
 impl Texture {
     fn validate(&self) -> Checked {
         count_at_least("vocabulary", self.vocabulary, 1)?;
-        non_negative("density", self.density)?;
+        // The simulator keeps a weight and a sort key per word (24 MB at a million words).
+        count_at_most("vocabulary", self.vocabulary, 1_000_000)?;
+        // One feature per millimetre of surface at most: the world's features are generated up
+        // front.
+        non_negative_at_most("density", self.density, 1000.0)?;
+        // Regions smaller than 10 cm would hold less than a feature each.
         positive("region_size", self.region_size)?;
+        at_least("region_size", self.region_size, 0.1)?;
+        at_most("region_size", self.region_size, 1000.0)?;
         within("bare_fraction", self.bare_fraction, 0.0, 1.0)?;
         within("bare_factor", self.bare_factor, 0.0, 1.0)?;
         positive("min_factor", self.min_factor)?;
@@ -301,7 +315,7 @@ impl Texture {
             "vocabulary",
             self.vocabulary,
         )?;
-        non_negative("zipf_exponent", self.zipf_exponent)
+        non_negative_at_most("zipf_exponent", self.zipf_exponent, 10.0)
     }
 }
 

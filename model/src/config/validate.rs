@@ -75,6 +75,17 @@ impl ConfigViolation {
     }
 }
 
+/// A float as a message shows it: plainly, but in exponent form when plain digits would run long
+/// (`1e300`, not 301 digits; `1e-9`, not `0.000000001`).
+fn num(value: f64) -> String {
+    let size = value.abs();
+    if value.is_finite() && value != 0.0 && !(1e-4..1e15).contains(&size) {
+        format!("{value:e}")
+    } else {
+        format!("{value}")
+    }
+}
+
 fn split(field: &str) -> KeyPath {
     field.split('.').map(str::to_owned).collect()
 }
@@ -86,7 +97,7 @@ pub(crate) fn finite(field: &str, value: f64) -> Checked {
     } else {
         Err(Violation::new(
             field,
-            format!("must be finite, got {value}"),
+            format!("must be finite, got {}", num(value)),
         ))
     }
 }
@@ -96,7 +107,10 @@ pub(crate) fn non_negative(field: &str, value: f64) -> Checked {
     if value >= 0.0 {
         Ok(())
     } else {
-        Err(Violation::new(field, format!("must be >= 0, got {value}")))
+        Err(Violation::new(
+            field,
+            format!("must be >= 0, got {}", num(value)),
+        ))
     }
 }
 
@@ -112,7 +126,7 @@ pub(crate) fn below(field: &str, value: f64, limit: f64) -> Checked {
     } else {
         Err(Violation::new(
             field,
-            format!("must be < {limit}, got {value}"),
+            format!("must be < {}, got {}", num(limit), num(value)),
         ))
     }
 }
@@ -125,9 +139,72 @@ pub(crate) fn above(field: &str, value: f64, limit: f64) -> Checked {
     } else {
         Err(Violation::new(
             field,
-            format!("must be > {limit}, got {value}"),
+            format!("must be > {}, got {}", num(limit), num(value)),
         ))
     }
+}
+
+/// `value >= limit`, for an inclusive lower bound.
+pub(crate) fn at_least(field: &str, value: f64, limit: f64) -> Checked {
+    finite(field, value)?;
+    if value >= limit {
+        Ok(())
+    } else {
+        Err(Violation::new(
+            field,
+            format!("must be >= {}, got {}", num(limit), num(value)),
+        ))
+    }
+}
+
+/// `value <= limit`, for an inclusive upper bound.
+pub(crate) fn at_most(field: &str, value: f64, limit: f64) -> Checked {
+    finite(field, value)?;
+    if value <= limit {
+        Ok(())
+    } else {
+        Err(Violation::new(
+            field,
+            format!("must be <= {}, got {}", num(limit), num(value)),
+        ))
+    }
+}
+
+/// Fastest rate any stream or loop may run at, Hz: beyond 10 kHz nothing on a robot publishes.
+pub(crate) const MAX_RATE_HZ: f64 = 10_000.0;
+/// Slowest rate, Hz: a period above 100 s is no longer a stream.
+pub(crate) const MIN_RATE_HZ: f64 = 0.01;
+/// Largest weight, gain or cost factor: a million times a unit error already swamps every other
+/// term of any cost a robot would use.
+pub(crate) const MAX_WEIGHT: f64 = 1e6;
+/// Largest variance or process noise, in squared state units (a σ of 1000 m, rad, m/s …).
+pub(crate) const MAX_VARIANCE: f64 = 1e6;
+/// Fastest translation a ground robot is configured for, m/s.
+pub(crate) const MAX_SPEED: f64 = 10.0;
+/// Fastest rotation of the base or the camera joint, rad/s (about 3 turns per second).
+pub(crate) const MAX_YAW_RATE: f64 = 20.0;
+/// Longest distance any key may hold, m: larger than any building the robot explores.
+pub(crate) const MAX_DISTANCE: f64 = 1000.0;
+/// Longest duration, timeout or interval, s: one hour.
+pub(crate) const MAX_DURATION: f64 = 3600.0;
+
+/// A rate in Hz: `> 0`, and within [`MIN_RATE_HZ`, `MAX_RATE_HZ`].
+pub(crate) fn rate_hz(field: &str, value: f64) -> Checked {
+    positive(field, value)?;
+    at_least(field, value, MIN_RATE_HZ)?;
+    at_most(field, value, MAX_RATE_HZ)
+}
+
+/// `0 < value <= high`.
+pub(crate) fn positive_at_most(field: &str, value: f64, high: f64) -> Checked {
+    positive(field, value)?;
+    at_most(field, value, high)
+}
+
+/// `0 <= value <= high`, reported as one of the two bounds.
+pub(crate) fn non_negative_at_most(field: &str, value: f64, high: f64) -> Checked {
+    non_negative(field, value)?;
+    at_most(field, value, high)
 }
 
 /// `low <= value <= high`.
@@ -138,7 +215,12 @@ pub(crate) fn within(field: &str, value: f64, low: f64, high: f64) -> Checked {
     } else {
         Err(Violation::new(
             field,
-            format!("must be in [{low}, {high}], got {value}"),
+            format!(
+                "must be in [{}, {}], got {}",
+                num(low),
+                num(high),
+                num(value)
+            ),
         ))
     }
 }
@@ -151,7 +233,7 @@ pub(crate) fn probability(field: &str, value: f64) -> Checked {
     } else {
         Err(Violation::new(
             field,
-            format!("must be in (0, 1), got {value}"),
+            format!("must be in (0, 1), got {}", num(value)),
         ))
     }
 }
@@ -164,6 +246,18 @@ pub(crate) fn count_at_least<T: PartialOrd + Display>(field: &str, value: T, min
         Err(Violation::new(
             field,
             format!("must be >= {min}, got {value}"),
+        ))
+    }
+}
+
+/// An integer count with an upper bound.
+pub(crate) fn count_at_most<T: PartialOrd + Display>(field: &str, value: T, max: T) -> Checked {
+    if value <= max {
+        Ok(())
+    } else {
+        Err(Violation::new(
+            field,
+            format!("must be <= {max}, got {value}"),
         ))
     }
 }
@@ -264,6 +358,32 @@ mod tests {
             .map(|(path, _)| path.join("."))
             .collect();
         assert_eq!(fields, ["rt.hold", "rt.stop"]);
+    }
+
+    #[test]
+    fn upper_bounds_name_the_limit() {
+        assert_eq!(
+            message(count_at_most("horizon", 1_000_000_000usize, 200)),
+            "horizon must be <= 200, got 1000000000"
+        );
+        assert_eq!(
+            message(rate_hz("rate_hz", 1e9)),
+            "rate_hz must be <= 10000, got 1000000000"
+        );
+        assert_eq!(
+            message(rate_hz("rate_hz", 1e-9)),
+            "rate_hz must be >= 0.01, got 1e-9"
+        );
+        assert_eq!(
+            message(positive_at_most("dt", 0.0, 1.0)),
+            "dt must be > 0, got 0"
+        );
+        assert_eq!(
+            message(at_most("d", 1e300, 1000.0)),
+            "d must be <= 1000, got 1e300"
+        );
+        assert!(at_most("x", f64::NAN, 1.0).is_err());
+        assert!(at_least("x", f64::INFINITY, 1.0).is_err());
     }
 
     #[test]

@@ -270,3 +270,242 @@ fn the_safety_layer_parameters_are_range_checked() {
     let error = message(resolve_with(vec![], Some(user("o.toml", overlay))));
     assert!(error.contains("safety.margin"), "{error}");
 }
+
+/// Issue 18: every numeric key has a range a robot can use. An absurd value (a horizon that
+/// allocates 32 GB, one that hangs the solver, rates of a GHz, distances of 1e300 m, buffer counts
+/// in the billions) is refused at its key with the range it broke, in one line.
+#[test]
+fn absurd_values_are_refused_at_their_key_with_the_range() {
+    let cases: &[(&str, &str, &str, &str)] = &[
+        // (table, key, value, message after "<table>.<key> ")
+        (
+            "nmpc",
+            "horizon",
+            "1000000000",
+            "must be <= 200, got 1000000000",
+        ),
+        ("nmpc", "horizon", "5000", "must be <= 200, got 5000"),
+        ("nmpc", "horizon", "0", "must be >= 1, got 0"),
+        ("nmpc", "dt", "1e300", "must be <= 1, got 1e300"),
+        ("nmpc", "dt", "1e-9", "must be >= 0.001, got 1e-9"),
+        ("nmpc", "q_x", "1e300", "must be <= 1000000, got 1e300"),
+        ("nmpc", "v_x_max", "1000.0", "must be <= 10, got 1000"),
+        ("nmpc", "v_yaw_cam_max", "1e6", "must be <= 20, got 1000000"),
+        ("nmpc", "min_dist", "1e300", "must be <= 10, got 1e300"),
+        (
+            "nmpc",
+            "max_sqp_iterations",
+            "4000000000",
+            "must be <= 100, got 4000000000",
+        ),
+        (
+            "nmpc",
+            "qp_max_iterations",
+            "1000000",
+            "must be <= 1000, got 1000000",
+        ),
+        ("nmpc", "solve_period", "3600.0", "must be <= 1, got 3600"),
+        (
+            "nmpc",
+            "oscillation_timeout",
+            "1e9",
+            "must be <= 3600, got 1000000000",
+        ),
+        (
+            "nmpc",
+            "heading_blend_far",
+            "1e300",
+            "must be <= 100, got 1e300",
+        ),
+        (
+            "nmpc",
+            "max_consecutive_failures",
+            "4000000000",
+            "must be <= 360000, got 4000000000",
+        ),
+        (
+            "planner",
+            "decision_rate_hz",
+            "1e9",
+            "must be <= 10000, got 1000000000",
+        ),
+        ("planner", "obstacle_rate_hz", "-5.0", "must be > 0, got -5"),
+        (
+            "planner.slam",
+            "short_term_memory",
+            "1000000000000000000",
+            "must be <= 100000, got 1000000000000000000",
+        ),
+        (
+            "planner.slam",
+            "proximity_max_graph_depth",
+            "1000000000000000",
+            "must be <= 100000, got 1000000000000000",
+        ),
+        (
+            "planner.slam",
+            "loop_candidates",
+            "1000000000",
+            "must be in [1, 100], got 1000000000",
+        ),
+        (
+            "planner.grid",
+            "cell_size",
+            "1e-6",
+            "must be >= 0.01, got 1e-6",
+        ),
+        (
+            "planner.grid",
+            "map_size",
+            "1e300",
+            "must be in [0.5, 200], got 1e300",
+        ),
+        (
+            "planner.exploration",
+            "max_paths",
+            "1000000000000",
+            "must be in [1, 100], got 1000000000000",
+        ),
+        (
+            "planner.exploration",
+            "waypoint_spacing",
+            "1e-9",
+            "must be >= 0.01, got 1e-9",
+        ),
+        (
+            "planner.exploration",
+            "frontier_size_threshold",
+            "4000000000",
+            "must be <= 64000000, got 4000000000",
+        ),
+        (
+            "planner.recovery",
+            "max_replans",
+            "4000000000",
+            "must be <= 1000, got 4000000000",
+        ),
+        (
+            "planner.recovery",
+            "emergency_spin_duration",
+            "1e300",
+            "must be <= 3600, got 1e300",
+        ),
+        ("robot", "wheel_radius", "1e300", "must be <= 1, got 1e300"),
+        (
+            "robot",
+            "motor_watchdog",
+            "3600.0",
+            "must be <= 10, got 3600",
+        ),
+        (
+            "robot.wheel_pid",
+            "kp",
+            "1e300",
+            "must be <= 1000000, got 1e300",
+        ),
+        (
+            "robot.camera_joint",
+            "pid_period",
+            "100.0",
+            "must be <= 1, got 100",
+        ),
+        (
+            "rt",
+            "loop_rate_hz",
+            "1e9",
+            "must be <= 10000, got 1000000000",
+        ),
+        ("rt", "loop_rate_hz", "-1.0", "must be > 0, got -1"),
+        (
+            "rt",
+            "miss_safe_stop_count",
+            "4000000000",
+            "must be <= 10000, got 4000000000",
+        ),
+        ("rt.stale", "imu", "1e300", "must be <= 10, got 1e300"),
+        (
+            "sensors.imu",
+            "rate_hz",
+            "1e9",
+            "must be <= 10000, got 1000000000",
+        ),
+        ("sensors.lidar", "rate_hz", "-1.0", "must be > 0, got -1"),
+        (
+            "sensors.lidar",
+            "range_noise",
+            "1e300",
+            "must be <= 10, got 1e300",
+        ),
+        (
+            "sensors.camera",
+            "width_px",
+            "1000000000000",
+            "must be in [1, 16384], got 1000000000000",
+        ),
+        (
+            "sensors.wheel_encoders",
+            "ticks_per_rev",
+            "4000000000",
+            "must be <= 16777216, got 4000000000",
+        ),
+        (
+            "sensors.texture",
+            "vocabulary",
+            "4000000000",
+            "must be <= 1000000, got 4000000000",
+        ),
+        (
+            "sensors.texture",
+            "density",
+            "1e300",
+            "must be <= 1000, got 1e300",
+        ),
+        (
+            "sensors.texture",
+            "region_size",
+            "1e-9",
+            "must be >= 0.1, got 1e-9",
+        ),
+        (
+            "sensors.ground_truth",
+            "rate_hz",
+            "1e-300",
+            "must be >= 0.01, got 1e-300",
+        ),
+        (
+            "estimation.robot_ekf",
+            "initial_covariance",
+            "1e300",
+            "must be <= 1000000, got 1e300",
+        ),
+        (
+            "estimation.robot_ekf.process_noise",
+            "x",
+            "1e300",
+            "must be <= 1000000, got 1e300",
+        ),
+        (
+            "estimation.robot_ekf",
+            "max_measurement_lag",
+            "1e300",
+            "must be <= 10, got 1e300",
+        ),
+        (
+            "estimation.camera_ekf",
+            "max_measurement_lag",
+            "1e9",
+            "must be <= 10, got 1000000000",
+        ),
+    ];
+    assert!(cases.len() >= 25);
+    for (table, key, value, expected) in cases {
+        // A scenario overlay: the key is on line 3.
+        let overlay = format!("name = \"hh\"\n[{table}]\n{key} = {value}\n");
+        let error = message(resolve_with(vec![], Some(user("o.toml", &overlay))));
+        assert_eq!(
+            error,
+            format!("o.toml:3:1: {table}.{key} {expected}"),
+            "{table}.{key} = {value}"
+        );
+    }
+}
