@@ -750,3 +750,53 @@ fn a_start_whose_disc_overlaps_a_wall_is_refused_alike_by_check_explore_and_run(
     }
     assert!(!run_dir.exists(), "a refused run wrote its directory");
 }
+
+// ---- ranges a robot can use (issue 18 item 4) ---------------------------------------------------
+
+/// A horizon of 10⁹ stages passed `check` and then aborted `explore` allocating 32 GB; one of 5000
+/// hung it. Both are refused by `check` in one line naming the key and the range, and `explore`
+/// refuses the huge one the same way before it starts anything.
+#[test]
+fn an_absurd_horizon_is_refused_by_check_and_by_explore_without_an_abort() {
+    let dir = scratch("absurd_horizon");
+    let nmpc = default_file("nmpc.toml");
+    for value in ["1000000000", "5000"] {
+        let (text, line) = replace_line(&nmpc, "horizon", &format!("horizon = {value}"));
+        let case_dir = dir.join(value);
+        fs::create_dir_all(&case_dir).unwrap();
+        let path = case_dir.join("nmpc.toml");
+        fs::write(&path, text).unwrap();
+        let output = swivel(&[Path::new("check"), &path]);
+        let err = stderr(&output);
+        assert_eq!(output.status.code(), Some(2), "horizon = {value}: {err}");
+        assert_eq!(
+            err,
+            format!(
+                "{}:{line}:1: horizon must be <= 200, got {value}\n",
+                path.display()
+            )
+        );
+
+        if value == "1000000000" {
+            let out = case_dir.join("run");
+            let output = swivel(&[
+                Path::new("explore"),
+                Path::new("--config"),
+                &path,
+                Path::new("--duration"),
+                Path::new("1"),
+                Path::new("--no-record"),
+                Path::new("--out"),
+                &out,
+            ]);
+            let err = stderr(&output);
+            assert_eq!(output.status.code(), Some(2), "explore: {err}");
+            assert_eq!(err.trim_end().lines().count(), 1, "explore: {err}");
+            assert!(
+                err.contains("horizon must be <= 200, got 1000000000"),
+                "explore: {err}"
+            );
+            assert!(!err.contains("memory allocation"), "explore: {err}");
+        }
+    }
+}
