@@ -118,56 +118,37 @@ pub(crate) fn positive(field: &str, value: f64) -> Checked {
     above(field, value, 0.0)
 }
 
-/// `value < limit`, for an exclusive upper bound.
-pub(crate) fn below(field: &str, value: f64, limit: f64) -> Checked {
+/// `holds(value, limit)`, else "must be <op> limit": the one comparison behind the bound checks.
+fn compared(field: &str, value: f64, limit: f64, op: &str, holds: fn(f64, f64) -> bool) -> Checked {
     finite(field, value)?;
-    if value < limit {
+    if holds(value, limit) {
         Ok(())
     } else {
         Err(Violation::new(
             field,
-            format!("must be < {}, got {}", num(limit), num(value)),
+            format!("must be {op} {}, got {}", num(limit), num(value)),
         ))
     }
+}
+
+/// `value < limit`, for an exclusive upper bound.
+pub(crate) fn below(field: &str, value: f64, limit: f64) -> Checked {
+    compared(field, value, limit, "<", |v, l| v < l)
 }
 
 /// `value > limit`, for an exclusive lower bound.
 pub(crate) fn above(field: &str, value: f64, limit: f64) -> Checked {
-    finite(field, value)?;
-    if value > limit {
-        Ok(())
-    } else {
-        Err(Violation::new(
-            field,
-            format!("must be > {}, got {}", num(limit), num(value)),
-        ))
-    }
+    compared(field, value, limit, ">", |v, l| v > l)
 }
 
 /// `value >= limit`, for an inclusive lower bound.
 pub(crate) fn at_least(field: &str, value: f64, limit: f64) -> Checked {
-    finite(field, value)?;
-    if value >= limit {
-        Ok(())
-    } else {
-        Err(Violation::new(
-            field,
-            format!("must be >= {}, got {}", num(limit), num(value)),
-        ))
-    }
+    compared(field, value, limit, ">=", |v, l| v >= l)
 }
 
 /// `value <= limit`, for an inclusive upper bound.
 pub(crate) fn at_most(field: &str, value: f64, limit: f64) -> Checked {
-    finite(field, value)?;
-    if value <= limit {
-        Ok(())
-    } else {
-        Err(Violation::new(
-            field,
-            format!("must be <= {}, got {}", num(limit), num(value)),
-        ))
-    }
+    compared(field, value, limit, "<=", |v, l| v <= l)
 }
 
 /// Fastest rate any stream or loop may run at, Hz: beyond 10 kHz nothing on a robot publishes.
