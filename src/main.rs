@@ -11,5 +11,6 @@ mod supervisor;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
+    publishers::process::create_files_owner_only();
     cli::run()
 }

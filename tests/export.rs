@@ -315,6 +315,10 @@ fn two_exports_are_byte_identical() {
         let out = swivel(&["export", s(dir), "--out", s(path)]);
         assert!(out.status.success(), "{}", stderr(&out));
     }
+    // Owner-only, as everything swivel writes (issue 18 item 7).
+    let mode =
+        std::os::unix::fs::PermissionsExt::mode(&std::fs::metadata(&a).unwrap().permissions());
+    assert_eq!(mode & 0o077, 0, "the export has mode {mode:o}");
     let (a, b) = (std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
     assert!(a.len() > 1000);
     assert!(a == b, "two exports of one run differ");

@@ -183,4 +183,6 @@ fn every_file_of_a_run_is_owner_only() {
         assert_eq!(mode & 0o077, 0, "{} has mode {mode:o}", f.display());
     }
     assert_eq!(wait_exit(&mut run), Some(0));
+    // And every file the run left, at every depth, once it ended.
+    common::assert_owner_only_tree(&dir);
 }

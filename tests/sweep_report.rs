@@ -73,6 +73,7 @@ fn a_tiny_sweep_resumes_shards_and_reports() {
         (Some(4), Some(4))
     );
     let list = trials(&whole);
+    common::assert_owner_only_tree(&whole);
     assert_eq!(
         list,
         ["a/trial-00", "a/trial-01", "hh/trial-00", "hh/trial-01"]

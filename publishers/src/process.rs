@@ -119,3 +119,15 @@ pub fn exit_with(name: &str, result: Result<String, Failure>) -> std::process::E
         }
     }
 }
+
+/// Makes everything this process creates from now on owner-only (umask 077: directories 0700,
+/// files 0600), including iceoryx2's shared memory and its `.global_mgmt`, which it would
+/// otherwise create 0666. Every swivel binary calls it first: a run directory holds the robot's
+/// map and trajectory, and a shared machine's other users must not read or alter its recordings
+/// or its channels (issue 18 item 7).
+pub fn create_files_owner_only() {
+    // SAFETY: umask only changes this process's file-creation mask; it cannot fail.
+    unsafe {
+        libc::umask(0o077);
+    }
+}

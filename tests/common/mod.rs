@@ -137,3 +137,24 @@ pub fn shm_files(run_id: &str) -> Vec<PathBuf> {
 pub fn alive(pid: u64) -> bool {
     publishers::lockstep::process_alive(pid as u32)
 }
+
+/// Asserts that `root` and everything under it (not following symlinks) is owner-only: no
+/// permission bit for group or others (issue 18 item 7).
+pub fn assert_owner_only_tree(root: &Path) {
+    use std::os::unix::fs::PermissionsExt;
+    let mut stack = vec![root.to_path_buf()];
+    let mut seen = 0;
+    while let Some(path) = stack.pop() {
+        let meta =
+            std::fs::symlink_metadata(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let mode = meta.permissions().mode() & 0o777;
+        assert_eq!(mode & 0o077, 0, "{} has mode {mode:o}", path.display());
+        seen += 1;
+        if meta.is_dir() {
+            for entry in std::fs::read_dir(&path).unwrap() {
+                stack.push(entry.unwrap().path());
+            }
+        }
+    }
+    assert!(seen > 1, "{} is empty", root.display());
+}

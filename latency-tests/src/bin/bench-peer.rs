@@ -63,6 +63,7 @@ fn parse(args: &[String]) -> Result<PeerArgs, String> {
 }
 
 fn main() -> ExitCode {
+    publishers::process::create_files_owner_only();
     let args: Vec<String> = std::env::args().skip(1).collect();
     if args.iter().any(|a| a == "-h" || a == "--help") {
         println!("{USAGE}");

@@ -343,6 +343,7 @@ fn run(args: Args) -> Result<String, Failure> {
 }
 
 fn main() -> ExitCode {
+    publishers::process::create_files_owner_only();
     let result = match parse(std::env::args().skip(1)) {
         Ok(Parsed::Help) => {
             println!("{USAGE}\n\n{HELP}");

@@ -203,6 +203,7 @@ fn print_table(results: &[VariantResult]) {
 }
 
 fn main() -> ExitCode {
+    publishers::process::create_files_owner_only();
     let args: Vec<String> = std::env::args().skip(1).collect();
     let opts = match parse(&args) {
         Ok(o) => o,

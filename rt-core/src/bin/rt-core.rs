@@ -321,6 +321,7 @@ fn write_control_counters(
 }
 
 fn main() -> ExitCode {
+    publishers::process::create_files_owner_only();
     let result = match parse(std::env::args().skip(1)) {
         Ok(Parsed::Help) => {
             println!("{USAGE}\n\n{HELP}");

@@ -280,6 +280,7 @@ fn run(args: &Args) -> Result<String, Failure> {
 }
 
 fn main() -> ExitCode {
+    publishers::process::create_files_owner_only();
     let args: Vec<String> = std::env::args().skip(1).collect();
     let result = match parse(&args) {
         Ok(Parsed::Help) => {

@@ -81,6 +81,7 @@ struct Options {
 }
 
 fn main() -> ExitCode {
+    publishers::process::create_files_owner_only();
     let args: Vec<String> = std::env::args().skip(1).collect();
     if args.iter().any(|a| a == "--help" || a == "-h") {
         println!("{USAGE}");
