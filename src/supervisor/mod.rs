@@ -323,6 +323,93 @@ fn stop_all(log: &mut RunLog, running: &mut [Running]) {
 mod tests {
     use super::*;
 
+    /// A child that runs `script` in `sh`, on every incarnation.
+    fn shell(name: &'static str, script: &'static str, time_master: bool) -> ChildSpec {
+        ChildSpec {
+            name,
+            program: PathBuf::from("/bin/sh"),
+            args: Box::new(move |_| vec!["-c".to_owned(), script.to_owned()]),
+            time_master,
+        }
+    }
+
+    /// Supervises `children` in a fresh directory with a 10 ms first backoff; returns the outcome
+    /// and `events.log`.
+    fn supervise_in(label: &str, children: Vec<ChildSpec>) -> (Outcome, String) {
+        let dir =
+            std::env::temp_dir().join(format!("swivel-supervisor-{label}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let run = RunId::unique(label).unwrap();
+        let outcome = supervise(&run, &dir, children, Duration::from_millis(10)).unwrap();
+        let log = std::fs::read_to_string(dir.join("events.log")).unwrap();
+        let _ = std::fs::remove_dir_all(&dir);
+        (outcome, log)
+    }
+
+    #[test]
+    fn the_backoff_doubles_per_restart_up_to_its_cap() {
+        let first = Duration::from_millis(100);
+        let delays: Vec<u128> = (0..7).map(|k| backoff(first, k).as_millis()).collect();
+        assert_eq!(delays, [100, 200, 400, 800, 1600, 2000, 2000]);
+        // No overflow for absurd restart counts.
+        assert_eq!(backoff(first, u32::MAX), BACKOFF_MAX);
+    }
+
+    #[test]
+    fn a_child_that_keeps_failing_is_restarted_five_times_then_the_run_exits_1() {
+        let (outcome, log) = supervise_in(
+            "gives-up",
+            vec![
+                shell("flaky", "exit 1", false),
+                shell("master", "sleep 30", true),
+            ],
+        );
+        assert_eq!(outcome.exit_code, 1);
+        assert!(!outcome.completed);
+        let flaky = &outcome.children[0];
+        assert_eq!(flaky.restarts, MAX_RESTARTS);
+        assert_eq!(flaky.restart_reasons.len(), MAX_RESTARTS as usize);
+        assert!(log.contains("gave up after 5 restarts"), "{log}");
+        for (k, ms) in [(1, 10), (2, 20), (3, 40), (4, 80), (5, 160)] {
+            let line = format!("restarting after {ms} ms (restart {k})");
+            assert!(log.contains(&line), "no '{line}' in:\n{log}");
+        }
+        // The master was stopped, not left running: the run took far less than its 30 s sleep.
+        assert!(!outcome.children[1].running);
+        assert!(outcome.wall_s < 25.0, "{}", outcome.wall_s);
+    }
+
+    #[test]
+    fn a_child_refusing_its_input_stops_the_run_with_exit_2_and_no_restart() {
+        let (outcome, log) = supervise_in(
+            "refuses",
+            vec![
+                shell("strict", "exit 2", false),
+                shell("master", "sleep 30", true),
+            ],
+        );
+        assert_eq!(outcome.exit_code, 2);
+        assert_eq!(outcome.children[0].restarts, 0);
+        assert!(log.contains("refused its input: stopping"), "{log}");
+        assert!(!outcome.children[1].running);
+    }
+
+    #[test]
+    fn the_time_master_exiting_0_completes_the_run_and_stops_the_others() {
+        let (outcome, log) = supervise_in(
+            "completes",
+            vec![
+                shell("member", "sleep 30", false),
+                shell("master", "sleep 0.2", true),
+            ],
+        );
+        assert_eq!(outcome.exit_code, 0);
+        assert!(outcome.completed);
+        assert!(log.contains("stopping pid"), "{log}");
+        assert!(!outcome.children[0].running);
+    }
+
     #[test]
     fn a_command_line_quotes_what_a_shell_would_split() {
         let args = ["--out", "runs/a b", "--start", "-1.5,2,0", "it's", ""].map(String::from);
