@@ -4,8 +4,8 @@
 //! directory, P2 or P5 images with maxval up to 65535 ([`pgm`]), pixels to cells by `mode`,
 //! `negate` and the thresholds ([`interpret`]). The origin is the lower-left corner of the
 //! lower-left cell and its yaw must be 0. Every problem is a [`MapError`] that prints as one line.
-//! Shipped worlds and files on disk go through the same [`parse`]; only where the bytes come from
-//! differs.
+//! Shipped worlds ([`parse`]) and files on disk ([`load`]) go through the same checks; only where
+//! the bytes come from differs, and a file is read header first, no further than its header says.
 
 pub mod error;
 pub mod interpret;
@@ -14,13 +14,14 @@ pub mod write;
 pub mod yaml;
 
 use std::borrow::Cow;
-use std::fs;
+use std::fs::{self, File};
+use std::io;
 use std::path::{Path, PathBuf};
 
 use crate::grid::OccupancyGrid;
 
 pub use error::{Location, MapError};
-pub use pgm::{Pgm, PgmError};
+pub use pgm::{Pgm, PgmError, PgmHeader, ReadError};
 pub use write::{to_pgm, to_yaml};
 pub use yaml::{MapMode, MapYaml};
 
@@ -36,13 +37,21 @@ pub struct MapFile {
 }
 
 /// Loads the map whose YAML is at `path`.
+///
+/// The image must be a regular file (not a device such as `/dev/zero`, a FIFO or a directory),
+/// and is read header first ([`Pgm::read`]): only as many bytes as its header declares, and only
+/// once that header has passed the size limit and the file's length agrees with it.
 pub fn load(path: &Path) -> Result<MapFile, MapError> {
     let name = path.display().to_string();
     let text = fs::read_to_string(path).map_err(|source| MapError::Read {
         path: name.clone(),
         source,
     })?;
-    parse(&name, &text, |image| fs::read(image).map(Cow::Owned))
+    build(&name, &text, |image| {
+        let file = open_regular(image)?;
+        let len = file.metadata()?.len();
+        Pgm::read(file, len)
+    })
 }
 
 /// Parses the map whose YAML, named `yaml_name` (a path: the image is found beside it), holds
@@ -51,17 +60,30 @@ pub fn parse<'a, F>(yaml_name: &str, yaml_text: &str, read_image: F) -> Result<M
 where
     F: FnOnce(&Path) -> std::io::Result<Cow<'a, [u8]>>,
 {
+    build(yaml_name, yaml_text, |image| {
+        let bytes = read_image(image)?;
+        Ok(Pgm::decode(&bytes)?)
+    })
+}
+
+/// [`parse`] and [`load`]: `read_image` decodes the image at the image's path.
+fn build<F>(yaml_name: &str, yaml_text: &str, read_image: F) -> Result<MapFile, MapError>
+where
+    F: FnOnce(&Path) -> Result<Pgm, ReadError>,
+{
     let yaml = MapYaml::parse(yaml_name, yaml_text)?;
     let image_path = image_path(yaml_name, &yaml.image);
     let image_name = image_path.display().to_string();
-    let bytes = read_image(&image_path).map_err(|source| MapError::ImageRead {
-        at: MapYaml::locate(yaml_name, yaml_text, "image"),
-        image: image_name.clone(),
-        source,
-    })?;
-    let image = Pgm::decode(&bytes).map_err(|problem| MapError::Image {
-        image: image_name.clone(),
-        problem,
+    let image = read_image(&image_path).map_err(|e| match e {
+        ReadError::Io(source) => MapError::ImageRead {
+            at: MapYaml::locate(yaml_name, yaml_text, "image"),
+            image: image_name.clone(),
+            source,
+        },
+        ReadError::Pgm(problem) => MapError::Image {
+            image: image_name.clone(),
+            problem,
+        },
     })?;
     // The YAML has passed its checks and the image its size limit, so the grid is well formed.
     let grid = interpret::to_grid(&image, &yaml).map_err(|e| MapError::Image {
@@ -74,6 +96,29 @@ where
         yaml_name: yaml_name.to_owned(),
         image_path,
     })
+}
+
+/// Opens `path` for reading if it is a regular file (symlinks followed). Checked before opening,
+/// so that opening a FIFO cannot block, and again on the open file, in case the path was replaced
+/// in between. Anything else is an `InvalidInput` error saying what it is.
+fn open_regular(path: &Path) -> io::Result<File> {
+    fn regular(metadata: &fs::Metadata) -> io::Result<()> {
+        let what = if metadata.is_file() {
+            return Ok(());
+        } else if metadata.is_dir() {
+            "a directory"
+        } else {
+            "a device, FIFO or socket"
+        };
+        Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!("not a regular file (it is {what})"),
+        ))
+    }
+    regular(&fs::metadata(path)?)?;
+    let file = File::open(path)?;
+    regular(&file.metadata()?)?;
+    Ok(file)
 }
 
 /// The image path as map_server resolves it: relative to the YAML's directory unless absolute.

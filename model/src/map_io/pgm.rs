@@ -9,6 +9,8 @@
 //! decimal numbers separated by whitespace (comments are tolerated between them too). One image per
 //! file: data past the last pixel is an error, as is a raster too short for width × height.
 
+use std::io::Read;
+
 use crate::grid::MAX_CELLS;
 
 /// A decoded graymap: `samples` row-major, row 0 at the top of the image.
@@ -46,13 +48,42 @@ pub enum PgmError {
         height: usize,
         expected: usize,
     },
+    #[error(
+        "PGM file too long: {len} bytes of samples is more than the {limit} a plain (P2) \
+         {width}×{height} image may take"
+    )]
+    TooLong {
+        width: usize,
+        height: usize,
+        len: u64,
+        limit: u64,
+    },
     #[error("bad PGM pixel {index}: {problem}")]
     Pixel { index: usize, problem: String },
 }
 
-impl Pgm {
-    /// Decodes a P2 or P5 image.
-    pub fn decode(bytes: &[u8]) -> Result<Self, PgmError> {
+/// Most bytes a header may take, comments included. A reader reads at most this much (and one
+/// byte more) before it knows the image's size; real map headers are well under 100 bytes.
+pub const MAX_HEADER_BYTES: usize = 64 * 1024;
+
+/// What a PGM header declares, and where its raster starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PgmHeader {
+    /// P5 (binary) rather than P2 (plain text).
+    pub binary: bool,
+    pub width: usize,
+    pub height: usize,
+    pub maxval: u16,
+    /// Bytes before the raster: for P5 up to and including the one whitespace byte after maxval,
+    /// for P2 up to the end of the maxval token.
+    pub len: usize,
+}
+
+impl PgmHeader {
+    /// Parses the header at the start of `bytes`, checking that width × height is at most
+    /// [`MAX_CELLS`] (the grid's own limit). `complete` says whether `bytes` is the whole file; if
+    /// not, a header that runs to the end of `bytes` is an error rather than cut short.
+    pub fn parse(bytes: &[u8], complete: bool) -> Result<Self, PgmError> {
         let magic = bytes.get(..2).unwrap_or(bytes);
         let binary = match magic {
             b"P5" => true,
@@ -63,7 +94,11 @@ impl Pgm {
                 });
             }
         };
-        let mut header = Tokens { bytes, pos: 2 };
+        let mut header = Tokens {
+            bytes,
+            pos: 2,
+            complete,
+        };
         if !header.at_whitespace_or_comment() {
             return Err(PgmError::Header("no whitespace after the magic".into()));
         }
@@ -76,7 +111,7 @@ impl Pgm {
             )));
         }
         let maxval = maxval as u16;
-        let expected = width
+        width
             .checked_mul(height)
             .filter(|&n| n <= MAX_CELLS)
             .ok_or_else(|| {
@@ -84,7 +119,7 @@ impl Pgm {
                     "{width}×{height} pixels is more than the {MAX_CELLS} a map may have"
                 ))
             })?;
-        let samples = if binary {
+        if binary {
             // Exactly one whitespace byte separates maxval from the raster.
             match header.bytes.get(header.pos) {
                 Some(b) if b.is_ascii_whitespace() => header.pos += 1,
@@ -94,16 +129,149 @@ impl Pgm {
                     ));
                 }
             }
-            decode_binary(&bytes[header.pos..], width, height, expected, maxval)?
-        } else {
-            decode_ascii(&mut header, width, height, expected, maxval)?
-        };
+        }
         Ok(Self {
+            binary,
+            width,
+            height,
+            maxval,
+            len: header.pos,
+        })
+    }
+
+    /// Pixels the header declares (at most [`MAX_CELLS`]).
+    pub fn pixels(&self) -> usize {
+        self.width * self.height
+    }
+
+    /// Bytes of one P5 sample: 1 when maxval < 256, else 2.
+    fn sample_bytes(&self) -> usize {
+        if self.maxval < 256 { 1 } else { 2 }
+    }
+
+    /// Most raster bytes (those after [`len`](Self::len)) the image may have: exactly
+    /// pixels × sample bytes for P5. For P2, each sample's digits (as many as maxval's) plus two
+    /// bytes of separator (a CRLF line end), at least 4 per sample, plus [`MAX_HEADER_BYTES`] for
+    /// comments and padding: plain maps as written by map_saver, GIMP or Netpbm take at most
+    /// digits + 1 per sample.
+    pub fn max_raster_len(&self) -> u64 {
+        let pixels = self.pixels() as u64;
+        if self.binary {
+            pixels * self.sample_bytes() as u64
+        } else {
+            let digits = u64::from(self.maxval.ilog10() + 1);
+            pixels * (digits + 2).max(4) + MAX_HEADER_BYTES as u64
+        }
+    }
+
+    /// Decodes the raster that follows this header.
+    pub fn decode_raster(&self, raster: &[u8]) -> Result<Pgm, PgmError> {
+        let (width, height, maxval) = (self.width, self.height, self.maxval);
+        let expected = self.pixels();
+        let samples = if self.binary {
+            decode_binary(raster, width, height, expected, maxval)?
+        } else {
+            let mut tokens = Tokens {
+                bytes: raster,
+                pos: 0,
+                complete: true,
+            };
+            decode_ascii(&mut tokens, width, height, expected, maxval)?
+        };
+        Ok(Pgm {
             width,
             height,
             maxval,
             samples,
         })
+    }
+
+    /// Checks a file of `len` bytes against this header without reading its raster: a P5 file must
+    /// be exactly as long as its header says, a P2 file no longer than [`max_raster_len`]
+    /// (Self::max_raster_len) allows. (A P2 file that is too short shows when it is decoded.)
+    pub fn check_file_len(&self, len: u64) -> Result<(), PgmError> {
+        let (width, height) = (self.width, self.height);
+        let raster = len.saturating_sub(self.len as u64);
+        let limit = self.max_raster_len();
+        if self.binary && raster < limit {
+            let got = (raster / self.sample_bytes() as u64) as usize;
+            return Err(PgmError::Truncated {
+                width,
+                height,
+                expected: self.pixels(),
+                got,
+            });
+        }
+        if raster > limit {
+            return Err(self.too_long(raster));
+        }
+        Ok(())
+    }
+
+    fn too_long(&self, raster: u64) -> PgmError {
+        let (width, height, expected) = (self.width, self.height, self.pixels());
+        if self.binary {
+            PgmError::TrailingData {
+                width,
+                height,
+                expected,
+            }
+        } else {
+            PgmError::TooLong {
+                width,
+                height,
+                len: raster,
+                limit: self.max_raster_len(),
+            }
+        }
+    }
+}
+
+/// Why a PGM could not be read from a file or stream.
+#[derive(Debug, thiserror::Error)]
+pub enum ReadError {
+    #[error(transparent)]
+    Io(#[from] std::io::Error),
+    #[error(transparent)]
+    Pgm(#[from] PgmError),
+}
+
+impl Pgm {
+    /// Decodes a P2 or P5 image.
+    pub fn decode(bytes: &[u8]) -> Result<Self, PgmError> {
+        let header = PgmHeader::parse(bytes, true)?;
+        header.decode_raster(&bytes[header.len..])
+    }
+
+    /// Reads a P2 or P5 image from `reader`, which holds `len` bytes (a file's length from its
+    /// metadata), reading no more than the header allows: first at most [`MAX_HEADER_BYTES`] + 1
+    /// bytes for the header, whose size is checked, then `len` is checked against it
+    /// ([`PgmHeader::check_file_len`]), then only the raster it declares is read (one byte more
+    /// for P5, to see data past it). So a header declaring a huge image, or a file far longer than
+    /// its header says, is refused after reading at most the header's bytes.
+    pub fn read<R: Read>(reader: R, len: u64) -> Result<Self, ReadError> {
+        let mut reader = reader;
+        let mut prefix = Vec::new();
+        reader
+            .by_ref()
+            .take(MAX_HEADER_BYTES as u64 + 1)
+            .read_to_end(&mut prefix)?;
+        let header = PgmHeader::parse(&prefix, prefix.len() <= MAX_HEADER_BYTES)?;
+        header.check_file_len(len)?;
+        let limit = header.max_raster_len();
+        let mut raster = prefix.split_off(header.len);
+        drop(prefix);
+        let have = raster.len() as u64;
+        if have <= limit {
+            // The file's length has passed the check, so this reserves at most `limit` bytes.
+            let expected = len.saturating_sub(header.len as u64).min(limit);
+            raster.reserve_exact((expected.saturating_sub(have) + 1) as usize);
+            reader.take(limit + 1 - have).read_to_end(&mut raster)?;
+        }
+        if raster.len() as u64 > limit {
+            return Err(header.too_long(raster.len() as u64).into());
+        }
+        Ok(header.decode_raster(&raster)?)
     }
 
     /// Encodes a P5 image with one comment line (line breaks in it become spaces).
@@ -222,6 +390,8 @@ fn parse_decimal(token: &[u8]) -> Option<u64> {
 struct Tokens<'a> {
     bytes: &'a [u8],
     pos: usize,
+    /// Whether `bytes` is all there is; if not, reaching its end means the header is too long.
+    complete: bool,
 }
 
 impl<'a> Tokens<'a> {
@@ -259,9 +429,15 @@ impl<'a> Tokens<'a> {
     }
 
     fn number(&mut self, what: &str) -> Result<u64, PgmError> {
-        let token = self
-            .next_token()
-            .ok_or_else(|| PgmError::Header(format!("the file ends before the {what}")))?;
+        let token = self.next_token();
+        // A token that reaches the end of a prefix may go on past it.
+        if !self.complete && self.pos >= self.bytes.len() {
+            return Err(PgmError::Header(format!(
+                "the header does not end within its first {MAX_HEADER_BYTES} bytes"
+            )));
+        }
+        let token =
+            token.ok_or_else(|| PgmError::Header(format!("the file ends before the {what}")))?;
         parse_decimal(token).ok_or_else(|| {
             PgmError::Header(format!(
                 "{what} {:?} is not a positive decimal number",
