@@ -120,6 +120,38 @@ fn a_tampered_state_is_the_first_divergence() {
 }
 
 #[test]
+fn a_recording_from_other_sources_replays_with_a_warning() {
+    use rt_core::executive::keyframe::{INFO_TOPIC, InfoRecord, SOURCE_HASH};
+    let path = copy_with("other-sources.mcap", |bytes| {
+        let mut messages = read_recording(&bytes).messages;
+        let m = messages.iter_mut().find(|m| m.topic == INFO_TOPIC).unwrap();
+        let record: InfoRecord = bytemuck::pod_read_unaligned(&m.payload);
+        let mut info = record.decode().unwrap();
+        assert_eq!(
+            info.build.sources, SOURCE_HASH,
+            "the build records its sources"
+        );
+        info.build.sources = "0123456789abcdef".to_owned();
+        m.payload = bytemuck::bytes_of(&*InfoRecord::encode(&info).unwrap()).to_vec();
+        write_messages(&messages).unwrap()
+    });
+    // Same binary, same bits: the replay is identical, and says the recording's code differs.
+    let out = replay(&["--json"], &path);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let j = json(&out);
+    assert_eq!(j["identical"], true);
+    assert_eq!(j["files"][0]["build_matches"], false, "{j}");
+    let err = stderr(&out);
+    assert!(
+        err.contains("bits may differ") && err.contains(&format!("sources {SOURCE_HASH}")),
+        "{err}"
+    );
+    // And the binary names its sources.
+    let v = Command::new(swivel()).arg("--version").output().unwrap();
+    assert!(String::from_utf8_lossy(&v.stdout).contains(SOURCE_HASH));
+}
+
+#[test]
 fn a_flipped_byte_is_reported_as_corrupt_never_as_identical() {
     let path = copy_with("flipped.mcap", |mut bytes| {
         let i = bytes.len() / 2;

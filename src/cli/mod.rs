@@ -25,7 +25,7 @@ const EXIT_RUNTIME: u8 = 1;
 #[derive(Parser)]
 #[command(
     name = "swivel",
-    version,
+    version = version(),
     about = "Active visual SLAM for a ground robot with an independently rotating camera"
 )]
 struct Cli {
@@ -43,6 +43,19 @@ enum Command {
     Report(report::Args),
     Bench(bench::Args),
     Check(check::Args),
+}
+
+/// `swivel --version`: the package version and the hash of the sources the control node was
+/// built from, the one replay compares (`BuildId::sources`).
+fn version() -> &'static str {
+    static VERSION: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    VERSION.get_or_init(|| {
+        format!(
+            "{} (sources {})",
+            env!("CARGO_PKG_VERSION"),
+            rt_core::executive::keyframe::SOURCE_HASH
+        )
+    })
 }
 
 pub fn run() -> ExitCode {

@@ -171,14 +171,15 @@ fn replay_run(args: &Args) -> Result<ExitCode, Failure> {
             let b = BuildId::current();
             say(&format!(
                 "swivel replay: warning: {name} was recorded by {} ({:?}); this is swivel {} \
-                 {}-{} {} (fma {}): bits may differ",
+                 {}-{} {} (fma {}, sources {}): bits may differ",
                 outcome.info.producer,
                 outcome.info.build,
                 b.version,
                 b.target_arch,
                 b.target_os,
                 b.profile,
-                b.fma
+                b.fma,
+                b.sources
             ));
         }
         let (end, end_at_byte, end_reason) = end_fields(&recording.end);

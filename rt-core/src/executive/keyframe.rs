@@ -122,7 +122,15 @@ pub struct BuildId {
     pub profile: String,
     /// Target features that change float code (FMA contracts multiply-adds in glam).
     pub fma: bool,
+    /// A hash of the sources behind the control node's bits ([`SOURCE_HASH`]). Empty in
+    /// recordings made before it existed, which then never match.
+    #[serde(default)]
+    pub sources: String,
 }
+
+/// The hash of the sources this binary was built from: `rt-core/src`, `model/src`,
+/// `publishers/src` and `Cargo.lock` (FNV-1a 64, `rt-core/build.rs`).
+pub const SOURCE_HASH: &str = env!("SWIVEL_SOURCE_HASH");
 
 impl BuildId {
     /// This build's.
@@ -138,6 +146,7 @@ impl BuildId {
             }
             .to_owned(),
             fma: cfg!(target_feature = "fma"),
+            sources: SOURCE_HASH.to_owned(),
         }
     }
 }
