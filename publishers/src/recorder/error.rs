@@ -12,6 +12,11 @@ pub enum RecordingError {
     Create { path: PathBuf, source: io::Error },
     #[error("cannot read recording {}: {source}", path.display())]
     Open { path: PathBuf, source: io::Error },
+    #[error(
+        "recording {} is {len} bytes, more than the {limit} a recording may have",
+        path.display()
+    )]
+    TooLarge { path: PathBuf, len: u64, limit: u64 },
     #[error("recording I/O failed: {0}")]
     Io(#[from] io::Error),
     #[error("MCAP writer failed: {0}")]

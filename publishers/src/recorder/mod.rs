@@ -30,7 +30,7 @@ mod writer;
 
 pub use error::RecordingError;
 pub use producer::RecorderProducer;
-pub use reader::{RecordedMessage, Recording, RecordingEnd, read_recording};
+pub use reader::{MAX_RECORDING_BYTES, RecordedMessage, Recording, RecordingEnd, read_recording};
 pub use resume::{earlier_incarnations, incarnation_file, last_recorded};
 pub use rewrite::write_messages;
 pub use thread::{Recorder, RecorderHandle, RecorderStats};

@@ -7,6 +7,8 @@
 //! what was written; the data-section and summary CRCs then vouch for every other byte.
 
 use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::{self, Read};
 use std::path::Path;
 
 use mcap::MAGIC;
@@ -44,16 +46,73 @@ pub struct Recording {
     pub end: RecordingEnd,
 }
 
+/// Largest recording [`Recording::open`] reads, 4 GiB; it holds the whole file in memory. A
+/// 600 s run writes about 90 MB of `control.mcap` and 160 MB of `sim.mcap`, so this leaves room
+/// for runs of hours, while a file far larger than any run writes is refused before a byte of it
+/// is read or a buffer for it allocated.
+pub const MAX_RECORDING_BYTES: u64 = 4 << 30;
+
 impl Recording {
-    /// Reads the recording at `path`.
+    /// Reads the recording at `path`, which must be a regular file (not a device, FIFO or
+    /// directory) of at most [`MAX_RECORDING_BYTES`]. Its magic is checked before the rest is
+    /// read, so a file that is not a recording costs 8 bytes of reading whatever its size.
     pub fn open(path: impl AsRef<Path>) -> Result<Self, RecordingError> {
         let path = path.as_ref();
-        let bytes = std::fs::read(path).map_err(|source| RecordingError::Open {
+        let open = |source| RecordingError::Open {
             path: path.to_path_buf(),
             source,
-        })?;
+        };
+        let file = open_regular(path).map_err(open)?;
+        let len = file.metadata().map_err(open)?.len();
+        let too_large = |len| RecordingError::TooLarge {
+            path: path.to_path_buf(),
+            len,
+            limit: MAX_RECORDING_BYTES,
+        };
+        if len > MAX_RECORDING_BYTES {
+            return Err(too_large(len));
+        }
+        let mut file = file.take(MAX_RECORDING_BYTES + 1);
+        let mut bytes = Vec::new();
+        (&mut file)
+            .take(MAGIC.len() as u64)
+            .read_to_end(&mut bytes)
+            .map_err(open)?;
+        if bytes != MAGIC {
+            // Bad magic, or a file no longer than the magic: the whole walk is over these bytes.
+            return Ok(read_recording(&bytes));
+        }
+        // The rest, as long as the file said it was; more if it grew since, up to the limit.
+        bytes.reserve_exact(len.saturating_sub(MAGIC.len() as u64) as usize);
+        file.read_to_end(&mut bytes).map_err(open)?;
+        if bytes.len() as u64 > MAX_RECORDING_BYTES {
+            return Err(too_large(bytes.len() as u64));
+        }
         Ok(read_recording(&bytes))
     }
+}
+
+/// Opens `path` for reading if it is a regular file (symlinks followed). Checked before opening,
+/// so that opening a FIFO cannot block, and again on the open file, in case the path was replaced
+/// in between. Anything else is an `InvalidInput` error saying what it is.
+fn open_regular(path: &Path) -> io::Result<File> {
+    fn regular(metadata: &std::fs::Metadata) -> io::Result<()> {
+        let what = if metadata.is_file() {
+            return Ok(());
+        } else if metadata.is_dir() {
+            "a directory"
+        } else {
+            "a device, FIFO or socket"
+        };
+        Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!("not a regular file (it is {what})"),
+        ))
+    }
+    regular(&std::fs::metadata(path)?)?;
+    let file = File::open(path)?;
+    regular(&file.metadata()?)?;
+    Ok(file)
 }
 
 /// Reads a recording from its bytes. Never panics, and never allocates on the word of a length
