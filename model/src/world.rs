@@ -2,7 +2,9 @@
 //!
 //! `World::load("apartment")` takes a shipped world, compiled into the binary from
 //! `configs/worlds/` so that it works from any directory; anything ending in `.yaml` or `.yml` is a
-//! path. Both go through [`map_io::parse`]. A world's YAML may carry swivel's `start: [x, y, yaw]`;
+//! path. A shipped world goes through [`map_io::parse`]; a path through [`map_io::load`], which
+//! checks the image's header (a regular file, its declared size within limits) before reading
+//! only what it declares. A world's YAML may carry swivel's `start: [x, y, yaw]`;
 //! a `--start X,Y,YAW` given by the user overrides it ([`World::start_pose`]). A start pose must be
 //! inside the map and in a free cell.
 //!
