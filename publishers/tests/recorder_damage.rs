@@ -167,6 +167,31 @@ mod recorder {
     }
 
     #[test]
+    fn a_chunk_edited_with_its_crc_zeroed_is_corrupt_there() {
+        // MCAP lets 0 mean "no CRC"; swivel always writes one, so an edited chunk whose CRC was
+        // set to 0 must not pass (issue 18 item 9).
+        let input = samples(200);
+        let bytes = record(&input, 1024);
+        let chunks = chunks(&bytes);
+        let all = expected(&input);
+        for hit in chunks.iter().step_by(3) {
+            let mut damaged = bytes.clone();
+            damaged[hit.record.end - 1] ^= 0x20;
+            // opcode 1, length 8, start time 8, end time 8, uncompressed size 8, then the CRC.
+            let crc = hit.record.start + 33;
+            damaged[crc..crc + 4].fill(0);
+            let recording = read_recording(&damaged);
+            let before = messages_before(&chunks, hit.record.start);
+            assert_eq!(recording.messages, all[..before]);
+            assert!(
+                matches!(recording.end, RecordingEnd::Corrupt { at_byte, .. } if at_byte as usize == hit.record.start),
+                "{:?}",
+                recording.end
+            );
+        }
+    }
+
+    #[test]
     fn a_chunk_whose_damaged_opcode_passes_for_a_message_index_is_not_skipped() {
         let input = samples(1000);
         let mut bytes = record(&input, 1024);

@@ -202,8 +202,10 @@ impl<'a> Walk<'a> {
         if chunk.uncompressed_size != chunk.records.len() as u64 {
             return Err(corrupt(at, "chunk sizes disagree"));
         }
-        // Zero means "no CRC" in MCAP.
-        if chunk.uncompressed_crc != 0 && crc32fast::hash(chunk.records) != chunk.uncompressed_crc {
+        // MCAP lets 0 mean "no CRC", but swivel's writer always computes every CRC: a 0 is taken
+        // at its word, so zeroing the CRC of an edited chunk does not pass it (a chunk whose
+        // CRC really is 0 still does).
+        if crc32fast::hash(chunk.records) != chunk.uncompressed_crc {
             return Err(corrupt(at, "chunk CRC mismatch"));
         }
         let base = record.end - record.body.len() + chunk.records_offset;
@@ -303,7 +305,8 @@ fn check_index(record: &Framed<'_>, unindexed: &mut BTreeMap<u16, usize>) -> Wal
 fn check_data_end(bytes: &[u8], record: &Framed<'_>) -> Walked<()> {
     let crc = records::data_end(record.body)
         .map_err(|r| corrupt(record.start, format!("bad Data End: {r}")))?;
-    if crc != 0 && crc32fast::hash(&bytes[..record.start]) != crc {
+    // As the chunks': swivel always writes the CRC, so 0 is not "none".
+    if crc32fast::hash(&bytes[..record.start]) != crc {
         return Err(corrupt(record.start, "data section CRC mismatch"));
     }
     Ok(())
@@ -318,7 +321,7 @@ fn summary(bytes: &[u8], start: usize) -> Walked<()> {
             let crc = records::footer(record.body)
                 .map_err(|r| corrupt(pos, format!("bad Footer: {r}")))?;
             // The CRC covers the summary and the footer up to the CRC, its last 4 bytes.
-            if crc != 0 && crc32fast::hash(&bytes[start..record.end - 4]) != crc {
+            if crc32fast::hash(&bytes[start..record.end - 4]) != crc {
                 return Err(corrupt(pos, "summary CRC mismatch"));
             }
             let end = magic(bytes, record.end)?;
