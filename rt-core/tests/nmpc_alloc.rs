@@ -71,6 +71,8 @@ fn clarabel_per_qp(settings: &NmpcSettings) -> u64 {
         yaw_ramp: &ramp,
         obstacles: &[],
         min_dists: &[],
+        min_dist: 0.22,
+        half_plane_stages: usize::MAX,
         q_obs: 3.0,
     };
     let mut data = QpData::new(&layout);

@@ -117,6 +117,8 @@ fn filled_qp_is_the_gauss_newton_model_of_the_cost_and_constraints() {
             yaw_ramp: &ramp,
             obstacles: &obstacles,
             min_dists: &[0.1; 3],
+            min_dist: 0.1,
+            half_plane_stages: usize::MAX,
             q_obs: 3.0,
         };
         data.fill(&layout, &s, &plan, &targets);

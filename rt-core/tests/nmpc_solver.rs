@@ -54,6 +54,8 @@ fn qp(
         yaw_ramp: &ramp,
         obstacles,
         min_dists: &vec![0.22; obstacles.len()],
+        min_dist: 0.22,
+        half_plane_stages: usize::MAX,
         q_obs: 3.0,
     };
     let mut data = QpData::new(layout);

@@ -14,7 +14,7 @@
 use super::dynamics::{NU, NX, Vec4, rk4_step};
 use super::layout::{Layout, ROTATION_SIGNS, STATE_HESSIAN_ENTRIES};
 use super::plan::Plan;
-use super::residuals::{distance, obstacle_residual, wrap};
+use super::residuals::{distance, obstacle_constraint, obstacle_residual, wrap};
 use super::settings::{MAX_OBSTACLES, NmpcSettings};
 use super::sqp::ObstaclePoint;
 
@@ -40,6 +40,13 @@ pub struct Targets<'a> {
     /// Smallest allowed distance to each of `obstacles`, m (same length; see
     /// [`obstacle_clearances`](super::sqp::obstacle_clearances)).
     pub min_dists: &'a [f64],
+    /// The min_dist in force (the settings', relaxed after an infeasible solve). A point whose
+    /// `min_dists` entry is below it is one the robot is already inside; its rows at stages
+    /// 1..=`half_plane_stages` are the half-plane of [`obstacle_constraint`].
+    pub min_dist: f64,
+    /// The stages whose rows for points the robot is inside are half-planes: all (N) first, 1 in
+    /// the solve's retry after that QP was infeasible (see `sqp`).
+    pub half_plane_stages: usize,
     /// Obstacle residual weight.
     pub q_obs: f64,
 }
@@ -86,6 +93,7 @@ impl QpData {
         let w = settings.weights();
         let lim = layout.limits();
         let (x, u) = (plan.states(), plan.controls());
+        let x0 = [x[0][0], x[0][1]];
 
         for k in 0..n {
             let step = rk4_step(&Vec4::from(x[k]), &Vec4::from(u[k]), dt);
@@ -159,10 +167,12 @@ impl QpData {
                     ob.position[1] + ob.velocity[1] * t,
                 ];
                 let dist = distance([xk[0], xk[1]], at);
-                // d(p̄) + ∇d·Δp ≥ min_dist (this obstacle's).
+                // c(p̄) + ∇c·Δp ≥ min_dist (this obstacle's), c the distance or the half-plane.
                 let min_dist = targets.min_dists[o];
-                layout.write_obstacle_row(&mut self.a, k, o, dist.grad);
-                self.b[row] = dist.d - min_dist;
+                let inside = k <= targets.half_plane_stages && min_dist < targets.min_dist;
+                let c = obstacle_constraint([xk[0], xk[1]], x0, at, inside);
+                layout.write_obstacle_row(&mut self.a, k, o, c.grad);
+                self.b[row] = c.d - min_dist;
                 if k < n && targets.q_obs > 0.0 {
                     let (r, jr) = obstacle_residual(&dist, scale, min_dist);
                     let q = targets.q_obs;
@@ -195,6 +205,7 @@ pub fn merit(settings: &NmpcSettings, plan: &Plan, targets: &Targets, penalty: f
     let dt = settings.dt();
     let w = settings.weights();
     let (x, u) = (plan.states(), plan.controls());
+    let x0 = [x[0][0], x[0][1]];
     let mut cost = 0.0;
     let mut broken = 0.0;
     for k in 0..n {
@@ -230,7 +241,9 @@ pub fn merit(settings: &NmpcSettings, plan: &Plan, targets: &Targets, penalty: f
                 ob.position[1] + ob.velocity[1] * t,
             ];
             let dist = distance([xk[0], xk[1]], at);
-            broken += (min_dist - dist.d).max(0.0);
+            let inside = k <= targets.half_plane_stages && min_dist < targets.min_dist;
+            let c = obstacle_constraint([xk[0], xk[1]], x0, at, inside);
+            broken += (min_dist - c.d).max(0.0);
             if k < n && targets.q_obs > 0.0 {
                 let (r, _) = obstacle_residual(&dist, scale, min_dist);
                 cost += targets.q_obs * r * r;

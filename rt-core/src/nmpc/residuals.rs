@@ -39,6 +39,28 @@ pub fn distance(p: [f64; 2], o: [f64; 2]) -> Distance {
     }
 }
 
+/// The obstacle constraint's left side at stage position `p` and its gradient: the distance
+/// d(p, o) for a point the robot at `p0` (x₀) is outside of, or, for a point it is already inside
+/// (`inside`), the signed distance n₀·(p − o) to the line through `o` facing `p0`, with
+/// n₀ = (p0 − o)/|p0 − o|. The constraint is value ≥ that point's min_dist either way.
+///
+/// Why the half-plane (issue 16, docs/motion.md): a robot working along a flat wall of sampled
+/// points, with a point abeam at its clearance c, may still reach c − s²/2c from the wall at a
+/// stage s further along under d ≥ c. Every solve measures "now" again, so those stages ratchet
+/// the robot in; the small house had 16 contacts in 5 of 128 trials that way. The half-plane
+/// forbids any approach along n₀ at every stage, and x₀ itself satisfies it (n₀·(p0 − o) = d₀).
+pub fn obstacle_constraint(p: [f64; 2], p0: [f64; 2], o: [f64; 2], inside: bool) -> Distance {
+    if inside {
+        let n0 = distance(p0, o).grad;
+        Distance {
+            d: n0[0] * (p[0] - o[0]) + n0[1] * (p[1] - o[1]),
+            grad: n0,
+        }
+    } else {
+        distance(p, o)
+    }
+}
+
 /// Largest exponent s/d² the obstacle residual is evaluated at. exp(s/d²) overflows as a
 /// prediction passes through an obstacle point (d² → ε gives exp(10⁴)); the constraint d ≥ min_dist
 /// keeps solutions out of there, but a linearisation point can lie inside. e²⁰ ≈ 5·10⁸.

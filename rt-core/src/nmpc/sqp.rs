@@ -239,6 +239,8 @@ fn representative_qp(layout: &Layout, settings: &NmpcSettings, data: &mut QpData
         yaw_ramp: &ramp,
         obstacles: &obstacles,
         min_dists: &[settings.min_dist(); MAX_OBSTACLES],
+        min_dist: settings.min_dist(),
+        half_plane_stages: usize::MAX,
         q_obs: settings.q_obs(),
     };
     data.fill(layout, settings, &plan, &targets);
@@ -418,14 +420,18 @@ impl Nmpc {
         }
         self.start_from(input);
         let clearances = obstacle_clearances(input);
-        let targets = Targets {
+        let mut targets = Targets {
             goal: input.goal,
             heading: input.heading_ref,
             yaw_ramp: &self.ramp,
             obstacles: input.obstacles,
             min_dists: &clearances[..input.obstacles.len()],
+            min_dist: input.min_dist,
+            half_plane_stages: usize::MAX,
             q_obs: input.q_obs,
         };
+        let inside_any = targets.min_dists.iter().any(|&c| c < input.min_dist);
+        let iterations = self.settings.max_sqp_iterations();
 
         let budget_stop = if budget.replays_deadline {
             FailureKind::Deadline
@@ -434,7 +440,7 @@ impl Nmpc {
         };
         let (mut sqp, mut ipm, mut kkt) = (0u32, 0u32, 0.0);
         let mut status = SolveStatus::SqpIterationCap;
-        for _ in 0..self.settings.max_sqp_iterations() {
+        for iteration in 0..iterations {
             self.data
                 .fill(&self.layout, &self.settings, &self.work, &targets);
             if !self.data.is_finite() || self.qp.update(&self.data).is_err() {
@@ -459,6 +465,18 @@ impl Nmpc {
                 }
                 QpStatus::Stopped(Stop::IpmBudget) => {
                     return self.stopped(budget_stop, sqp, sqp - 1, ipm, kkt);
+                }
+                QpStatus::Failed(_)
+                    if inside_any
+                        && targets.half_plane_stages > 1
+                        && iteration + 1 < iterations =>
+                {
+                    // A point the robot is inside of that the plan went round (a post, not a
+                    // wall): its half-plane over the whole horizon contradicts the other points'
+                    // rows, linearised around that plan (tests/nmpc_closed_loop.rs, the slalom).
+                    // Hold it by its half-plane at stage 1 only, which x₀ satisfies.
+                    targets.half_plane_stages = 1;
+                    continue;
                 }
                 QpStatus::Failed(_) => return self.failed_qp(sqp, ipm, kkt),
             }
@@ -511,6 +529,8 @@ impl Nmpc {
             yaw_ramp: &self.ramp,
             obstacles: input.obstacles,
             min_dists: &clearances[..input.obstacles.len()],
+            min_dist: input.min_dist,
+            half_plane_stages: usize::MAX,
             q_obs: input.q_obs,
         };
         self.data
