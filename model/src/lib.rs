@@ -15,4 +15,5 @@ pub mod grid;
 pub mod kinematics;
 pub mod map_io;
 pub mod raycast;
+pub mod regular_file;
 pub mod world;

@@ -13,6 +13,9 @@ pub mod message;
 pub mod msg;
 pub mod process;
 pub mod recorder;
+// The one text of `model::regular_file`, compiled here too (DESIGN §1: no dependency between them).
+#[path = "../../model/src/regular_file.rs"]
+mod regular_file;
 pub mod topic;
 pub mod transport;
 pub mod validate;

@@ -14,11 +14,11 @@ pub mod write;
 pub mod yaml;
 
 use std::borrow::Cow;
-use std::fs::{self, File};
-use std::io;
+use std::fs;
 use std::path::{Path, PathBuf};
 
 use crate::grid::OccupancyGrid;
+use crate::regular_file::open_regular;
 
 pub use error::{Location, MapError};
 pub use pgm::{Pgm, PgmError, PgmHeader, ReadError};
@@ -96,29 +96,6 @@ where
         yaml_name: yaml_name.to_owned(),
         image_path,
     })
-}
-
-/// Opens `path` for reading if it is a regular file (symlinks followed). Checked before opening,
-/// so that opening a FIFO cannot block, and again on the open file, in case the path was replaced
-/// in between. Anything else is an `InvalidInput` error saying what it is.
-fn open_regular(path: &Path) -> io::Result<File> {
-    fn regular(metadata: &fs::Metadata) -> io::Result<()> {
-        let what = if metadata.is_file() {
-            return Ok(());
-        } else if metadata.is_dir() {
-            "a directory"
-        } else {
-            "a device, FIFO or socket"
-        };
-        Err(io::Error::new(
-            io::ErrorKind::InvalidInput,
-            format!("not a regular file (it is {what})"),
-        ))
-    }
-    regular(&fs::metadata(path)?)?;
-    let file = File::open(path)?;
-    regular(&file.metadata()?)?;
-    Ok(file)
 }
 
 /// The image path as map_server resolves it: relative to the YAML's directory unless absolute.

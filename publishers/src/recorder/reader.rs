@@ -7,8 +7,7 @@
 //! what was written; the data-section and summary CRCs then vouch for every other byte.
 
 use std::collections::BTreeMap;
-use std::fs::File;
-use std::io::{self, Read};
+use std::io::Read;
 use std::path::Path;
 
 use mcap::MAGIC;
@@ -16,6 +15,7 @@ use mcap::records::op;
 
 use super::records::{self, Framed, record_at};
 use super::{MESSAGE_ENCODING, RecordingError};
+use crate::regular_file::open_regular;
 
 /// One message as it was written.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -90,29 +90,6 @@ impl Recording {
         }
         Ok(read_recording(&bytes))
     }
-}
-
-/// Opens `path` for reading if it is a regular file (symlinks followed). Checked before opening,
-/// so that opening a FIFO cannot block, and again on the open file, in case the path was replaced
-/// in between. Anything else is an `InvalidInput` error saying what it is.
-fn open_regular(path: &Path) -> io::Result<File> {
-    fn regular(metadata: &std::fs::Metadata) -> io::Result<()> {
-        let what = if metadata.is_file() {
-            return Ok(());
-        } else if metadata.is_dir() {
-            "a directory"
-        } else {
-            "a device, FIFO or socket"
-        };
-        Err(io::Error::new(
-            io::ErrorKind::InvalidInput,
-            format!("not a regular file (it is {what})"),
-        ))
-    }
-    regular(&std::fs::metadata(path)?)?;
-    let file = File::open(path)?;
-    regular(&file.metadata()?)?;
-    Ok(file)
 }
 
 /// Reads a recording from its bytes. Never panics, and never allocates on the word of a length
