@@ -237,9 +237,6 @@ struct Prepared {
 /// Checks the input, makes the run directory and writes its config and route; returns the
 /// children to start and the resolved scene.
 fn prepare(args: &Args) -> Result<Prepared, String> {
-    // Every file of the run (the supervisor's and, inherited, the children's) is owner-only.
-    // SAFETY: umask only changes this process's file-creation mask.
-    unsafe { libc::umask(0o077) };
     let topics = RecordTopics::parse(args.no_record_topics.as_deref())?;
     let replay = match &args.sensors_from {
         Some(_) if !args.realtime => {
