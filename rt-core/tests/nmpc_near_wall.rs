@@ -7,6 +7,9 @@
 //! A robot inside min_dist that works along a wall of sampled points, pulled into it at a slant,
 //! is held off every point it is inside of by a half-plane (`residuals::obstacle_constraint`) and
 //! must still slide along the wall: the half-plane may not freeze it or make its QPs infeasible.
+//! Walls of 5 cm cells, of the planner's 0.25 m-spaced points, and of those with 1 cm range noise
+//! all keep the robot off under d ≥ c alone too: none reproduces the small house's contacts
+//! (docs/motion.md), so these tests guard the half-plane, and the sweep measures what it fixes.
 
 mod nmpc_common;
 
@@ -104,18 +107,95 @@ fn nearest_wall_points(p: [f64; 2]) -> Vec<ObstaclePoint> {
     all
 }
 
-#[test]
-fn a_robot_inside_min_dist_sliding_along_a_wall_does_not_ratchet_into_it() {
+/// The wall's points as the planner's tracker lists them for one straight piece
+/// (planner/src/obstacles/mod.rs): the piece's nearest point to the robot at `p` (abeam), its
+/// end points, its nearest points to the positions 0.5 and 1.0 m ahead (the robot slides in +y),
+/// then fillers along it at least `FILL_SPACING` (0.25 m) from every listed point, nearest first.
+/// Along the wall they are 0.25 m apart, not 5 cm.
+fn planner_wall_points(p: [f64; 2]) -> Vec<ObstaclePoint> {
+    const FILL_SPACING: f64 = 0.25;
+    let (lo, hi) = (-1.0, 15.0);
+    let on_wall = |y: f64| [0.0, f64::clamp(y, lo, hi)];
+    let mut listed: Vec<[f64; 2]> = Vec::new();
+    for q in [
+        on_wall(p[1]),
+        [0.0, lo],
+        [0.0, hi],
+        on_wall(p[1] + 0.5),
+        on_wall(p[1] + 1.0),
+    ] {
+        if listed.iter().all(|l| (l[1] - q[1]).abs() > 0.05) {
+            listed.push(q);
+        }
+    }
+    // Listed by distance, as the message is; the end points are far and drop off the list.
+    let d = |q: &[f64; 2]| (q[0] - p[0]).hypot(q[1] - p[1]);
+    let mut fill: Vec<[f64; 2]> = (0..=320).map(|i| [0.0, lo + 0.05 * i as f64]).collect();
+    fill.sort_by(|a, b| d(a).total_cmp(&d(b)));
+    for q in fill {
+        if listed.len() >= rt_core::nmpc::MAX_OBSTACLES + 2 {
+            break;
+        }
+        if listed.iter().all(|l| (l[1] - q[1]).abs() >= FILL_SPACING) {
+            listed.push(q);
+        }
+    }
+    listed.sort_by(|a, b| d(a).total_cmp(&d(b)));
+    listed.truncate(rt_core::nmpc::MAX_OBSTACLES);
+    listed
+        .into_iter()
+        .map(|position| ObstaclePoint {
+            position,
+            velocity: [0.0; 2],
+        })
+        .collect()
+}
+
+/// What a robot sliding along the wall x = 0 did, 8 s from START_GAP towards a goal 5 m along it
+/// and 1 m behind it, handed the wall's points by `points` at each tick.
+struct Slide {
+    /// Smallest gap to the wall, m.
+    closest: f64,
+    /// Where along the wall it ended, m.
+    y: f64,
+    /// Solves that did not succeed.
+    failed: usize,
+}
+
+fn slide(points: impl Fn([f64; 2]) -> Vec<ObstaclePoint>) -> Slide {
+    slide_with_range_noise(points, 0.0, 0)
+}
+
+/// [`slide`], each point seen at a range off by Gaussian noise of σ `range_sigma` along its ray
+/// from the robot (configs/sensors.toml `range_noise`), drawn anew at every tick from `seed`.
+fn slide_with_range_noise(
+    points: impl Fn([f64; 2]) -> Vec<ObstaclePoint>,
+    range_sigma: f64,
+    seed: u64,
+) -> Slide {
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, Normal};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let noise = Normal::new(0.0, range_sigma.max(f64::MIN_POSITIVE)).expect("σ ≥ 0");
     let mut nmpc = nmpc_with(Scenario::Hh, |c| c.solve_period = PERIOD);
     let min_dist = nmpc.settings().min_dist();
     let mut x = [-START_GAP, 0.0, 0.0, 0.0];
-    let mut closest = START_GAP;
-    let mut failed = 0;
-    // 8 s towards a goal 5 m along the wall and 1 m behind it. (This synthetic wall does not
-    // reproduce the small house's ratchet: under d ≥ c alone the robot also holds, at 0.28–0.32 m;
-    // docs/motion.md. What it checks is that the half-planes let the robot slide.)
+    let (mut closest, mut failed) = (START_GAP, 0);
     for _ in 0..160 {
-        let seen = nearest_wall_points([x[0], x[1]]);
+        let mut seen = points([x[0], x[1]]);
+        for o in &mut seen {
+            let ray = [o.position[0] - x[0], o.position[1] - x[1]];
+            let r = ray[0].hypot(ray[1]);
+            let e = if range_sigma > 0.0 {
+                noise.sample(&mut rng)
+            } else {
+                0.0
+            };
+            o.position = [
+                o.position[0] + ray[0] / r * e,
+                o.position[1] + ray[1] / r * e,
+            ];
+        }
         let input = NmpcInput {
             state: x,
             goal: [1.0, 5.0],
@@ -135,11 +215,41 @@ fn a_robot_inside_min_dist_sliding_along_a_wall_does_not_ratchet_into_it() {
         // The gap to the wall segment (the robot is never past its ends).
         closest = closest.min(-x[0]);
     }
-    // It did slide: the test is about motion along the wall, not a robot that stood still.
-    assert!(x[1] > 2.0, "the robot reached only y = {:.3}", x[1]);
-    assert_eq!(failed, 0, "{failed} of 160 solves failed");
+    Slide {
+        closest,
+        y: x[1],
+        failed,
+    }
+}
+
+/// Asserts the robot slid (the test is about motion along the wall, not a robot that stood
+/// still), every solve succeeded and it came no nearer than it started (5 mm).
+fn assert_slid_clear(run: &Slide) {
+    assert!(run.y > 2.0, "the robot reached only y = {:.3}", run.y);
+    assert_eq!(run.failed, 0, "{} of 160 solves failed", run.failed);
     assert!(
-        closest >= START_GAP - 0.005,
-        "the robot came {closest:.4} m near the wall (started at {START_GAP})"
+        run.closest >= START_GAP - 0.005,
+        "the robot came {:.4} m near the wall (started at {START_GAP})",
+        run.closest
     );
+}
+
+#[test]
+fn a_robot_inside_min_dist_sliding_along_a_wall_of_map_cells_keeps_its_gap() {
+    // (These 5 cm points hold the robot under d ≥ c alone too, at 0.28–0.32 m: what this checks
+    // is that the half-planes let it slide.)
+    assert_slid_clear(&slide(nearest_wall_points));
+}
+
+#[test]
+fn a_robot_inside_min_dist_sliding_along_a_wall_as_the_planner_lists_it_keeps_its_gap() {
+    assert_slid_clear(&slide(planner_wall_points));
+}
+
+#[test]
+fn a_robot_inside_min_dist_sliding_along_a_noisy_wall_keeps_its_gap_and_its_solves() {
+    // Range noise tilts each half-plane's normal anew at every tick; the QPs must stay solvable.
+    for seed in 0..4 {
+        assert_slid_clear(&slide_with_range_noise(planner_wall_points, 0.01, seed));
+    }
 }
