@@ -144,11 +144,16 @@ fn two_runs_at_once_complete_with_disjoint_shared_memory() {
         .iter()
         .map(|d| start_run(d, &["--realtime", "--duration", "3"]))
         .collect();
-    let ps: Vec<_> = dirs.iter().map(|d| wait_all_running(d)).collect();
-    let files: Vec<Vec<_>> = ps
+    // Each run's files are listed as soon as it is seen running: on a loaded machine the first
+    // run can end (and remove them) while the second is still starting.
+    let (ps, files): (Vec<_>, Vec<Vec<_>>) = dirs
         .iter()
-        .map(|p| shm_files(p["run_id"].as_str().unwrap()))
-        .collect();
+        .map(|d| {
+            let p = wait_all_running(d);
+            let files = shm_files(p["run_id"].as_str().unwrap());
+            (p, files)
+        })
+        .unzip();
     assert_ne!(ps[0]["run_id"], ps[1]["run_id"]);
     assert!(!files[0].is_empty() && !files[1].is_empty());
     assert!(files[0].iter().all(|f| !files[1].contains(f)));
