@@ -49,6 +49,10 @@ pub fn distance(p: [f64; 2], o: [f64; 2]) -> Distance {
 /// stage s further along under d ≥ c. Every solve measures "now" again, so those stages ratchet
 /// the robot in; the small house had 16 contacts in 5 of 128 trials that way. The half-plane
 /// forbids any approach along n₀ at every stage, and x₀ itself satisfies it (n₀·(p0 − o) = d₀).
+///
+/// A departure from the reference, whose only obstacle constraint is d_i ≥ min_dist at every
+/// stage (`original-implementation.md` §2.2, "Constraints"); measured both ways in
+/// docs/motion.md (the 8-trial sweeps: 16 contacts in 5 of 128 trials without, 1 in 1 with).
 pub fn obstacle_constraint(p: [f64; 2], p0: [f64; 2], o: [f64; 2], inside: bool) -> Distance {
     if inside {
         let n0 = distance(p0, o).grad;
