@@ -89,6 +89,8 @@ pub struct RoutePlanner {
     /// The obstacle list's source (boxed: it holds its scans).
     tracker: Box<ObstacleTracker>,
     pose: Option<[f64; 3]>,
+    /// The newest state's fix count: the frame `pose` is in.
+    fixes: u32,
     /// Route index of the waypoint the control node last reported heading to (the obstacle
     /// list's look-ahead follows the route from there).
     target: usize,
@@ -122,6 +124,7 @@ impl RoutePlanner {
             done: false,
             tracker: Box::new(ObstacleTracker::new(config)?),
             pose: None,
+            fixes: 0,
             target: 0,
             scan_in: InputGate::default(),
             state_in: InputGate::default(),
@@ -202,6 +205,7 @@ impl RoutePlanner {
             && let Admit::Accepted = self.state_in.admit(state, &mut self.counters)
         {
             self.pose = Some(state.robot_pose);
+            self.fixes = state.fixes;
         }
         if let Some(scan) = inputs.scan
             && let Admit::Accepted = self.scan_in.admit(scan, &mut self.counters)
@@ -226,6 +230,9 @@ impl RoutePlanner {
                 }
                 None => bytemuck::Zeroable::zeroed(),
             };
+            // Posed with the newest state as each scan came: in that state's frame. (Route mode
+            // sends no fixes, so the count stays 0 unless something else does.)
+            msg.fixes = self.fixes;
             msg.header = next_header(now, &mut self.obstacles_seq);
             self.outputs.obstacles = Some(msg);
         }

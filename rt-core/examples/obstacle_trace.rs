@@ -1,6 +1,6 @@
 //! Diagnosis: replays a control recording and prints, for each tick between FROM and TO (s from
 //! the first keyframe), the estimated pose (x, y, θ), the age of the latest `obstacles` message
-//! and all its points, and each position fix (`LocFix`) as it arrives, as tab-separated lines
+//! and the points the node holds (carried through the fixes since it came), and each position fix (`LocFix`) as it arrives, as tab-separated lines
 //! for a script to compare with the run's truth.csv and world (`tick` and `fix` lines).
 //!
 //! `cargo run --release -p rt-core --example obstacle_trace -- RUN_DIR/control.mcap FROM TO`
@@ -27,7 +27,6 @@ fn main() {
         .map(|m| m.stamp_ns)
         .unwrap();
     let mut started = false;
-    let mut last_obs: Vec<[f64; 2]> = Vec::new();
     let mut last_stamp = 0u64;
     let mut prev = node.counters();
     for item in Ticks::new(&rec.messages) {
@@ -44,10 +43,15 @@ fn main() {
         let t = (r.release_ns - t0) as f64 * 1e-9;
         let inputs = tick.inputs.as_inputs();
         if let Some(o) = inputs.obstacles {
-            last_obs = o.obstacles().iter().map(|p| p.position).collect();
             last_stamp = o.header.stamp_ns;
         }
         node.estimate(r.node_now_ns, &inputs);
+        let last_obs: Vec<[f64; 2]> = node
+            .held_obstacles()
+            .obstacles()
+            .iter()
+            .map(|p| p.position)
+            .collect();
         let out = *node.control(r.node_now_ns, &r.replay_budget());
         let c = node.counters();
         if t < from || t > to {

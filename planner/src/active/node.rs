@@ -282,8 +282,14 @@ impl ActivePlanner {
 
         if self.obstacle_schedule.due(now) {
             let latest = self.odometry.latest();
-            let pose = latest.map_or([0.0; 3], |p| p.estimate);
-            // The plan's waypoints still ahead, from the map frame into the estimate's.
+            // The tracker works in the fix-free odometry frame, where scans posed before and
+            // after a fix agree; the message goes out in the estimate's frame of the newest
+            // state, named by its fix count (E = O + offset: a fix only moves the position).
+            let pose = latest.map_or([0.0; 3], |p| p.odometry);
+            let offset = latest.map_or([0.0; 2], |p| {
+                [p.estimate[0] - p.odometry[0], p.estimate[1] - p.odometry[1]]
+            });
+            // The plan's waypoints still ahead, from the map frame into the odometry frame.
             let (ahead, to_estimate) = match (&self.plan, latest) {
                 (Some(plan), Some(l)) => (
                     plan.waypoints.get(plan.index..).unwrap_or(&[]),
@@ -293,9 +299,14 @@ impl ActivePlanner {
             };
             let path = ahead.iter().map(|w| {
                 let p = to_estimate.compose(&Pose2::new(w.position[0], w.position[1], 0.0));
-                [p.x, p.y]
+                [p.x - offset[0], p.y - offset[1]]
             });
             let mut msg = self.tracker.obstacles(now, pose, path);
+            let n = msg.count as usize;
+            for o in msg.obstacles.iter_mut().take(n) {
+                o.position = [o.position[0] + offset[0], o.position[1] + offset[1]];
+            }
+            msg.fixes = latest.map_or(0, |p| p.fixes);
             msg.header = next_header(now, &mut self.seq.obstacles);
             self.outputs.obstacles = Some(msg);
         }
@@ -366,7 +377,7 @@ impl ActivePlanner {
             self.errors.unposed += 1;
             return;
         };
-        self.tracker.offer_scan(scan, pose.estimate);
+        self.tracker.offer_scan(scan, pose.odometry);
         if let Some(mut icp) = self.scan_odometry.offer(scan, state) {
             icp.header = next_header(icp.header.stamp_ns.min(now), &mut self.seq.icp);
             self.outputs.icp = Some(icp);

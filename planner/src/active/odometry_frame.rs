@@ -35,6 +35,8 @@ pub struct FramePose {
     pub camera_angle: f64,
     /// Camera pose covariance as SLAM uses it (merged or robot, by the state's source).
     pub covariance: [f64; 9],
+    /// The state's [`State::fixes`]: which frame `estimate` is in.
+    pub fixes: u32,
 }
 
 impl FramePose {
@@ -143,6 +145,7 @@ impl OdometryFrame {
             ],
             camera_angle: state.camera_angle,
             covariance: row_major(&self.covariance),
+            fixes: state.fixes,
         };
         if self.history.len() < HISTORY {
             self.history.push(pose);
@@ -204,6 +207,7 @@ fn interpolate(a: &FramePose, b: &FramePose, stamp_ns: u64) -> FramePose {
         odometry: pose(&a.odometry, &b.odometry),
         camera_angle: lerp(a.camera_angle, b.camera_angle),
         covariance,
+        fixes: b.fixes,
     }
 }
 

@@ -120,13 +120,14 @@ pub struct Obstacles {
     pub header: Header,
     /// Obstacles in use.
     pub count: u32,
-    pub reserved: u32,
+    /// The [`State::fixes`](super::state::State) of the estimate whose frame the positions are
+    /// in: the control node moves them by the jumps of the fixes it has taken since.
+    pub fixes: u32,
     pub obstacles: [Obstacle; MAX_OBSTACLES],
 }
 
 impl Obstacles {
     fn check(&self) -> Result<(), Invalid> {
-        reserved_zero("reserved", self.reserved)?;
         let n = count("count", self.count, MAX_OBSTACLES)?;
         for o in &self.obstacles[..n] {
             in_range("obstacles.position", &o.position, -MAX_COORD, MAX_COORD)?;

@@ -61,12 +61,15 @@ pub struct State {
     pub merged_twist_cov: [f64; 9],
     /// [`SlamSource`] wire value.
     pub slam_source: u32,
-    pub reserved: u32,
+    /// Position fixes (`loc/fix`) the estimate has taken so far, wrapping: each moves the frame
+    /// the estimate is in by a jump. [`Obstacles::fixes`](super::plan::Obstacles) names the
+    /// frame its points are in this way, so that the control node can move them with the jumps
+    /// since.
+    pub fixes: u32,
 }
 
 impl State {
     fn check(&self) -> Result<(), Invalid> {
-        crate::validate::reserved_zero("reserved", self.reserved)?;
         if SlamSource::from_wire(self.slam_source).is_none() {
             return Err(Invalid::UnknownVariant {
                 field: "slam_source",

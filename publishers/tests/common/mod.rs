@@ -189,7 +189,7 @@ pub fn state(k: u64) -> State {
         ],
         merged_twist_cov: diag_cov(k + 3, 3),
         slam_source: (k % 2) as u32,
-        reserved: 0,
+        fixes: k as u32,
     }
 }
 

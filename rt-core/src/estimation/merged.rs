@@ -18,7 +18,7 @@ use model::angle::wrap;
 const YAW_YAW: usize = 8;
 
 /// The `state` message for `robot` and `camera`, with `source` telling SLAM which estimate to
-/// use. The header is left zero: the node stamps it.
+/// use. The header and `fixes` are left zero: the node sets them.
 pub fn state_message(robot: &RobotEstimate, camera: &CameraEstimate, source: SlamSource) -> State {
     let [x, y, theta] = robot.pose;
     let [vx, vy, omega] = robot.twist;
@@ -41,7 +41,7 @@ pub fn state_message(robot: &RobotEstimate, camera: &CameraEstimate, source: Sla
         merged_twist: [vx, vy, omega + camera.rate],
         merged_twist_cov,
         slam_source: source as u32,
-        reserved: 0,
+        fixes: 0,
     }
 }
 

@@ -4,6 +4,7 @@
 //! its own after construction; every executive (lockstep, multi-process, real time, replay) drives
 //! this same code.
 
+pub mod fix_frames;
 pub mod inputs;
 pub mod pod_serde;
 pub mod snapshot;
@@ -126,6 +127,7 @@ pub struct ControlNode {
     last_stamp: [Option<u64>; inputs::STREAMS],
     headings: Headings,
     obstacles: Obstacles,
+    fix_frames: fix_frames::FixFrames,
     pending_plan: Plan,
     has_pending_plan: bool,
     obstacle_buf: [ObstaclePoint; MAX_OBSTACLES],
@@ -180,6 +182,7 @@ impl ControlNode {
             last_stamp: [None; inputs::STREAMS],
             headings: bytemuck::Zeroable::zeroed(),
             obstacles: bytemuck::Zeroable::zeroed(),
+            fix_frames: fix_frames::FixFrames::default(),
             pending_plan: bytemuck::Zeroable::zeroed(),
             has_pending_plan: false,
             obstacle_buf: [ObstaclePoint {
@@ -236,8 +239,12 @@ impl ControlNode {
         }
         if let Some(o) = inputs.obstacles {
             self.counters.received += 1;
-            if o.validate().is_ok() && o.header.stamp_ns <= now_ns {
-                self.obstacles = *o;
+            let mut carried = *o;
+            if o.validate().is_ok()
+                && o.header.stamp_ns <= now_ns
+                && self.fix_frames.carry(&mut carried)
+            {
+                self.obstacles = carried;
                 self.watchdog.saw(Watched::Obstacles, o.header.stamp_ns);
             } else {
                 self.counters.rejected += 1;
@@ -312,8 +319,18 @@ impl ControlNode {
                     .fuse_icp_odometry(x.header.stamp_ns, x.twist, &x.twist_cov);
             }
             Measurement::LocFix(x) => {
+                // The jump at one instant: the filter's time, or the fix's if that is later.
+                let at = x.header.stamp_ns.max(self.robot.estimate_at(0).stamp_ns);
+                let before = self.robot.estimate_at(at).pose;
                 self.robot
                     .fuse_loc_fix(x.header.stamp_ns, x.position, &x.position_cov);
+                let after = self.robot.estimate_at(at).pose;
+                if before != after {
+                    self.fix_frames.record(before, after);
+                    // The points held are in the frame before; carry cannot fail one jump behind.
+                    let carried = self.fix_frames.carry(&mut self.obstacles);
+                    debug_assert!(carried);
+                }
             }
         }
     }
@@ -433,6 +450,12 @@ impl ControlNode {
         self.last_input.as_ref()
     }
 
+    /// The obstacle points held, in the current estimate's frame (carried through the fixes
+    /// since they came), before the NMPC's inflation and selection.
+    pub fn held_obstacles(&self) -> &Obstacles {
+        &self.obstacles
+    }
+
     #[allow(clippy::too_many_arguments)]
     fn write_outputs(
         &mut self,
@@ -468,6 +491,7 @@ impl ControlNode {
 
         let mut state = merged::state_message(robot, camera, self.slam_source);
         state.header = header;
+        state.fixes = self.fix_frames.count();
         self.outputs.state = state;
 
         let follower_state = self.follower.state();

@@ -15,6 +15,7 @@ use publishers::msg::diagnostics::Diagnostics;
 use publishers::msg::plan::{Headings, MAX_OBSTACLES, Obstacles, Plan};
 use publishers::msg::state::State;
 
+use super::fix_frames::FixFrames;
 use super::pod_serde::{PodOwned, PodRef};
 use super::{ControlCounters, ControlNode, ControlOutputs, NmpcInputCopy, inputs};
 use crate::estimation::camera_ekf::CameraEkf;
@@ -51,6 +52,7 @@ struct Saved<'a> {
     last_stamp: &'a [Option<u64>; inputs::STREAMS],
     headings: PodRef<'a, Headings>,
     obstacles: PodRef<'a, Obstacles>,
+    fix_frames: &'a FixFrames,
     pending_plan: PodRef<'a, Plan>,
     has_pending_plan: bool,
     obstacle_buf: &'a [ObstaclePoint; MAX_OBSTACLES],
@@ -80,6 +82,7 @@ struct Loaded {
     last_stamp: [Option<u64>; inputs::STREAMS],
     headings: PodOwned<Headings>,
     obstacles: PodOwned<Obstacles>,
+    fix_frames: FixFrames,
     pending_plan: PodOwned<Plan>,
     has_pending_plan: bool,
     obstacle_buf: [ObstaclePoint; MAX_OBSTACLES],
@@ -119,6 +122,7 @@ impl ControlNode {
             last_stamp,
             headings,
             obstacles,
+            fix_frames,
             pending_plan,
             has_pending_plan,
             obstacle_buf,
@@ -149,6 +153,7 @@ impl ControlNode {
             last_stamp,
             headings: PodRef(headings),
             obstacles: PodRef(obstacles),
+            fix_frames,
             pending_plan: PodRef(pending_plan),
             has_pending_plan: *has_pending_plan,
             obstacle_buf,
@@ -188,6 +193,7 @@ impl ControlNode {
         self.last_stamp = l.last_stamp;
         self.headings = l.headings.0;
         self.obstacles = l.obstacles.0;
+        self.fix_frames = l.fix_frames;
         self.pending_plan = l.pending_plan.0;
         self.has_pending_plan = l.has_pending_plan;
         self.obstacle_buf = l.obstacle_buf;

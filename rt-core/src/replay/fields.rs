@@ -118,7 +118,7 @@ impl Fields for State {
         field!(State, merged_twist: F64 * 3),
         field!(State, merged_twist_cov: F64 * 9),
         field!(State, slam_source: U32),
-        field!(State, reserved: U32),
+        field!(State, fixes: U32),
     ];
 }
 
