@@ -154,7 +154,11 @@ fn drive(safety: bool) -> Run {
                 stamp_ns: now,
                 seq: planner_seq,
             };
-            obstacles_pub.send(&obstacles(header, xy)).unwrap();
+            let mut m = obstacles(header, xy);
+            // In the world frame the fixes pull the estimate to: the frame after every fix sent
+            // so far, this tick's included (the node fuses it first).
+            m.fixes = (now / FIX_PERIOD_NS) as u32;
+            obstacles_pub.send(&m).unwrap();
         }
         if now.is_multiple_of(FIX_PERIOD_NS) {
             let fix = LocFix {

@@ -61,8 +61,8 @@ pub struct State {
     pub merged_twist_cov: [f64; 9],
     /// [`SlamSource`] wire value.
     pub slam_source: u32,
-    /// Position fixes (`loc/fix`) the estimate has taken so far, wrapping: each moves the frame
-    /// the estimate is in by a jump. [`Obstacles::fixes`](super::plan::Obstacles) names the
+    /// Position fixes (`loc/fix`) the control node has fused so far, wrapping: each moves the
+    /// frame the estimate is in by a jump (zero for one its EKF gated out). [`Obstacles::fixes`](super::plan::Obstacles) names the
     /// frame its points are in this way, so that the control node can move them with the jumps
     /// since.
     pub fixes: u32,

@@ -90,6 +90,10 @@ impl PlannerStandIn {
             self.fix.position = robot_xy;
             self.fix.position_cov = [FIX_SIGMA * FIX_SIGMA, 0.0, 0.0, FIX_SIGMA * FIX_SIGMA];
         }
+        // The posts are in the world frame, which the fixes pull the estimate to, so they are in
+        // the estimate's frame after every fix sent so far: name that one (State::fixes counts
+        // fused fixes, and the node takes a tick's fix before its obstacles).
+        self.obstacles.fixes = self.fix.header.seq as u32;
         StandInMessages {
             plan: plan_due.then_some(&self.plan),
             headings: planner_due.then_some(&self.headings),

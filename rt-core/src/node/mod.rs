@@ -325,12 +325,12 @@ impl ControlNode {
                 self.robot
                     .fuse_loc_fix(x.header.stamp_ns, x.position, &x.position_cov);
                 let after = self.robot.estimate_at(at).pose;
-                if before != after {
-                    self.fix_frames.record(before, after);
-                    // The points held are in the frame before; carry cannot fail one jump behind.
-                    let carried = self.fix_frames.carry(&mut self.obstacles);
-                    debug_assert!(carried);
-                }
+                // Every fused fix names a new frame, even one the EKF gated out (a zero jump), so
+                // that a sender counting the fixes it sent names the same frames.
+                self.fix_frames.record(before, after);
+                // The points held are in the frame before; carry cannot fail one jump behind.
+                let carried = self.fix_frames.carry(&mut self.obstacles);
+                debug_assert!(carried);
             }
         }
     }
