@@ -28,8 +28,11 @@ pub const KEYFRAME_INTERVAL_TICKS: u64 = 1000;
 pub const KEYFRAME_CAPACITY: usize = 32 * 1024;
 /// Bytes the info record can hold of its JSON.
 pub const INFO_CAPACITY: usize = 32 * 1024;
-/// Version of the keyframe and info layouts; a replay refuses others.
-pub const FORMAT_VERSION: u32 = 1;
+/// Version of the keyframe and info layouts; a replay refuses others. 2: messages name the
+/// position-fix frame they are in (`State::fixes`, `Obstacles::fixes`) and the node's state
+/// holds the fix frames; a format-1 recording's zero frame numbers would be refused after nine
+/// fixes.
+pub const FORMAT_VERSION: u32 = 2;
 
 /// The control state before tick `tick` ran: the node's and the executive's.
 #[repr(C)]
