@@ -4,50 +4,23 @@
 //! tick at time FROM (s from the first keyframe) and the inputs of the ticks up to TO as JSON.
 //!
 //! `cargo run --release -p rt-core --example nmpc_dump -- RUN_DIR/control.mcap [FROM TO OUT]`
-
-use model::config::Config;
-use publishers::recorder::Recording;
-use rt_core::executive::keyframe::KEYFRAME_TOPIC;
 use rt_core::nmpc::residuals::wrap;
-use rt_core::node::ControlNode;
-use rt_core::replay::recorded::{Item, Ticks};
-use rt_core::replay::recording_info;
+
+mod common;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let rec = Recording::open(&args[1]).expect("recording");
     let fixture = (args.len() >= 5).then(|| {
         (
-            args[2].parse::<f64>().unwrap(),
-            args[3].parse::<f64>().unwrap(),
+            args[2].parse::<f64>().expect("FROM in s"),
+            args[3].parse::<f64>().expect("TO in s"),
             args[4].clone(),
         )
     });
-    let info = recording_info(&rec.messages).expect("info");
-    let config = Config::from_resolved_toml("info", &info.config_toml).expect("config");
-    let mut node =
-        ControlNode::new(&config, info.initial_pose, info.initial_camera_angle).expect("node");
-    let t0 = rec
-        .messages
-        .iter()
-        .find(|m| m.topic == KEYFRAME_TOPIC)
-        .map(|m| m.stamp_ns)
-        .unwrap();
-    let mut started = false;
     let mut warm_json = None;
     let mut inputs = Vec::new();
-    for item in Ticks::new(&rec.messages) {
-        let Item::Tick(tick) = item.expect("tick") else {
-            continue;
-        };
-        if !started {
-            let Some(k) = &tick.keyframe else { continue };
-            node.restore_state(k.state_bytes().unwrap())
-                .expect("restore");
-            started = true;
-        }
+    common::replay_from_first_keyframe(&args[1], |node, t, tick| {
         let r = &tick.record;
-        let t = (r.release_ns - t0) as f64 * 1e-9;
         if let Some((from, _, _)) = &fixture
             && t >= *from
             && warm_json.is_none()
@@ -56,7 +29,7 @@ fn main() {
         }
         node.estimate(r.node_now_ns, &tick.inputs.as_inputs());
         let out = *node.control(r.node_now_ns, &r.replay_budget());
-        let Some(sol) = out.solve else { continue };
+        let Some(sol) = out.solve else { return };
         let inp = *node.last_nmpc_input().unwrap();
         if let Some((from, to, _)) = &fixture
             && t >= *from
@@ -99,7 +72,7 @@ fn main() {
             u1[3],
             wrap(xn[3] - inp.heading_ref),
         );
-    }
+    });
     if let Some((_, _, out)) = fixture {
         let v = serde_json::json!({ "warm": warm_json, "inputs": inputs });
         std::fs::write(&out, serde_json::to_string(&v).unwrap()).unwrap();

@@ -5,43 +5,16 @@
 //! the small house's wall contacts with it.
 //!
 //! `cargo run --release -p rt-core --example safety_trace -- RUN_DIR/control.mcap FROM TO`
-use model::config::Config;
-use publishers::recorder::Recording;
-use rt_core::executive::keyframe::KEYFRAME_TOPIC;
-use rt_core::node::ControlNode;
-use rt_core::replay::recorded::{Item, Ticks};
-use rt_core::replay::recording_info;
+mod common;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let rec = Recording::open(&args[1]).expect("recording");
-    let from: f64 = args[2].parse().unwrap();
-    let to: f64 = args[3].parse().unwrap();
-    let info = recording_info(&rec.messages).expect("info");
-    let config = Config::from_resolved_toml("info", &info.config_toml).expect("config");
-    let mut node =
-        ControlNode::new(&config, info.initial_pose, info.initial_camera_angle).expect("node");
-    let t0 = rec
-        .messages
-        .iter()
-        .find(|m| m.topic == KEYFRAME_TOPIC)
-        .map(|m| m.stamp_ns)
-        .unwrap();
-    let mut started = false;
+    let from: f64 = args[2].parse().expect("FROM in s");
+    let to: f64 = args[3].parse().expect("TO in s");
     let mut last_obs: Vec<[f64; 2]> = Vec::new();
-    let mut prev = node.counters();
-    for item in Ticks::new(&rec.messages) {
-        let Item::Tick(tick) = item.expect("tick") else {
-            continue;
-        };
-        if !started {
-            let Some(k) = &tick.keyframe else { continue };
-            node.restore_state(k.state_bytes().unwrap())
-                .expect("restore");
-            started = true;
-        }
+    let mut prev = None;
+    common::replay_from_first_keyframe(&args[1], |node, t, tick| {
         let r = &tick.record;
-        let t = (r.release_ns - t0) as f64 * 1e-9;
         let inputs = tick.inputs.as_inputs();
         if let Some(o) = inputs.obstacles {
             last_obs = o.obstacles().iter().map(|p| p.position).collect();
@@ -49,9 +22,10 @@ fn main() {
         node.estimate(r.node_now_ns, &inputs);
         let out = *node.control(r.node_now_ns, &r.replay_budget());
         let c = node.counters();
+        let p = *prev.get_or_insert(c);
+        prev = Some(c);
         if t < from || t > to {
-            prev = c;
-            continue;
+            return;
         }
         let (u0, status) = match out.solve {
             Some(s) => (s.u0, format!("{:?}", s.status)),
@@ -75,10 +49,9 @@ fn main() {
                 .take(3)
                 .map(|(d, p)| format!("{d:.3}@({:.2},{:.2})", p[0], p[1]))
                 .collect::<Vec<_>>(),
-            c.safety_stopped - prev.safety_stopped,
-            c.safety_scaled - prev.safety_scaled,
+            c.safety_stopped - p.safety_stopped,
+            c.safety_scaled - p.safety_scaled,
             out.command.wheel_rates
         );
-        prev = c;
-    }
+    });
 }
