@@ -36,38 +36,62 @@ fn wall() -> Vec<ObstaclePoint> {
 }
 
 /// Runs the closed loop towards a goal behind the wall, handing the NMPC the wall points that
-/// `keep` lets through at each tick; returns the smallest gap to the wall and whether every
-/// solve succeeded.
+/// `keep` lets through at each tick (by their distance to the robot); returns the smallest gap to
+/// the wall and whether every solve succeeded.
 fn run(keep: impl Fn(f64) -> bool) -> (f64, bool) {
+    let all = wall();
+    let run = closed_loop(
+        |p| {
+            all.iter()
+                .filter(|o| keep((o.position[0] - p[0]).hypot(o.position[1] - p[1])))
+                .copied()
+                .collect()
+        },
+        [1.0, 0.3],
+        TICKS,
+    );
+    (run.closest, run.failed == 0)
+}
+
+/// The closed loop from [`START_GAP`] off the wall x = 0 towards `goal`, `ticks` solves, the
+/// NMPC handed `points(robot position)` at each: the smallest gap to the wall, where the robot
+/// ended (y) and how many solves did not succeed.
+fn closed_loop(
+    mut points: impl FnMut([f64; 2]) -> Vec<ObstaclePoint>,
+    goal: [f64; 2],
+    ticks: usize,
+) -> Slide {
     let mut nmpc = nmpc_with(Scenario::Hh, |c| c.solve_period = PERIOD);
     let min_dist = nmpc.settings().min_dist();
     assert!(START_GAP < min_dist);
-    let all = wall();
     let mut x = [-START_GAP, 0.0, 0.0, 0.0];
-    let (mut closest, mut all_solved) = (START_GAP, true);
-    for _ in 0..TICKS {
-        let seen: Vec<ObstaclePoint> = all
-            .iter()
-            .filter(|o| keep((o.position[0] - x[0]).hypot(o.position[1] - x[1])))
-            .copied()
-            .collect();
+    let (mut closest, mut failed) = (START_GAP, 0);
+    for _ in 0..ticks {
+        let seen = points([x[0], x[1]]);
         let input = NmpcInput {
             state: x,
-            goal: [1.0, 0.3],
+            goal,
             heading_ref: 0.0,
             obstacles: &seen,
             min_dist,
             q_obs: nmpc.settings().q_obs(),
         };
         let s = nmpc.solve(&input, &SolveBudget::default());
-        all_solved &= matches!(
+        if !matches!(
             s.status,
             SolveStatus::Converged | SolveStatus::SqpIterationCap
-        );
+        ) {
+            failed += 1;
+        }
         x = plant(x, s.u0, PERIOD, 10);
+        // The gap to the wall (the robot is never past its ends).
         closest = closest.min(-x[0]);
     }
-    (closest, all_solved)
+    Slide {
+        closest,
+        y: x[1],
+        failed,
+    }
 }
 
 #[test]
@@ -151,8 +175,8 @@ fn planner_wall_points(p: [f64; 2]) -> Vec<ObstaclePoint> {
         .collect()
 }
 
-/// What a robot sliding along the wall x = 0 did, 8 s from START_GAP towards a goal 5 m along it
-/// and 1 m behind it, handed the wall's points by `points` at each tick.
+/// What the robot did in a [`closed_loop`] off the wall x = 0 (sliding along it: 8 s towards a
+/// goal 5 m along it and 1 m behind it).
 struct Slide {
     /// Smallest gap to the wall, m.
     closest: f64,
@@ -177,14 +201,10 @@ fn slide_with_range_noise(
     use rand_distr::{Distribution, Normal};
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let noise = Normal::new(0.0, range_sigma.max(f64::MIN_POSITIVE)).expect("σ ≥ 0");
-    let mut nmpc = nmpc_with(Scenario::Hh, |c| c.solve_period = PERIOD);
-    let min_dist = nmpc.settings().min_dist();
-    let mut x = [-START_GAP, 0.0, 0.0, 0.0];
-    let (mut closest, mut failed) = (START_GAP, 0);
-    for _ in 0..160 {
-        let mut seen = points([x[0], x[1]]);
+    let seen = |p: [f64; 2]| {
+        let mut seen = points(p);
         for o in &mut seen {
-            let ray = [o.position[0] - x[0], o.position[1] - x[1]];
+            let ray = [o.position[0] - p[0], o.position[1] - p[1]];
             let r = ray[0].hypot(ray[1]);
             let e = if range_sigma > 0.0 {
                 noise.sample(&mut rng)
@@ -196,30 +216,9 @@ fn slide_with_range_noise(
                 o.position[1] + ray[1] / r * e,
             ];
         }
-        let input = NmpcInput {
-            state: x,
-            goal: [1.0, 5.0],
-            heading_ref: 0.0,
-            obstacles: &seen,
-            min_dist,
-            q_obs: nmpc.settings().q_obs(),
-        };
-        let s = nmpc.solve(&input, &SolveBudget::default());
-        if !matches!(
-            s.status,
-            SolveStatus::Converged | SolveStatus::SqpIterationCap
-        ) {
-            failed += 1;
-        }
-        x = plant(x, s.u0, PERIOD, 10);
-        // The gap to the wall segment (the robot is never past its ends).
-        closest = closest.min(-x[0]);
-    }
-    Slide {
-        closest,
-        y: x[1],
-        failed,
-    }
+        seen
+    };
+    closed_loop(seen, [1.0, 5.0], 160)
 }
 
 /// Asserts the robot slid (the test is about motion along the wall, not a robot that stood
