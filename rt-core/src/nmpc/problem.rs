@@ -51,6 +51,15 @@ pub struct Targets<'a> {
     pub q_obs: f64,
 }
 
+impl Targets<'_> {
+    /// Whether obstacle `o`'s row at stage `k` is the half-plane of [`obstacle_constraint`]
+    /// (the robot is inside that point's min_dist, and `k` is one of the half-plane stages)
+    /// rather than the distance. The QP's rows and the merit that judges its step agree on it.
+    pub fn half_plane_at(&self, k: usize, o: usize) -> bool {
+        k <= self.half_plane_stages && self.min_dists[o] < self.min_dist
+    }
+}
+
 /// P (upper-triangle values), q, A (values) and b of one QP, in the layout's patterns.
 #[derive(Clone, Debug, PartialEq)]
 pub struct QpData {
@@ -169,8 +178,7 @@ impl QpData {
                 let dist = distance([xk[0], xk[1]], at);
                 // c(p̄) + ∇c·Δp ≥ min_dist (this obstacle's), c the distance or the half-plane.
                 let min_dist = targets.min_dists[o];
-                let inside = k <= targets.half_plane_stages && min_dist < targets.min_dist;
-                let c = obstacle_constraint([xk[0], xk[1]], x0, at, inside);
+                let c = obstacle_constraint([xk[0], xk[1]], x0, at, targets.half_plane_at(k, o));
                 layout.write_obstacle_row(&mut self.a, k, o, c.grad);
                 self.b[row] = c.d - min_dist;
                 if k < n && targets.q_obs > 0.0 {
@@ -230,19 +238,19 @@ pub fn merit(settings: &NmpcSettings, plan: &Plan, targets: &Targets, penalty: f
             cost += w.yaw_robot * e * e;
         }
         let t = k as f64 * dt;
-        for (ob, &min_dist) in targets
+        for (o, (ob, &min_dist)) in targets
             .obstacles
             .iter()
             .zip(targets.min_dists)
             .take(MAX_OBSTACLES)
+            .enumerate()
         {
             let at = [
                 ob.position[0] + ob.velocity[0] * t,
                 ob.position[1] + ob.velocity[1] * t,
             ];
             let dist = distance([xk[0], xk[1]], at);
-            let inside = k <= targets.half_plane_stages && min_dist < targets.min_dist;
-            let c = obstacle_constraint([xk[0], xk[1]], x0, at, inside);
+            let c = obstacle_constraint([xk[0], xk[1]], x0, at, targets.half_plane_at(k, o));
             broken += (min_dist - c.d).max(0.0);
             if k < n && targets.q_obs > 0.0 {
                 let (r, _) = obstacle_residual(&dist, scale, min_dist);
