@@ -32,7 +32,7 @@ pub fn write_truth_files(dir: &Path, truth: &[GroundTruth]) -> Result<(), String
     let write = |name: &str, body: &dyn Fn(&mut dyn Write) -> std::io::Result<()>| {
         let path = dir.join(name);
         let run = || -> std::io::Result<()> {
-            let mut w = std::io::BufWriter::new(std::fs::File::create(&path)?);
+            let mut w = std::io::BufWriter::new(model::regular_file::create_regular(&path)?);
             body(&mut w)?;
             w.flush()
         };

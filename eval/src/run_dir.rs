@@ -172,11 +172,11 @@ pub fn write_evaluation(dir: &Path, evaluation: &RunEvaluation) -> Result<(), Ru
         .metrics
         .to_json()
         .map_err(|e| err("metrics.json", e.to_string()))?;
-    std::fs::write(dir.join("metrics.json"), json + "\n")
+    model::regular_file::write_regular(dir.join("metrics.json"), json + "\n")
         .map_err(|e| err("metrics.json", e.to_string()))?;
     let path = dir.join("series.csv");
     let write = || -> std::io::Result<()> {
-        let mut w = BufWriter::new(File::create(&path)?);
+        let mut w = BufWriter::new(model::regular_file::create_regular(&path)?);
         write_series_csv(&evaluation.series, &mut w)?;
         w.flush()
     };

@@ -123,7 +123,7 @@ pub fn to_tum_string(poses: &[TumPose]) -> String {
 
 /// Writes `poses` as a TUM file.
 pub fn write_tum(path: &Path, poses: &[TumPose]) -> Result<(), TumError> {
-    fs::write(path, to_tum_string(poses)).map_err(|source| TumError::Io {
+    model::regular_file::write_regular(path, to_tum_string(poses)).map_err(|source| TumError::Io {
         path: path.display().to_string(),
         source,
     })

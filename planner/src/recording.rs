@@ -168,10 +168,11 @@ impl PlannerRecording {
         topics: PlannerTopics,
         flush_each_step: bool,
     ) -> Result<Self, RecordingError> {
-        let file = File::create(path).map_err(|source| RecordingError::Create {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let file =
+            model::regular_file::create_regular(path).map_err(|source| RecordingError::Create {
+                path: path.to_path_buf(),
+                source,
+            })?;
         let mut writer = RecordingWriter::with_options(
             BufWriter::new(file),
             RecordingOptions {

@@ -15,6 +15,7 @@ pub mod process;
 pub mod recorder;
 // The one text of `model::regular_file`, compiled here too (DESIGN §1: no dependency between them).
 #[path = "../../model/src/regular_file.rs"]
+#[allow(dead_code)] // `publishers` needs only what opens and creates its recordings.
 mod regular_file;
 pub mod topic;
 pub mod transport;

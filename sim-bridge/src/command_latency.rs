@@ -85,7 +85,7 @@ impl CommandLatencyLog {
 
     /// Writes the CSV to `path`.
     pub fn write_file(&self, path: &Path) -> io::Result<()> {
-        let mut w = io::BufWriter::new(std::fs::File::create(path)?);
+        let mut w = io::BufWriter::new(model::regular_file::create_regular(path)?);
         self.write_csv(&mut w)?;
         w.flush()
     }

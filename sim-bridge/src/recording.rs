@@ -157,10 +157,11 @@ impl SimRecorder {
     /// Creates the recording at `path` with `topics`. `lossless`: a full ring makes the pushing
     /// thread wait rather than drop (lockstep, where nobody has a deadline).
     pub fn create(path: &Path, topics: SimTopics, lossless: bool) -> Result<Self, RecordingError> {
-        let file = std::fs::File::create(path).map_err(|source| RecordingError::Create {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let file =
+            model::regular_file::create_regular(path).map_err(|source| RecordingError::Create {
+                path: path.to_path_buf(),
+                source,
+            })?;
         let mut writer = RecordingWriter::with_options(
             std::io::BufWriter::new(file),
             RecordingOptions {

@@ -146,7 +146,7 @@ fn prepare(args: &Args) -> Result<BenchOptions, String> {
             sibling(name)?;
         }
         std::fs::create_dir_all(&out)
-            .and_then(|()| std::fs::write(&route, ROUTE))
+            .and_then(|()| model::regular_file::write_regular(&route, ROUTE))
             .map_err(|e| format!("cannot write {}: {e}", route.display()))?;
     }
     let mut options = BenchOptions::all(profile, out, peer, swivel, route);

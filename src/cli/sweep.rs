@@ -343,10 +343,10 @@ fn run_trial(exe: &Path, job: &Job, args: &Args) -> Result<(), String> {
     std::fs::create_dir_all(&job.dir)
         .map_err(|e| format!("cannot create {}: {e}", job.dir.display()))?;
     let spec = job.spec.to_json().map_err(|e| e.to_string())?;
-    std::fs::write(job.dir.join(TRIAL_FILE), spec + "\n")
+    model::regular_file::write_regular(job.dir.join(TRIAL_FILE), spec + "\n")
         .map_err(|e| format!("cannot write {}: {e}", job.dir.join(TRIAL_FILE).display()))?;
     let log_path = job.dir.join("explore.log");
-    let log = std::fs::File::create(&log_path)
+    let log = model::regular_file::create_regular(&log_path)
         .map_err(|e| format!("cannot create {}: {e}", log_path.display()))?;
     let log_err = log
         .try_clone()

@@ -484,7 +484,7 @@ fn write_file(tmp: &Path, out: &Path, channels: &[Channel]) -> Result<u64, Expor
         path: out.to_path_buf(),
         source,
     };
-    let file = std::fs::File::create(tmp).map_err(io)?;
+    let file = model::regular_file::create_regular(tmp).map_err(io)?;
     let options = WriteOptions::new()
         .compression(None)
         .library(LIBRARY)

@@ -56,7 +56,9 @@ impl RunLog {
     pub fn create(dir: &Path, started: Instant) -> std::io::Result<Self> {
         Ok(Self {
             dir: dir.to_path_buf(),
-            events: Arc::new(Mutex::new(File::create(dir.join("events.log"))?)),
+            events: Arc::new(Mutex::new(model::regular_file::create_regular(
+                dir.join("events.log"),
+            )?)),
             started,
         })
     }
@@ -101,7 +103,7 @@ impl RunLog {
     pub fn write_processes(&self, file: &ProcessesFile<'_>) -> std::io::Result<()> {
         let tmp = self.dir.join(".processes.json.tmp");
         let text = serde_json::to_string_pretty(file).map_err(std::io::Error::other)?;
-        std::fs::write(&tmp, text + "\n")?;
+        model::regular_file::write_regular(&tmp, text + "\n")?;
         std::fs::rename(&tmp, self.dir.join("processes.json"))
     }
 }

@@ -56,7 +56,7 @@ pub enum PlotError {
 
 /// Writes `bytes` to `path`, naming the path in the error.
 fn write_file(path: &Path, bytes: &[u8]) -> Result<(), PlotError> {
-    std::fs::write(path, bytes).map_err(|source| PlotError::Io {
+    model::regular_file::write_regular(path, bytes).map_err(|source| PlotError::Io {
         path: path.to_path_buf(),
         source,
     })

@@ -125,7 +125,7 @@ fn write(
     written: &mut Vec<PathBuf>,
 ) -> Result<(), ReportError> {
     let path = out.join(name);
-    std::fs::write(&path, text).map_err(|e| ReportError::file(&path, e))?;
+    model::regular_file::write_regular(&path, text).map_err(|e| ReportError::file(&path, e))?;
     written.push(path);
     Ok(())
 }

@@ -109,7 +109,7 @@ fn write_file(
         path: path.clone(),
         source,
     };
-    let mut w = BufWriter::new(File::create(&path).map_err(io)?);
+    let mut w = BufWriter::new(model::regular_file::create_regular(&path).map_err(io)?);
     body(&mut w).map_err(io)?;
     w.flush().map_err(io)
 }

@@ -1,7 +1,6 @@
 //! Writing the mapped grid as a map_server map (`map.pgm` + `map.yaml`) through `model::map_io`,
 //! so the run directory's map opens in the same tools as the shipped worlds.
 
-use std::fs;
 use std::path::Path;
 
 use model::grid::OccupancyGrid;
@@ -14,7 +13,7 @@ use super::error::MappingError;
 pub fn write_map(grid: &OccupancyGrid, dir: &Path, comment: &str) -> Result<(), MappingError> {
     let write = |name: &str, bytes: &[u8]| {
         let path = dir.join(name);
-        fs::write(&path, bytes).map_err(|source| MappingError::Write {
+        model::regular_file::write_regular(&path, bytes).map_err(|source| MappingError::Write {
             path: path.display().to_string(),
             source,
         })

@@ -59,10 +59,11 @@ impl RecordingWriter<BufWriter<File>> {
     /// Creates (or truncates) the file at `path` and writes the MCAP header.
     pub fn create(path: impl AsRef<Path>) -> Result<Self, RecordingError> {
         let path = path.as_ref();
-        let file = File::create(path).map_err(|source| RecordingError::Create {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let file =
+            crate::regular_file::create_regular(path).map_err(|source| RecordingError::Create {
+                path: path.to_path_buf(),
+                source,
+            })?;
         Self::new(BufWriter::new(file))
     }
 }

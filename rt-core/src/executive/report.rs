@@ -3,7 +3,6 @@
 //! privileges and the best-effort flag; the loop thread's allocations after warm-up) and one `.hgrm` percentile file per histogram.
 
 use std::collections::BTreeMap;
-use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
@@ -207,14 +206,14 @@ pub fn write_reports(
 ) -> io::Result<Vec<PathBuf>> {
     let mut written = Vec::new();
     let json = dir.join(LATENCY_JSON);
-    let mut w = BufWriter::new(File::create(&json)?);
+    let mut w = BufWriter::new(model::regular_file::create_regular(&json)?);
     serde_json::to_writer_pretty(&mut w, report)?;
     writeln!(w)?;
     w.flush()?;
     written.push(json);
     for (name, h) in book.metrics() {
         let path = dir.join(hgrm_file_name(name));
-        let mut w = BufWriter::new(File::create(&path)?);
+        let mut w = BufWriter::new(model::regular_file::create_regular(&path)?);
         hgrm::write_percentiles(h, NS_PER_US, &mut w)?;
         w.flush()?;
         written.push(path);

@@ -428,7 +428,7 @@ fn finish(
     }
     if let Some(path) = &options.tum {
         let write = || -> std::io::Result<()> {
-            let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
+            let mut out = std::io::BufWriter::new(model::regular_file::create_regular(path)?);
             write_tum(&mut out, trajectory, TumFrame::Camera)?;
             std::io::Write::flush(&mut out)
         };
