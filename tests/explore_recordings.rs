@@ -7,7 +7,7 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
-use common::{assert_owner_only_tree, run_dir, swivel};
+use common::{assert_only_run_files, assert_owner_only_tree, run_dir, swivel};
 use publishers::recorder::{RecordedMessage, Recording};
 
 fn explore(label: &str, extra: &[&str]) -> (PathBuf, Output) {
@@ -66,6 +66,7 @@ fn equal_seeds_record_identical_bytes_and_the_switch_leaves_topics_out() {
     assert!(out_a.status.success() && out_b.status.success());
     // `explore` writes owner-only files and directories, as `run` does.
     assert_owner_only_tree(&a);
+    assert_only_run_files(&a);
     for file in ["sim.mcap", "planner.mcap"] {
         let (x, y) = (
             std::fs::read(a.join(file)).unwrap(),

@@ -1,7 +1,8 @@
 //! `swivel replay` on real runs: a real-time three-process recording replays bit-identical; a
 //! replay from a keyframe agrees with the full one; a tampered payload is a divergence naming its
 //! tick, topic and field (exit 1); a flipped byte is a corrupt chunk (exit 1); a truncated file
-//! replays up to its last complete tick and says so (exit 0); bad input is exit 2 with one line.
+//! replays up to its last complete tick and says so (exit 0); bad input is exit 2 with one line,
+//! and so is a run directory holding another run's recordings.
 
 mod common;
 
@@ -149,6 +150,57 @@ fn a_recording_from_other_sources_replays_with_a_warning() {
     // And the binary names its sources.
     let v = Command::new(swivel()).arg("--version").output().unwrap();
     assert!(String::from_utf8_lossy(&v.stdout).contains(SOURCE_HASH));
+}
+
+/// `explored()`'s control recording with its info's run id and incarnation set.
+fn recorded_as(dir: &Path, name: &str, run_id: Option<&str>, incarnation: u32) {
+    use rt_core::executive::keyframe::{INFO_TOPIC, InfoRecord};
+    let bytes = std::fs::read(explored().join("control.mcap")).unwrap();
+    let mut messages = read_recording(&bytes).messages;
+    let m = messages.iter_mut().find(|m| m.topic == INFO_TOPIC).unwrap();
+    let record: InfoRecord = bytemuck::pod_read_unaligned(&m.payload);
+    let mut info = record.decode().unwrap();
+    assert!(info.run_id.starts_with("explore"), "{}", info.run_id);
+    if let Some(id) = run_id {
+        info.run_id = id.to_owned();
+    }
+    info.incarnation = incarnation;
+    m.payload = bytemuck::bytes_of(&*InfoRecord::encode(&info).unwrap()).to_vec();
+    std::fs::write(dir.join(name), write_messages(&messages).unwrap()).unwrap();
+}
+
+#[test]
+fn a_run_directory_holding_another_runs_incarnation_is_refused() {
+    let base = explored().parent().unwrap();
+    // The same run's second incarnation (a copy, relabelled): replayed after the first.
+    let same = base.join("same-run");
+    std::fs::create_dir_all(&same).unwrap();
+    recorded_as(&same, "control.mcap", None, 0);
+    recorded_as(&same, "control.1.mcap", None, 1);
+    let out = replay(&["--json"], &same);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert_eq!(json(&out)["files"].as_array().unwrap().len(), 2);
+    // A run written over an old one: the old run's control.1.mcap is not stitched to it.
+    let mixed = base.join("mixed-runs");
+    std::fs::create_dir_all(&mixed).unwrap();
+    recorded_as(&mixed, "control.mcap", None, 0);
+    recorded_as(&mixed, "control.1.mcap", Some("run-old"), 1);
+    let out = replay(&[], &mixed);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    let err = stderr(&out);
+    let last = err.trim_end().lines().last().unwrap_or_default();
+    assert!(
+        last.contains("control.1.mcap: recorded by run run-old") && last.contains("mixes runs"),
+        "{err}"
+    );
+    // A file in the place of another incarnation's.
+    let shifted = base.join("shifted");
+    std::fs::create_dir_all(&shifted).unwrap();
+    recorded_as(&shifted, "control.mcap", None, 0);
+    recorded_as(&shifted, "control.1.mcap", None, 2);
+    let out = replay(&[], &shifted);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("incarnation 2 of its run, not 1"));
 }
 
 #[test]

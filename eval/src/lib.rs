@@ -14,6 +14,7 @@ pub mod explored;
 pub mod frame;
 pub mod loops;
 pub mod metrics;
+pub mod out_dir;
 pub mod plot;
 pub mod report;
 pub mod rotation;

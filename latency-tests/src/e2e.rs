@@ -145,6 +145,8 @@ pub fn run(options: &E2eOptions, hgrm: &mut HgrmSet) -> Result<E2eSection, Strin
         .args(["--duration", &options.duration_s.to_string()])
         .arg("--out")
         .arg(dir)
+        // The bench's own run directory, written over at every bench.
+        .arg("--force")
         .stdin(Stdio::null())
         .stderr(stderr)
         .output()

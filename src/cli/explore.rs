@@ -39,9 +39,12 @@ use crate::lockstep::{LockstepRun, PlannerMode};
 pub struct Args {
     #[command(flatten)]
     scene: SceneArgs,
-    /// Run directory; default runs/<run-id>
+    /// Run directory; default runs/<run-id>. One that already holds a run's files is refused
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
+    /// Clear the run's files out of an existing --out first (other files stay)
+    #[arg(long, requires = "out")]
+    force: bool,
     /// Print the summary as one JSON object on stdout
     #[arg(long)]
     json: bool,
@@ -122,6 +125,12 @@ pub fn run(args: &Args) -> ExitCode {
         }
     };
     let record = (!args.no_record).then_some(&topics);
+    if let Some(out) = &args.out
+        && let Err(message) = super::out_dir::ready(out, args.force)
+    {
+        say(&format!("swivel explore: {message}"));
+        return ExitCode::from(EXIT_BAD_INPUT);
+    }
     match explore(&scene, &args.scene.world, args.out.as_deref(), record) {
         Ok(summary) => {
             say(&closing_line(&summary));
@@ -172,7 +181,7 @@ fn explore(
     );
     std::fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     let write = |name: &str, text: &str| {
-        std::fs::write(dir.join(name), text)
+        model::regular_file::write_regular(dir.join(name), text)
             .map_err(|e| format!("cannot write {}: {e}", dir.join(name).display()))
     };
     write("config.toml", &scene.config.to_toml_string())?;
@@ -187,7 +196,14 @@ fn explore(
     let recording = dir.join("control.mcap");
     let (recorder, handle) = if record.is_some() {
         let start = [scene.start.x, scene.start.y, scene.start.yaw];
-        let info = RecordingInfo::new(&scene.config, RecordedClock::Simulated, start, 0.0, 0);
+        let info = RecordingInfo::new(
+            &scene.config,
+            RecordedClock::Simulated,
+            start,
+            0.0,
+            0,
+            run.as_str(),
+        );
         let (recorder, handle) = TickRecorder::start(&recording, DEFAULT_RING_BYTES, &info)
             .map_err(|e| format!("{}: {e}", recording.display()))?;
         (Some(recorder), Some(handle))

@@ -4,6 +4,7 @@ mod bench;
 mod check;
 mod explore;
 mod export;
+mod out_dir;
 mod record_topics;
 mod replay;
 mod report;

@@ -5,7 +5,8 @@
 //! Exit 0: every replayed tick was bit-identical (a recording cut short by a crash replays up to
 //! its last complete tick and says so). Exit 1: a divergence, a corrupt recording (a checksum
 //! mismatch; the ticks before it are still checked), or a tick the recorder did not record
-//! completely. Exit 2: no such directory, no control recording in it, or not a replayable one.
+//! completely. Exit 2: no such directory, no control recording in it, not a replayable one, or a
+//! directory whose recordings are of more than one run (a run written over an old one).
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -15,7 +16,8 @@ use std::time::Instant;
 use publishers::recorder::{Recording, RecordingEnd, incarnation_file};
 use rt_core::executive::keyframe::BuildId;
 use rt_core::replay::{
-    Divergence, ReplayError, ReplayOptions, ReplayOutcome, first_keyframe_ns, replay,
+    Divergence, ReplayError, ReplayOptions, ReplayOutcome, first_keyframe_ns, recording_info,
+    replay,
 };
 use serde::Serialize;
 
@@ -125,6 +127,22 @@ fn recordings(run: &Path) -> Result<Vec<(u32, PathBuf)>, Failure> {
     Ok(found)
 }
 
+/// Refuses a recording of a run other than the first file's: a run directory written over by a
+/// new run holds the old run's later incarnations too, and they must not be stitched to it.
+fn same_run(first: &mut Option<(String, String)>, name: &str, run_id: &str) -> Result<(), Failure> {
+    match first {
+        None => {
+            *first = Some((name.to_owned(), run_id.to_owned()));
+            Ok(())
+        }
+        Some((first_name, first_id)) if first_id != run_id => Err(Failure::BadInput(format!(
+            "{name}: recorded by run {run_id}, {first_name} by run {first_id}: the directory \
+             mixes runs"
+        ))),
+        Some(_) => Ok(()),
+    }
+}
+
 fn end_fields(end: &RecordingEnd) -> (&'static str, Option<u64>, Option<String>) {
     match end {
         RecordingEnd::Complete => ("complete", None, None),
@@ -147,9 +165,18 @@ fn replay_run(args: &Args) -> Result<ExitCode, Failure> {
     // Times are reported from the run's first tick: the first file's first keyframe.
     let mut t0_ns: Option<u64> = None;
     let mut failed = false;
+    let mut first_run: Option<(String, String)> = None;
     for (incarnation, path) in &files {
         let name = path.display().to_string();
         let recording = Recording::open(path).map_err(|e| Failure::BadInput(e.to_string()))?;
+        let info = recording_info(&recording.messages).map_err(|e| classify(&name, e))?;
+        same_run(&mut first_run, &name, &info.run_id)?;
+        if args.run.is_dir() && info.incarnation != *incarnation {
+            return Err(Failure::BadInput(format!(
+                "{name}: recorded by incarnation {} of its run, not {incarnation}",
+                info.incarnation
+            )));
+        }
         if t0_ns.is_none() {
             t0_ns = first_keyframe_ns(&recording.messages);
         }

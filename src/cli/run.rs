@@ -36,9 +36,12 @@ use crate::supervisor::{ChildSpec, supervise};
 pub struct Args {
     #[command(flatten)]
     scene: SceneArgs,
-    /// Run directory; default runs/<run-id>
+    /// Run directory; default runs/<run-id>. One that already holds a run's files is refused
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
+    /// Clear the run's files out of an existing --out first (other files stay)
+    #[arg(long, requires = "out")]
+    force: bool,
     /// Print the outcome as one JSON object on stdout
     #[arg(long)]
     json: bool,
@@ -268,9 +271,13 @@ fn prepare(args: &Args) -> Result<Prepared, String> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("runs").join(run.as_str()));
-    create_private_dir(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    if args.out.is_some() {
+        super::out_dir::ready(&dir, args.force)?;
+    } else {
+        create_private_dir(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    }
     let write = |name: &str, text: &str| {
-        std::fs::write(dir.join(name), text)
+        model::regular_file::write_regular(dir.join(name), text)
             .map_err(|e| format!("cannot write {}: {e}", dir.join(name).display()))
     };
     write("config.toml", &scene.config.to_toml_string())?;
@@ -398,7 +405,7 @@ fn prepare(args: &Args) -> Result<Prepared, String> {
 const WAIT_FOR_CONTROL_S: u32 = 30;
 
 /// The run directory, owner-only (0700): the run's files are nobody else's business.
-fn create_private_dir(dir: &Path) -> std::io::Result<()> {
+pub(super) fn create_private_dir(dir: &Path) -> std::io::Result<()> {
     use std::os::unix::fs::DirBuilderExt;
     std::fs::DirBuilder::new()
         .recursive(true)

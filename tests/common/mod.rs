@@ -158,3 +158,20 @@ pub fn assert_owner_only_tree(root: &Path) {
     }
     assert!(seen > 1, "{} is empty", root.display());
 }
+
+/// Asserts that every entry a run left in `dir` is one `--force` would clear
+/// (`eval::out_dir::is_run_file`), so that a run written over it leaves nothing of the old one.
+pub fn assert_only_run_files(dir: &Path) {
+    let names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    assert!(names.len() > 3, "{}: only {names:?}", dir.display());
+    for name in &names {
+        assert!(
+            eval::out_dir::is_run_file(name),
+            "{}: {name} is not in eval::out_dir's names of a run's files",
+            dir.display()
+        );
+    }
+}

@@ -192,7 +192,14 @@ fn run(args: Args) -> Result<String, Failure> {
         } else {
             RecordedClock::Wall
         };
-        let info = RecordingInfo::new(&config, clock, pose, camera_angle, args.incarnation);
+        let info = RecordingInfo::new(
+            &config,
+            clock,
+            pose,
+            camera_angle,
+            args.incarnation,
+            run.as_str(),
+        );
         let (r, h) = TickRecorder::start(&recording, DEFAULT_RING_BYTES, &info).map_err(runtime)?;
         (Some(r), Some(h))
     } else {
@@ -291,7 +298,7 @@ fn run_lockstep(
         format!("control.{}.json", args.incarnation)
     };
     let path = out.join(name);
-    std::fs::write(&path, format!("{report:#}\n"))
+    model::regular_file::write_regular(&path, format!("{report:#}\n"))
         .map_err(|e| runtime(format!("cannot write {}: {e}", path.display())))?;
     Ok(format!(
         "rt-core {}: lockstep, {} ticks, output hash {} -> {}",
@@ -316,7 +323,7 @@ fn write_control_counters(
     };
     let path = out.join(name);
     let text = serde_json::to_string_pretty(totals).map_err(runtime)?;
-    std::fs::write(&path, text + "\n")
+    model::regular_file::write_regular(&path, text + "\n")
         .map_err(|e| runtime(format!("cannot write {}: {e}", path.display())))
 }
 

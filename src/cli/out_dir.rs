@@ -1,0 +1,21 @@
+//! The `--out` of `explore` and `run`: created owner-only, and refused if it already holds a
+//! run's files unless `--force` clears them ([`eval::out_dir`]; issue 18 item 6).
+
+use std::path::Path;
+
+use super::say;
+
+/// Creates `dir` if need be and makes it ready for a new run; an error is the one line to print
+/// (bad input: exit 2).
+pub fn ready(dir: &Path, force: bool) -> Result<(), String> {
+    super::run::create_private_dir(dir)
+        .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    let cleared = eval::out_dir::prepare_out_dir(dir, force).map_err(|e| e.to_string())?;
+    if cleared > 0 {
+        say(&format!(
+            "swivel: --force: removed {cleared} files of an earlier run from {}",
+            dir.display()
+        ));
+    }
+    Ok(())
+}
