@@ -142,15 +142,22 @@ fn two_runs_at_once_complete_with_disjoint_shared_memory() {
     let dirs = [run_dir("twin-a"), run_dir("twin-b")];
     let mut runs: Vec<_> = dirs
         .iter()
-        .map(|d| start_run(d, &["--realtime", "--duration", "3"]))
+        .map(|d| start_run(d, &["--realtime", "--duration", "6"]))
         .collect();
-    // Each run's files are listed as soon as it is seen running: on a loaded machine the first
-    // run can end (and remove them) while the second is still starting.
+    // Each run's files are listed as soon as it is seen running and its children have made
+    // them (a child is "running" once spawned, before its iceoryx2 node exists): on a loaded
+    // machine the first run could end, and remove them, while the second is still starting.
     let (ps, files): (Vec<_>, Vec<Vec<_>>) = dirs
         .iter()
         .map(|d| {
             let p = wait_all_running(d);
-            let files = shm_files(p["run_id"].as_str().unwrap());
+            let id = p["run_id"].as_str().unwrap().to_owned();
+            let start = std::time::Instant::now();
+            let mut files = shm_files(&id);
+            while files.is_empty() && start.elapsed() < std::time::Duration::from_secs(5) {
+                std::thread::sleep(std::time::Duration::from_millis(20));
+                files = shm_files(&id);
+            }
             (p, files)
         })
         .unzip();
@@ -190,4 +197,5 @@ fn every_file_of_a_run_is_owner_only() {
     assert_eq!(wait_exit(&mut run), Some(0));
     // And every file the run left, at every depth, once it ended.
     common::assert_owner_only_tree(&dir);
+    common::assert_only_run_files(&dir);
 }
