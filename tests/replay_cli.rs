@@ -261,7 +261,20 @@ fn bad_input_is_exit_2_with_one_line() {
         w.finish().unwrap();
     }
     let missing = explored().parent().unwrap().join("missing");
+    let zeros = explored().parent().unwrap().join("zeros.mcap");
+    std::fs::write(&zeros, [0u8; 4096]).unwrap();
+    let nothing = explored().parent().unwrap().join("nothing.mcap");
+    std::fs::write(&nothing, b"").unwrap();
+    // Cut inside the first chunk: the header is there, no message is.
+    let cut = copy_with("cut-in-first-chunk.mcap", |bytes| bytes[..200].to_vec());
     for (target, args, says) in [
+        (
+            &zeros,
+            &[][..],
+            "not an MCAP recording: bad magic at byte 0",
+        ),
+        (&nothing, &[][..], "the file is empty"),
+        (&cut, &[][..], "before its first chunk is complete"),
         (&missing, &[][..], "no such run directory"),
         (&empty, &[][..], "no control recording"),
         (&not_control, &[][..], "not a replayable control recording"),

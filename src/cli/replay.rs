@@ -143,6 +143,24 @@ fn same_run(first: &mut Option<(String, String)>, name: &str, run_id: &str) -> R
     }
 }
 
+/// A file with not one readable message is not a recording at all when its walk ended early:
+/// says where and why (bad magic, or empty) rather than that it lacks an info record.
+fn not_a_recording(name: &str, end: &RecordingEnd) -> Result<(), Failure> {
+    match end {
+        RecordingEnd::Complete => Ok(()),
+        RecordingEnd::Truncated { at_byte: 0 } => Err(Failure::BadInput(format!(
+            "{name}: not an MCAP recording: the file is empty"
+        ))),
+        RecordingEnd::Truncated { at_byte } => Err(Failure::BadInput(format!(
+            "{name}: not a replayable control recording: it ends at byte {at_byte}, before its \
+             first chunk is complete"
+        ))),
+        RecordingEnd::Corrupt { at_byte, reason } => Err(Failure::BadInput(format!(
+            "{name}: not an MCAP recording: {reason} at byte {at_byte}"
+        ))),
+    }
+}
+
 fn end_fields(end: &RecordingEnd) -> (&'static str, Option<u64>, Option<String>) {
     match end {
         RecordingEnd::Complete => ("complete", None, None),
@@ -169,6 +187,9 @@ fn replay_run(args: &Args) -> Result<ExitCode, Failure> {
     for (incarnation, path) in &files {
         let name = path.display().to_string();
         let recording = Recording::open(path).map_err(|e| Failure::BadInput(e.to_string()))?;
+        if recording.messages.is_empty() {
+            not_a_recording(&name, &recording.end)?;
+        }
         let info = recording_info(&recording.messages).map_err(|e| classify(&name, e))?;
         same_run(&mut first_run, &name, &info.run_id)?;
         if args.run.is_dir() && info.incarnation != *incarnation {
