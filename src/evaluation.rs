@@ -7,6 +7,7 @@ use std::path::Path;
 
 use eval::truth::{DEFAULT_ROW_INTERVAL_S, TruthRow, TruthSample, TruthTrack, write_truth_csv};
 use model::grid::OccupancyGrid;
+use publishers::Message;
 use publishers::msg::ground_truth::GroundTruth;
 use publishers::recorder::{Recording, incarnation_file};
 use sim_bridge::ground_truth::{TumFrame, write_tum};
@@ -60,10 +61,26 @@ pub fn recorded_truth(dir: &Path) -> Result<Vec<GroundTruth>, String> {
         }
         let recording = Recording::open(&path).map_err(|e| format!("{}: {e}", path.display()))?;
         for m in &recording.messages {
-            if m.topic == publishers::topic::GROUND_TRUTH.name
-                && m.payload.len() == std::mem::size_of::<GroundTruth>()
-            {
-                let g: GroundTruth = bytemuck::pod_read_unaligned(&m.payload);
+            if m.topic == publishers::topic::GROUND_TRUTH.name {
+                // As a subscriber takes it: this type by name and size, and valid.
+                let g = (m.type_name == GroundTruth::TYPE_NAME)
+                    .then(|| bytemuck::try_pod_read_unaligned::<GroundTruth>(&m.payload).ok())
+                    .flatten()
+                    .ok_or_else(|| {
+                        format!(
+                            "{}: a ground-truth message at {} ns is no {}",
+                            path.display(),
+                            m.stamp_ns,
+                            GroundTruth::TYPE_NAME
+                        )
+                    })?;
+                g.validate().map_err(|e| {
+                    format!(
+                        "{}: the ground truth at {} ns is invalid: {e}",
+                        path.display(),
+                        m.stamp_ns
+                    )
+                })?;
                 // A restarted sim resumes at or after the last instant the earlier one recorded.
                 if out
                     .last()
@@ -229,4 +246,47 @@ fn write_pictures(dir: &Path, evaluation: &eval::RunEvaluation) -> Result<(), St
         write_line_chart_svg(&dir.join(file), &chart).map_err(|e| named(file, &e))?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use bytemuck::Zeroable;
+    use publishers::recorder::RecordingWriter;
+
+    /// A run directory whose `sim.mcap` holds one ground-truth message of `type_name` at x.
+    fn run_with_truth(label: &str, type_name: &str, x: f64) -> std::path::PathBuf {
+        let dir =
+            std::env::temp_dir().join(format!("swivel-evaluation-{label}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut g = GroundTruth::zeroed();
+        g.pose = [x, 0.0, 0.0];
+        let mut w = RecordingWriter::create(dir.join("sim.mcap")).unwrap();
+        let id = w
+            .add_topic(
+                publishers::topic::GROUND_TRUTH.name,
+                type_name,
+                std::mem::size_of::<GroundTruth>(),
+            )
+            .unwrap();
+        w.write(id, 1, 0, g.as_bytes()).unwrap();
+        w.finish().unwrap();
+        dir
+    }
+
+    #[test]
+    fn recorded_truth_is_taken_as_a_subscriber_takes_it() {
+        let good = run_with_truth("good", GroundTruth::TYPE_NAME, 2.0);
+        assert_eq!(recorded_truth(&good).unwrap()[0].pose[0], 2.0);
+        let nan = run_with_truth("nan", GroundTruth::TYPE_NAME, f64::NAN);
+        let e = recorded_truth(&nan).unwrap_err();
+        assert!(e.contains("is invalid"), "{e}");
+        let foreign = run_with_truth("foreign", "swivel.Other", 2.0);
+        let e = recorded_truth(&foreign).unwrap_err();
+        assert!(e.contains("is no swivel.GroundTruth"), "{e}");
+        for d in [good, nan, foreign] {
+            std::fs::remove_dir_all(d).ok();
+        }
+    }
 }

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use publishers::Message;
 use publishers::msg::plan::Plan;
-use publishers::recorder::{RecordingError, read_recording};
+use publishers::recorder::{Recording, RecordingError, incarnation_file};
 use publishers::topic;
 use thiserror::Error;
 
@@ -15,10 +15,21 @@ use crate::route_mode::ResumePoint;
 /// The planner's recording of incarnation `incarnation` in `dir`: `planner.mcap` for the first,
 /// `planner.K.mcap` after the K-th restart.
 pub fn recording_path(dir: &Path, incarnation: u32) -> PathBuf {
-    if incarnation == 0 {
-        dir.join("planner.mcap")
-    } else {
-        dir.join(format!("planner.{incarnation}.mcap"))
+    incarnation_file(dir, "planner", incarnation)
+}
+
+/// The recording at `path` as [`Recording::open`] reads it (a regular file within its size
+/// limit, read only past its magic), or `None` if there is none: an incarnation that died before
+/// creating it.
+fn earlier_recording(path: &Path) -> Result<Option<Recording>, ResumeError> {
+    match Recording::open(path) {
+        Ok(recording) => Ok(Some(recording)),
+        Err(RecordingError::Open { source, .. })
+            if source.kind() == std::io::ErrorKind::NotFound =>
+        {
+            Ok(None)
+        }
+        Err(e) => Err(e.into()),
     }
 }
 
@@ -27,17 +38,10 @@ pub fn recording_path(dir: &Path, incarnation: u32) -> PathBuf {
 pub fn last_recorded_ns(dir: &Path, incarnation: u32) -> Result<u64, ResumeError> {
     let mut last = 0;
     for k in 0..incarnation {
-        let path = recording_path(dir, k);
-        let bytes = match std::fs::read(&path) {
-            Ok(bytes) => bytes,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => continue,
-            Err(source) => return Err(RecordingError::Open { path, source }.into()),
+        let Some(recording) = earlier_recording(&recording_path(dir, k))? else {
+            continue;
         };
-        let newest = read_recording(&bytes)
-            .messages
-            .iter()
-            .map(|m| m.stamp_ns)
-            .max();
+        let newest = recording.messages.iter().map(|m| m.stamp_ns).max();
         last = last.max(newest.unwrap_or(0));
     }
     Ok(last)
@@ -71,12 +75,9 @@ pub fn resume_point(
     let mut last: Option<(Plan, PathBuf)> = None;
     for k in 0..incarnation {
         let path = recording_path(dir, k);
-        let bytes = match std::fs::read(&path) {
-            Ok(bytes) => bytes,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => continue,
-            Err(source) => return Err(RecordingError::Open { path, source }.into()),
+        let Some(recording) = earlier_recording(&path)? else {
+            continue;
         };
-        let recording = read_recording(&bytes);
         let newest = recording
             .messages
             .iter()

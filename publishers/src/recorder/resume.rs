@@ -24,16 +24,17 @@ pub fn earlier_incarnations(dir: &Path, stem: &str, incarnation: u32) -> Vec<Pat
         .collect()
 }
 
-/// The last message recorded on `topic` in `paths` (later files win); files that cannot be read
-/// are skipped, and a payload of the wrong size is not taken.
+/// The last message recorded on `topic` in `paths` (later files win) that a subscriber would take:
+/// of type `T` by name and size, and valid ([`Message::validate`]). Files that cannot be read are
+/// skipped, and so is every other message.
 pub fn last_recorded<T: Message>(paths: &[PathBuf], topic: &str) -> Option<T> {
     paths.iter().rev().find_map(|path| {
         let recording = Recording::open(path).ok()?;
-        recording
-            .messages
-            .iter()
-            .rev()
-            .find(|m| m.topic == topic && m.payload.len() == std::mem::size_of::<T>())
-            .map(|m| bytemuck::pod_read_unaligned::<T>(&m.payload))
+        recording.messages.iter().rev().find_map(|m| {
+            (m.topic == topic && m.type_name == T::TYPE_NAME)
+                .then(|| bytemuck::try_pod_read_unaligned::<T>(&m.payload).ok())
+                .flatten()
+                .filter(|t| t.validate().is_ok())
+        })
     })
 }
