@@ -2,7 +2,7 @@
 //! replay from a keyframe agrees with the full one; a tampered payload is a divergence naming its
 //! tick, topic and field (exit 1); a flipped byte is a corrupt chunk (exit 1); a truncated file
 //! replays up to its last complete tick and says so (exit 0); bad input is exit 2 with one line,
-//! and so is a run directory holding another run's recordings.
+//! and so is a run directory holding another run's recordings in a restart's place.
 
 mod common;
 
@@ -152,19 +152,23 @@ fn a_recording_from_other_sources_replays_with_a_warning() {
     assert!(String::from_utf8_lossy(&v.stdout).contains(SOURCE_HASH));
 }
 
-/// `explored()`'s control recording with its info's run id and incarnation set.
-fn recorded_as(dir: &Path, name: &str, run_id: Option<&str>, incarnation: u32) {
+/// `explored()`'s control recording with its info's incarnation set and, with `resumed`, its
+/// start set to the last state that recording holds (as a restarted rt-core would start).
+fn recorded_as(dir: &Path, name: &str, incarnation: u32, resumed: bool) {
+    use publishers::recorder::last_recorded;
     use rt_core::executive::keyframe::{INFO_TOPIC, InfoRecord};
-    let bytes = std::fs::read(explored().join("control.mcap")).unwrap();
+    let original = explored().join("control.mcap");
+    let bytes = std::fs::read(&original).unwrap();
     let mut messages = read_recording(&bytes).messages;
     let m = messages.iter_mut().find(|m| m.topic == INFO_TOPIC).unwrap();
     let record: InfoRecord = bytemuck::pod_read_unaligned(&m.payload);
     let mut info = record.decode().unwrap();
-    assert!(info.run_id.starts_with("explore"), "{}", info.run_id);
-    if let Some(id) = run_id {
-        info.run_id = id.to_owned();
-    }
     info.incarnation = incarnation;
+    if resumed {
+        let last: State = last_recorded(&[original], publishers::topic::STATE.name).unwrap();
+        info.initial_pose = last.robot_pose;
+        info.initial_camera_angle = last.camera_angle;
+    }
     m.payload = bytemuck::bytes_of(&*InfoRecord::encode(&info).unwrap()).to_vec();
     std::fs::write(dir.join(name), write_messages(&messages).unwrap()).unwrap();
 }
@@ -172,32 +176,33 @@ fn recorded_as(dir: &Path, name: &str, run_id: Option<&str>, incarnation: u32) {
 #[test]
 fn a_run_directory_holding_another_runs_incarnation_is_refused() {
     let base = explored().parent().unwrap();
-    // The same run's second incarnation (a copy, relabelled): replayed after the first.
+    // A second incarnation that starts where the first one's recording ends: replayed after it.
     let same = base.join("same-run");
     std::fs::create_dir_all(&same).unwrap();
-    recorded_as(&same, "control.mcap", None, 0);
-    recorded_as(&same, "control.1.mcap", None, 1);
+    recorded_as(&same, "control.mcap", 0, false);
+    recorded_as(&same, "control.1.mcap", 1, true);
     let out = replay(&["--json"], &same);
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     assert_eq!(json(&out)["files"].as_array().unwrap().len(), 2);
-    // A run written over an old one: the old run's control.1.mcap is not stitched to it.
+    // Another run's recording in the place of a restart's: it starts where that run started,
+    // not where this one's recording ends, and is not stitched to it.
     let mixed = base.join("mixed-runs");
     std::fs::create_dir_all(&mixed).unwrap();
-    recorded_as(&mixed, "control.mcap", None, 0);
-    recorded_as(&mixed, "control.1.mcap", Some("run-old"), 1);
+    recorded_as(&mixed, "control.mcap", 0, false);
+    recorded_as(&mixed, "control.1.mcap", 1, false);
     let out = replay(&[], &mixed);
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     let err = stderr(&out);
     let last = err.trim_end().lines().last().unwrap_or_default();
     assert!(
-        last.contains("control.1.mcap: recorded by run run-old") && last.contains("mixes runs"),
+        last.contains("control.1.mcap: starts at") && last.contains("mixes runs"),
         "{err}"
     );
     // A file in the place of another incarnation's.
     let shifted = base.join("shifted");
     std::fs::create_dir_all(&shifted).unwrap();
-    recorded_as(&shifted, "control.mcap", None, 0);
-    recorded_as(&shifted, "control.1.mcap", None, 2);
+    recorded_as(&shifted, "control.mcap", 0, false);
+    recorded_as(&shifted, "control.1.mcap", 2, true);
     let out = replay(&[], &shifted);
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert!(stderr(&out).contains("incarnation 2 of its run, not 1"));

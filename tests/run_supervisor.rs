@@ -125,6 +125,39 @@ fn a_killed_planner_is_restarted_and_resumes_the_tour() {
     );
 }
 
+#[test]
+fn a_killed_rt_core_resumes_where_it_recorded_and_its_recordings_replay_as_one_run() {
+    use publishers::msg::state::State;
+    use publishers::recorder::last_recorded;
+    let dir = run_dir("restart-rt-core");
+    let mut run = start_run(&dir, &["--realtime", "--duration", "8"]);
+    let p = wait_all_running(&dir);
+    // A state is durable once its chunk is closed; the restart resumes from the last one.
+    let first = vec![dir.join("control.mcap")];
+    let start = std::time::Instant::now();
+    while last_recorded::<State>(&first, publishers::topic::STATE.name).is_none() {
+        assert!(start.elapsed() < PATIENCE, "rt-core recorded no state");
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    signal(child(&p, "rt-core")["pid"].as_u64().unwrap(), libc::SIGKILL);
+    wait_for(&dir, "rt-core restarted", |p| {
+        child(p, "rt-core")["restarts"] == 1 && child(p, "rt-core")["running"] == true
+    });
+    assert_eq!(wait_exit(&mut run), Some(0));
+    // The two incarnations replay as one run: the second starts where the first's recording
+    // ended (`swivel replay` checks that, to the bit, before it replays the second).
+    let out = std::process::Command::new(common::swivel())
+        .args(["replay", "--json"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(j["files"].as_array().map(Vec::len), Some(2), "{j}");
+    assert_eq!(j["identical"], true, "{j}");
+}
+
 fn plans(path: &std::path::Path) -> Vec<Plan> {
     let Ok(bytes) = std::fs::read(path) else {
         return Vec::new();

@@ -156,7 +156,7 @@ fn assert_no_system_allocator_call_after_warm_up<Tr: Transport>(
     let config = Config::default();
     let node = ControlNode::new(&config, start_pose(), 0.0).unwrap();
     let dir = temp_dir(label);
-    let info = RecordingInfo::new(&config, RecordedClock::Wall, start_pose(), 0.0, 0, "test");
+    let info = RecordingInfo::new(&config, RecordedClock::Wall, start_pose(), 0.0, 0);
     let (recorder, handle) =
         TickRecorder::start(&dir.join("control.mcap"), DEFAULT_RING_BYTES, &info).unwrap();
     let mut control = ControlLoop::new(&config, node, transport, Some(recorder)).unwrap();

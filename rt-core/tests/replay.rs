@@ -42,7 +42,7 @@ fn record_realtime() -> (Vec<u8>, Vec<TickRecord>) {
     let node = ControlNode::new(&config, start_pose(), 0.0).unwrap();
     let dir = temp_dir("replay");
     let path = dir.join("control.mcap");
-    let info = RecordingInfo::new(&config, RecordedClock::Wall, start_pose(), 0.0, 0, "test");
+    let info = RecordingInfo::new(&config, RecordedClock::Wall, start_pose(), 0.0, 0);
     let (recorder, handle) = TickRecorder::start(&path, DEFAULT_RING_BYTES, &info).unwrap();
     let mut control = ControlLoop::new(&config, node, &transport, Some(recorder)).unwrap();
     control.set_keyframe_interval(KEYFRAME_EVERY);

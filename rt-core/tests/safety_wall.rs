@@ -85,7 +85,7 @@ fn drive(safety: bool) -> Run {
     ));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("control.mcap");
-    let info = RecordingInfo::new(&config, RecordedClock::Simulated, start, 0.0, 0, "test");
+    let info = RecordingInfo::new(&config, RecordedClock::Simulated, start, 0.0, 0);
     let (recorder, handle) = TickRecorder::start(&path, DEFAULT_RING_BYTES, &info).unwrap();
     let node = ControlNode::new(&config, start, 0.0).unwrap();
     let mut control = ControlLoop::new(&config, node, &transport, Some(recorder)).unwrap();

@@ -196,14 +196,7 @@ fn explore(
     let recording = dir.join("control.mcap");
     let (recorder, handle) = if record.is_some() {
         let start = [scene.start.x, scene.start.y, scene.start.yaw];
-        let info = RecordingInfo::new(
-            &scene.config,
-            RecordedClock::Simulated,
-            start,
-            0.0,
-            0,
-            run.as_str(),
-        );
+        let info = RecordingInfo::new(&scene.config, RecordedClock::Simulated, start, 0.0, 0);
         let (recorder, handle) = TickRecorder::start(&recording, DEFAULT_RING_BYTES, &info)
             .map_err(|e| format!("{}: {e}", recording.display()))?;
         (Some(recorder), Some(handle))

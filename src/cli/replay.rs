@@ -6,15 +6,17 @@
 //! its last complete tick and says so). Exit 1: a divergence, a corrupt recording (a checksum
 //! mismatch; the ticks before it are still checked), or a tick the recorder did not record
 //! completely. Exit 2: no such directory, no control recording in it, not a replayable one, or a
-//! directory whose recordings are of more than one run (a run written over an old one).
+//! directory whose later recordings are not its restarts' (another run's files copied in).
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
-use publishers::recorder::{Recording, RecordingEnd, incarnation_file};
-use rt_core::executive::keyframe::BuildId;
+use publishers::msg::state::State;
+use publishers::recorder::{Recording, RecordingEnd, incarnation_file, last_recorded};
+use publishers::topic;
+use rt_core::executive::keyframe::{BuildId, RecordingInfo};
 use rt_core::replay::{
     Divergence, ReplayError, ReplayOptions, ReplayOutcome, first_keyframe_ns, recording_info,
     replay,
@@ -127,20 +129,38 @@ fn recordings(run: &Path) -> Result<Vec<(u32, PathBuf)>, Failure> {
     Ok(found)
 }
 
-/// Refuses a recording of a run other than the first file's: a run directory written over by a
-/// new run holds the old run's later incarnations too, and they must not be stitched to it.
-fn same_run(first: &mut Option<(String, String)>, name: &str, run_id: &str) -> Result<(), Failure> {
-    match first {
-        None => {
-            *first = Some((name.to_owned(), run_id.to_owned()));
-            Ok(())
-        }
-        Some((first_name, first_id)) if first_id != run_id => Err(Failure::BadInput(format!(
-            "{name}: recorded by run {run_id}, {first_name} by run {first_id}: the directory \
-             mixes runs"
-        ))),
-        Some(_) => Ok(()),
+/// Refuses a file that is not the next incarnation of the run before it: its info must name
+/// its place (`control.K.mcap` is incarnation K), and a restarted rt-core starts from the last
+/// state its earlier incarnations recorded (`rt-core`'s resume, through the same
+/// `last_recorded`), so a file that starts anywhere else was not made by this run's restart (a
+/// run's files copied over another's). Checked to the bit, like everything a replay compares.
+fn resumes_the_run(
+    name: &str,
+    info: &RecordingInfo,
+    incarnation: u32,
+    earlier: &[(u32, PathBuf)],
+) -> Result<(), Failure> {
+    if info.incarnation != incarnation {
+        return Err(Failure::BadInput(format!(
+            "{name}: recorded by incarnation {} of its run, not {incarnation}",
+            info.incarnation
+        )));
     }
+    let paths: Vec<PathBuf> = earlier.iter().map(|(_, p)| p.clone()).collect();
+    let Some(last) = last_recorded::<State>(&paths, topic::STATE.name) else {
+        return Ok(());
+    };
+    let bits = |p: &[f64]| p.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    let start = [&info.initial_pose[..], &[info.initial_camera_angle]].concat();
+    let resumed = [&last.robot_pose[..], &[last.camera_angle]].concat();
+    if bits(&start) != bits(&resumed) {
+        return Err(Failure::BadInput(format!(
+            "{name}: starts at ({:.3}, {:.3}, {:.3}), not at the last state the run's earlier \
+             incarnations recorded ({:.3}, {:.3}, {:.3}): the directory mixes runs",
+            start[0], start[1], start[2], resumed[0], resumed[1], resumed[2]
+        )));
+    }
+    Ok(())
 }
 
 /// A file with not one readable message is not a recording at all when its walk ended early:
@@ -183,20 +203,15 @@ fn replay_run(args: &Args) -> Result<ExitCode, Failure> {
     // Times are reported from the run's first tick: the first file's first keyframe.
     let mut t0_ns: Option<u64> = None;
     let mut failed = false;
-    let mut first_run: Option<(String, String)> = None;
-    for (incarnation, path) in &files {
+    for (i, (incarnation, path)) in files.iter().enumerate() {
         let name = path.display().to_string();
         let recording = Recording::open(path).map_err(|e| Failure::BadInput(e.to_string()))?;
         if recording.messages.is_empty() {
             not_a_recording(&name, &recording.end)?;
         }
         let info = recording_info(&recording.messages).map_err(|e| classify(&name, e))?;
-        same_run(&mut first_run, &name, &info.run_id)?;
-        if args.run.is_dir() && info.incarnation != *incarnation {
-            return Err(Failure::BadInput(format!(
-                "{name}: recorded by incarnation {} of its run, not {incarnation}",
-                info.incarnation
-            )));
+        if args.run.is_dir() {
+            resumes_the_run(&name, &info, *incarnation, &files[..i])?;
         }
         if t0_ns.is_none() {
             t0_ns = first_keyframe_ns(&recording.messages);

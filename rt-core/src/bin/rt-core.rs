@@ -192,14 +192,7 @@ fn run(args: Args) -> Result<String, Failure> {
         } else {
             RecordedClock::Wall
         };
-        let info = RecordingInfo::new(
-            &config,
-            clock,
-            pose,
-            camera_angle,
-            args.incarnation,
-            run.as_str(),
-        );
+        let info = RecordingInfo::new(&config, clock, pose, camera_angle, args.incarnation);
         let (r, h) = TickRecorder::start(&recording, DEFAULT_RING_BYTES, &info).map_err(runtime)?;
         (Some(r), Some(h))
     } else {

@@ -31,7 +31,7 @@ pub const INFO_CAPACITY: usize = 32 * 1024;
 /// Version of the keyframe and info layouts; a replay refuses others. 2: messages name the
 /// position-fix frame they are in (`State::fixes`, `Obstacles::fixes`) and the node's state
 /// holds the fix frames (a format-1 recording's zero frame numbers would be refused after nine
-/// fixes); the info names its run.
+/// fixes).
 pub const FORMAT_VERSION: u32 = 2;
 
 /// The control state before tick `tick` ran: the node's and the executive's.
@@ -113,9 +113,6 @@ pub struct RecordingInfo {
     pub initial_camera_angle: f64,
     /// The executive's restart count of the recording process (0 for the first).
     pub incarnation: u32,
-    /// The run that made the recording (`RunId`): a replay of a run directory refuses files
-    /// of other runs, so that a run written over an old one is not stitched to it.
-    pub run_id: String,
 }
 
 /// The parts of a build that change floating-point results or the code that computes them.
@@ -165,7 +162,6 @@ impl RecordingInfo {
         initial_pose: [f64; 3],
         initial_camera_angle: f64,
         incarnation: u32,
-        run_id: &str,
     ) -> Self {
         Self {
             format: FORMAT_VERSION,
@@ -176,7 +172,6 @@ impl RecordingInfo {
             initial_pose,
             initial_camera_angle,
             incarnation,
-            run_id: run_id.to_owned(),
         }
     }
 }
