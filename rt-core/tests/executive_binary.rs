@@ -108,6 +108,28 @@ fn sigterm_ends_a_run_without_a_duration_cleanly() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
+    // Signalled once it catches SIGTERM (its handler is in /proc's SigCgt mask): before that the
+    // default action kills it, which is not what is under test.
+    let caught = |pid: u32| {
+        let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap_or_default();
+        status
+            .lines()
+            .find_map(|l| l.strip_prefix("SigCgt:"))
+            .and_then(|hex| u64::from_str_radix(hex.trim(), 16).ok())
+            .is_some_and(|mask| mask & (1 << (libc::SIGTERM - 1)) != 0)
+    };
+    // And once its services exist, so that its loop is about to tick.
+    let run = publishers::transport::RunId::new(&run_id).unwrap();
+    let has_services =
+        || publishers::transport::run_files::run_files(&run).is_ok_and(|f| !f.is_empty());
+    let start = std::time::Instant::now();
+    while !(caught(child.id()) && has_services()) {
+        assert!(
+            start.elapsed() < std::time::Duration::from_secs(20),
+            "rt-core never started: no SIGTERM handler or no services"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
     std::thread::sleep(std::time::Duration::from_millis(300));
     // SAFETY: signals a child this test started and still owns.
     assert_eq!(

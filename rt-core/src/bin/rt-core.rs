@@ -167,6 +167,9 @@ fn parse_start(v: &str) -> Result<[f64; 3], String> {
 }
 
 fn run(args: Args) -> Result<String, Failure> {
+    // First, so that a SIGTERM while the node starts (loading, creating services: long on a
+    // loaded machine) ends the run as cleanly as one during it: the loop sees the flag at once.
+    publishers::process::install_stop_handlers().map_err(runtime)?;
     let run = RunId::new(&args.run_id).map_err(bad_input)?;
     let sources = ConfigSources::from_command_line(args.scenario.as_deref(), &args.configs)
         .map_err(bad_input)?;
@@ -200,7 +203,6 @@ fn run(args: Args) -> Result<String, Failure> {
     };
     let transport = IpcTransport::new(&run, NODE_NAME).map_err(runtime)?;
     let mut control = ControlLoop::new(&config, node, &transport, recorder).map_err(runtime)?;
-    publishers::process::install_stop_handlers().map_err(runtime)?;
     if let Some(s) = &resumed {
         eprintln!(
             "rt-core: incarnation {}: fresh estimate at the last recorded pose ({:.3}, {:.3}, {:.3})",
