@@ -173,24 +173,25 @@ fn recorded_as(dir: &Path, name: &str, incarnation: u32, resumed: bool) {
     std::fs::write(dir.join(name), write_messages(&messages).unwrap()).unwrap();
 }
 
+/// A run directory `name` holding `explored()`'s recording as control.mcap and, as
+/// control.1.mcap, a copy labelled `incarnation` that starts where the first ends if `resumed`.
+fn two_incarnations(name: &str, incarnation: u32, resumed: bool) -> PathBuf {
+    let dir = explored().parent().unwrap().join(name);
+    std::fs::create_dir_all(&dir).unwrap();
+    recorded_as(&dir, "control.mcap", 0, false);
+    recorded_as(&dir, "control.1.mcap", incarnation, resumed);
+    dir
+}
+
 #[test]
 fn a_run_directory_holding_another_runs_incarnation_is_refused() {
-    let base = explored().parent().unwrap();
     // A second incarnation that starts where the first one's recording ends: replayed after it.
-    let same = base.join("same-run");
-    std::fs::create_dir_all(&same).unwrap();
-    recorded_as(&same, "control.mcap", 0, false);
-    recorded_as(&same, "control.1.mcap", 1, true);
-    let out = replay(&["--json"], &same);
+    let out = replay(&["--json"], &two_incarnations("same-run", 1, true));
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     assert_eq!(json(&out)["files"].as_array().unwrap().len(), 2);
     // Another run's recording in the place of a restart's: it starts where that run started,
     // not where this one's recording ends, and is not stitched to it.
-    let mixed = base.join("mixed-runs");
-    std::fs::create_dir_all(&mixed).unwrap();
-    recorded_as(&mixed, "control.mcap", 0, false);
-    recorded_as(&mixed, "control.1.mcap", 1, false);
-    let out = replay(&[], &mixed);
+    let out = replay(&[], &two_incarnations("mixed-runs", 1, false));
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     let err = stderr(&out);
     let last = err.trim_end().lines().last().unwrap_or_default();
@@ -199,11 +200,7 @@ fn a_run_directory_holding_another_runs_incarnation_is_refused() {
         "{err}"
     );
     // A file in the place of another incarnation's.
-    let shifted = base.join("shifted");
-    std::fs::create_dir_all(&shifted).unwrap();
-    recorded_as(&shifted, "control.mcap", 0, false);
-    recorded_as(&shifted, "control.1.mcap", 2, true);
-    let out = replay(&[], &shifted);
+    let out = replay(&[], &two_incarnations("shifted", 2, true));
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert!(stderr(&out).contains("incarnation 2 of its run, not 1"));
 }

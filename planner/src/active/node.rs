@@ -284,7 +284,7 @@ impl ActivePlanner {
             let latest = self.odometry.latest();
             // The tracker works in the fix-free odometry frame, where scans posed before and
             // after a fix agree; the message goes out in the estimate's frame of the newest
-            // state, named by its fix count (E = O + offset: a fix only moves the position).
+            // state, named by its fix count (E = O + offset: O keeps E's heading).
             let pose = latest.map_or([0.0; 3], |p| p.odometry);
             let offset = latest.map_or([0.0; 2], |p| {
                 [p.estimate[0] - p.odometry[0], p.estimate[1] - p.odometry[1]]

@@ -1,7 +1,9 @@
 //! The planner's odometry frame: the control node's estimate with the planner's own loop-closure
 //! fixes taken out, so that SLAM's odometry edges never contain the jump a `loc/fix` causes.
 //!
-//! A fix moves the robot EKF's position (never its heading: `loc/fix` carries x, y only). For the
+//! A fix moves the robot EKF's position; `loc/fix` carries x, y only, but through the filter's
+//! correlations it can turn the heading a little too (up to 0.05 rad measured, issue 16), which
+//! this frame does not take out: it keeps the estimate's heading. For the
 //! states that arrive within [`FIX_WINDOW_NS`] of a fix being sent, the position step between
 //! consecutive states is replaced by the body twist integrated over the interval (midpoint rule),
 //! and the difference is kept as an offset: the odometry-frame pose is the estimate minus the
