@@ -175,9 +175,7 @@ impl PlannerRecording {
             })?;
         let mut writer = RecordingWriter::with_options(
             BufWriter::new(file),
-            RecordingOptions {
-                chunk_size: CHUNK_BYTES,
-            },
+            RecordingOptions::with_chunk_size(CHUNK_BYTES),
         )?;
         let mut ids = [None; PlannerTopic::ALL.len()];
         for t in PlannerTopic::ALL.into_iter().filter(|&t| topics.records(t)) {

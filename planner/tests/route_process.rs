@@ -162,7 +162,8 @@ fn scratch(name: &str) -> std::path::PathBuf {
 fn write_plans(path: &std::path::Path, plans: &[Plan], crash: bool) {
     use publishers::recorder::{RecordingOptions, RecordingWriter};
     let file = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
-    let mut w = RecordingWriter::with_options(file, RecordingOptions { chunk_size: 1024 }).unwrap();
+    let mut w =
+        RecordingWriter::with_options(file, RecordingOptions::with_chunk_size(1024)).unwrap();
     let id = w.add_message_topic(&topic::PLAN).unwrap();
     let obstacles = w.add_message_topic(&topic::OBSTACLES).unwrap();
     for p in plans {

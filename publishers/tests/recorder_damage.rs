@@ -224,7 +224,10 @@ mod recorder {
     fn a_crash_after_flush_keeps_every_closed_chunk() {
         let input = samples(200);
         let path = temp_path("crash");
-        let options = RecordingOptions { chunk_size: 1024 };
+        let options = RecordingOptions {
+            chunk_size: 1024,
+            chunk_period_ns: None,
+        };
         let file = BufWriter::new(File::create(&path).unwrap());
         let mut w = RecordingWriter::with_options(file, options).unwrap();
         let ids = register(&mut w);
@@ -254,6 +257,51 @@ mod recorder {
                 at_byte: open.record.start as u64
             }
         );
+    }
+
+    /// Issue 18 item 8: the chunk period bounds a crash's loss in stamps, whatever the size.
+    #[test]
+    fn a_crash_loses_at_most_one_chunk_period_of_stamps() {
+        // 1 ms apart, 3000 messages: 3 s of stamps, about 500 kB, in one chunk by size alone.
+        let input = samples(3000);
+        let period = 250_000_000;
+        let path = temp_path("crash-period");
+        let options = RecordingOptions {
+            chunk_size: u64::MAX,
+            chunk_period_ns: Some(period),
+        };
+        let file = BufWriter::new(File::create(&path).unwrap());
+        let mut w = RecordingWriter::with_options(file, options).unwrap();
+        let ids = register(&mut w);
+        for s in &input {
+            w.write(ids[s.topic], s.stamp_ns, s.seq, &s.payload)
+                .unwrap();
+        }
+        w.flush().unwrap();
+        let crashed = std::fs::read(&path).unwrap();
+        w.finish().unwrap();
+        let finished = std::fs::read(&path).unwrap();
+        std::fs::remove_file(&path).unwrap();
+
+        let recovered = read_recording(&crashed).messages;
+        let last_written = input.last().unwrap().stamp_ns;
+        let last_recovered = recovered.last().unwrap().stamp_ns;
+        assert_eq!(recovered, expected(&input)[..recovered.len()]);
+        assert!(
+            last_written - last_recovered < period,
+            "lost {} ns of stamps",
+            last_written - last_recovered
+        );
+        // Every chunk spans less than one period plus one message.
+        let summary = mcap::Summary::read(&finished).unwrap().unwrap();
+        assert!(
+            summary.chunk_indexes.len() >= 12,
+            "{}",
+            summary.chunk_indexes.len()
+        );
+        for c in &summary.chunk_indexes {
+            assert!(c.message_end_time - c.message_start_time <= period, "{c:?}");
+        }
     }
 
     #[test]

@@ -21,7 +21,10 @@ const FRAME_HEADER: usize = 32;
 
 fn file_writer(path: &Path) -> (RecordingWriter<BufWriter<File>>, Vec<TopicId>) {
     let file = BufWriter::new(File::create(path).unwrap());
-    let options = RecordingOptions { chunk_size: CHUNK };
+    let options = RecordingOptions {
+        chunk_size: CHUNK,
+        chunk_period_ns: None,
+    };
     let mut w = RecordingWriter::with_options(file, options).unwrap();
     let ids = register(&mut w);
     (w, ids)

@@ -164,9 +164,7 @@ impl SimRecorder {
             })?;
         let mut writer = RecordingWriter::with_options(
             std::io::BufWriter::new(file),
-            RecordingOptions {
-                chunk_size: CHUNK_BYTES,
-            },
+            RecordingOptions::with_chunk_size(CHUNK_BYTES),
         )?;
         let mut ids = [None; SimTopic::ALL.len()];
         for t in SimTopic::ALL.into_iter().filter(|&t| topics.records(t)) {

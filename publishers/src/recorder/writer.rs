@@ -16,18 +16,38 @@ use super::{LIBRARY, MESSAGE_ENCODING, RecordingError, SCHEMA_ENCODING, SEQ_PREF
 /// what a crash can cost.
 pub const DEFAULT_CHUNK_SIZE: u64 = 256 * 1024;
 
+/// Default longest span of message stamps in one chunk: 0.25 s. A crash loses at most the open
+/// chunk, so this bounds the loss in time as [`DEFAULT_CHUNK_SIZE`] bounds it in bytes (a control
+/// recording writes about 145 kB/s, so the size alone let a kill -9 cost 1.8 s of ticks).
+pub const DEFAULT_CHUNK_PERIOD_NS: u64 = 250_000_000;
+
 /// How a recording is laid out. Everything else (no compression, CRCs, indexes, the library
 /// string) is fixed, so that the bytes depend only on these options and the input.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct RecordingOptions {
     /// A chunk is closed once its records exceed this many bytes.
     pub chunk_size: u64,
+    /// A chunk is also closed after a message stamped this many nanoseconds or more after the
+    /// chunk's first message (`None`: by size only). Stamps, not the writer's clock, decide, so
+    /// equal input still gives equal bytes.
+    pub chunk_period_ns: Option<u64>,
 }
 
 impl Default for RecordingOptions {
     fn default() -> Self {
         Self {
             chunk_size: DEFAULT_CHUNK_SIZE,
+            chunk_period_ns: Some(DEFAULT_CHUNK_PERIOD_NS),
+        }
+    }
+}
+
+impl RecordingOptions {
+    /// Chunks of at most `chunk_size` bytes and the default period.
+    pub fn with_chunk_size(chunk_size: u64) -> Self {
+        Self {
+            chunk_size,
+            ..Self::default()
         }
     }
 }
@@ -53,6 +73,11 @@ pub struct RecordingWriter<W: Write + Seek> {
     /// The message data being assembled (seq prefix + payload), reused to avoid an allocation per
     /// message.
     data: Vec<u8>,
+    chunk_period_ns: Option<u64>,
+    /// Stamp of the first message written since this writer last closed a chunk for its period.
+    /// A chunk `mcap` closes for its size starts later than this, so it is closed early, never
+    /// late.
+    chunk_first_ns: Option<u64>,
 }
 
 impl RecordingWriter<BufWriter<File>> {
@@ -90,6 +115,8 @@ impl<W: Write + Seek> RecordingWriter<W> {
             topics: Vec::new(),
             types: BTreeMap::new(),
             data: Vec::new(),
+            chunk_period_ns: options.chunk_period_ns,
+            chunk_first_ns: None,
         })
     }
 
@@ -169,6 +196,15 @@ impl<W: Write + Seek> RecordingWriter<W> {
             publish_time: stamp_ns,
         };
         self.mcap.write_to_known_channel(&header, &self.data)?;
+        if let Some(period) = self.chunk_period_ns {
+            let first = *self.chunk_first_ns.get_or_insert(stamp_ns);
+            if stamp_ns.saturating_sub(first) >= period {
+                // `mcap`'s flush ends the open chunk (and flushes the sink, which the writer
+                // thread does after each drain anyway).
+                self.mcap.flush()?;
+                self.chunk_first_ns = None;
+            }
+        }
         Ok(())
     }
 

@@ -72,7 +72,10 @@ pub fn register<W: Write + Seek>(w: &mut RecordingWriter<W>) -> Vec<TopicId> {
 
 /// The finished recording of `samples`, with chunks of `chunk_size` bytes.
 pub fn record(samples: &[Sample], chunk_size: u64) -> Vec<u8> {
-    let options = RecordingOptions { chunk_size };
+    let options = RecordingOptions {
+        chunk_size,
+        chunk_period_ns: None,
+    };
     let mut w = RecordingWriter::with_options(Cursor::new(Vec::new()), options).unwrap();
     let ids = register(&mut w);
     for s in samples {
