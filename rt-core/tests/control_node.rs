@@ -209,3 +209,52 @@ fn bad_measurements_are_rejected_counted_and_never_reach_the_filters() {
         assert!(v.is_finite());
     }
 }
+
+/// Issue 18 item 3: 10⁹ ticks added to two wheel-encoder samples (and one camera-joint sample)
+/// once made the pose jump to 10⁷ m and left the node INVALID for good. The steps are outliers no
+/// wheel can make: dropped, counted in the diagnostics, and the run goes on as if they were not.
+#[test]
+fn glitched_encoder_counts_are_dropped_and_the_run_drives_on() {
+    let mut clean = Rig::new(Scenario::Hh);
+    let mut glitched = Rig::new(Scenario::Hh);
+    for _ in 0..150 {
+        clean.tick(true, |_| {});
+        glitched.tick(true, |_| {});
+    }
+    let (mut a, mut b) = (clean.tick(true, |_| {}), glitched.tick(true, |_| {}));
+    for k in 0..300 {
+        a = clean.tick(true, |_| {});
+        b = glitched.tick(true, |batch| {
+            if k == 10 || k == 11 {
+                for m in &mut batch.wheel_encoders {
+                    m.ticks[0] += 1_000_000_000;
+                    m.ticks[2] -= 1_000_000_000;
+                }
+            }
+            if k == 20 {
+                for m in &mut batch.camera_encoder {
+                    m.ticks += 1_000_000_000;
+                }
+            }
+        });
+        all_valid(&b);
+        assert_ne!(b.status.state, ControlState::Invalid as u32, "tick {k}");
+    }
+    assert!(moving(&b), "the glitched run stopped");
+    // One interval's twist less than the clean run: the estimate stays within millimetres.
+    let d = (a.state.robot_pose[0] - b.state.robot_pose[0])
+        .hypot(a.state.robot_pose[1] - b.state.robot_pose[1]);
+    assert!(d < 0.01, "the glitches moved the estimate {d} m");
+    assert!((a.state.camera_angle - b.state.camera_angle).abs() < 0.01);
+    // Counted: at least the two wheel samples and the joint sample (each glitched sample also
+    // spoils the step back from it).
+    let rejected = |rig: &mut Rig| {
+        // The diagnostics come once a second.
+        (0..100)
+            .find_map(|_| rig.tick(true, |_| {}).diagnostics)
+            .unwrap()
+            .rejected
+    };
+    let extra = rejected(&mut glitched) - rejected(&mut clean);
+    assert!((3..=6).contains(&extra), "{extra} more rejects");
+}

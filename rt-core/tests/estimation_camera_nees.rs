@@ -63,7 +63,7 @@ fn imu(stamp_ns: u64, rate_z: f64) -> Imu {
 fn run(cfg: &CameraEkfConfig, camera_gyro_sigma: f64, seed: u64) -> Outcome {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut ekf = CameraEkf::new(cfg, 0.0);
-    let mut encoder = CameraEncoderRate::new(TICKS_PER_REV);
+    let mut encoder = CameraEncoderRate::new(TICKS_PER_REV, 2.0);
     let mut pairing = DifferentialImu::from_config(cfg);
     let tick = std::f64::consts::TAU / f64::from(TICKS_PER_REV);
     let base_noise = Normal::new(0.0, 0.002).unwrap();

@@ -27,8 +27,16 @@ fn pipeline(seed: u64) -> Vec<u64> {
 
     let mut robot = RobotEkf::new(&est.robot_ekf, [0.0, 0.0, 0.0]);
     let mut camera = CameraEkf::new(&est.camera_ekf, 0.0);
-    let mut wheels = WheelOdometry::new(kin, cfg.sensors.wheel_encoders.ticks_per_rev, 0.01);
-    let mut joint = CameraEncoderRate::new(cfg.sensors.camera_encoder.ticks_per_rev);
+    let mut wheels = WheelOdometry::new(
+        kin,
+        cfg.sensors.wheel_encoders.ticks_per_rev,
+        0.01,
+        2.0 * cfg.robot.wheel_rate_limit,
+    );
+    let mut joint = CameraEncoderRate::new(
+        cfg.sensors.camera_encoder.ticks_per_rev,
+        2.0 * cfg.robot.camera_joint.pid.output_limit,
+    );
     let mut pairing = DifferentialImu::from_config(&est.camera_ekf);
 
     let mut out = Vec::new();

@@ -66,8 +66,8 @@ fn fusing_predicting_pairing_and_building_the_message_allocate_nothing() {
     let kin = OmniKinematics::from_config(&cfg.robot);
     let mut robot = RobotEkf::new(&est.robot_ekf, [0.0; 3]);
     let mut camera = CameraEkf::new(&est.camera_ekf, 0.0);
-    let mut wheels = WheelOdometry::new(kin, 2048, 0.01);
-    let mut joint = CameraEncoderRate::new(1000);
+    let mut wheels = WheelOdometry::new(kin, 2048, 0.01, 80.0);
+    let mut joint = CameraEncoderRate::new(1000, 2.0);
     let mut pairing = DifferentialImu::from_config(&est.camera_ekf);
     let cov = [4e-4, 0.0, 0.0, 0.0, 4e-4, 0.0, 0.0, 0.0, 1e-4];
 

@@ -9,10 +9,17 @@
 //! the mean over the window, lagging the instantaneous rate by half of it: 20 ms × γ̈, 0.02 rad/s
 //! at 1 rad/s², well inside that σ. Samples older than [`MAX_SPAN_NS`] are left out of the
 //! window, so that after a gap in the stream the rate is not an average over the gap.
+//!
+//! A step faster than the joint can turn (`max_joint_rate` plus a tick) is an outlier, dropped and
+//! counted; after [`REBASE_AFTER`](super::wheel_odometry::REBASE_AFTER) in a row the window starts
+//! over from the newest count, as wheel odometry does (issue 18 item 3; the reference has no such
+//! check). A rebased count keeps its offset in `angle`, which is why only the rate is fused.
 
 use std::f64::consts::TAU;
 
 use publishers::msg::encoders::CameraEncoder;
+
+use super::wheel_odometry::REBASE_AFTER;
 
 /// Intervals the rate is differenced over, at most.
 pub const WINDOW: usize = 4;
@@ -45,16 +52,29 @@ pub struct CameraEncoderRate {
     /// The last WINDOW + 1 samples (stamp, ticks), oldest first; `len` of them are valid.
     ring: [(u64, i64); WINDOW + 1],
     len: usize,
+    /// Fastest the joint can turn, rad/s.
+    max_joint_rate: f64,
+    outliers: u64,
+    outliers_in_a_row: u32,
 }
 
 impl CameraEncoderRate {
-    /// An encoder with `ticks_per_rev` ticks per joint revolution (0 is taken as 1).
-    pub fn new(ticks_per_rev: u32) -> Self {
+    /// An encoder with `ticks_per_rev` ticks per joint revolution (0 is taken as 1), on a joint
+    /// that turns at most `max_joint_rate` rad/s.
+    pub fn new(ticks_per_rev: u32, max_joint_rate: f64) -> Self {
         Self {
             tick: TAU / f64::from(ticks_per_rev.max(1)),
             ring: [(0, 0); WINDOW + 1],
             len: 0,
+            max_joint_rate,
+            outliers: 0,
+            outliers_in_a_row: 0,
         }
+    }
+
+    /// Outlier steps dropped so far.
+    pub fn outliers(&self) -> u64 {
+        self.outliers
     }
 
     /// The sample for `msg`. `None` on the first message, on a repeated stamp (ignored), and when
@@ -68,8 +88,24 @@ impl CameraEncoderRate {
             }
             if stamp < newest {
                 self.len = 0;
+                self.outliers_in_a_row = 0;
             }
         }
+        if self.len > 0 {
+            let (t0, c0) = self.ring[self.len - 1];
+            let dt = (stamp - t0) as f64 * 1e-9;
+            let step = (i128::from(ticks) - i128::from(c0)).unsigned_abs() as f64 * self.tick;
+            // One tick over the interval is quantisation, not motion.
+            if step > self.max_joint_rate * dt + self.tick {
+                self.outliers += 1;
+                self.outliers_in_a_row += 1;
+                if self.outliers_in_a_row < REBASE_AFTER {
+                    return None;
+                }
+                self.len = 0;
+            }
+        }
+        self.outliers_in_a_row = 0;
         if self.len == WINDOW + 1 {
             self.ring.copy_within(1.., 0);
             self.len -= 1;
@@ -115,7 +151,7 @@ mod tests {
 
     #[test]
     fn rate_is_differenced_over_the_window() {
-        let mut e = CameraEncoderRate::new(1000);
+        let mut e = CameraEncoderRate::new(1000, 2.0);
         let q = TAU / 1000.0;
         assert_eq!(e.update(&msg(0, 0)), None);
         // One interval: 3 ticks in 10 ms.
@@ -140,7 +176,7 @@ mod tests {
 
     #[test]
     fn a_gap_shrinks_the_window_and_a_restart_starts_over() {
-        let mut e = CameraEncoderRate::new(1000);
+        let mut e = CameraEncoderRate::new(1000, 2.0);
         let q = TAU / 1000.0;
         for k in 0..5 {
             e.update(&msg(k * 10 * MS, k as i64));
@@ -158,12 +194,32 @@ mod tests {
 
     #[test]
     fn extreme_counts_stay_finite() {
-        let mut e = CameraEncoderRate::new(1000);
+        let mut e = CameraEncoderRate::new(1000, 2.0);
         e.update(&msg(0, i64::MIN));
-        let s = e.update(&msg(MS, i64::MAX)).unwrap();
+        // The largest step is an outlier; once it stays, it is the new base.
+        for k in 1..u64::from(REBASE_AFTER) {
+            assert_eq!(e.update(&msg(k * MS, i64::MAX)), None);
+        }
+        assert_eq!(e.update(&msg(10 * MS, i64::MAX)), None);
+        let s = e.update(&msg(20 * MS, i64::MAX)).unwrap();
         assert!(s.rate.is_finite() && s.angle.is_finite() && s.rate_var.is_finite());
-        let mut zero = CameraEncoderRate::new(0);
+        assert_eq!(e.outliers(), u64::from(REBASE_AFTER));
+        let mut zero = CameraEncoderRate::new(0, 2.0);
         zero.update(&msg(0, 0));
         assert!(zero.update(&msg(MS, 1)).unwrap().rate.is_finite());
+    }
+
+    #[test]
+    fn a_glitched_count_is_dropped_and_the_window_goes_on() {
+        let mut e = CameraEncoderRate::new(1000, 2.0);
+        let q = TAU / 1000.0;
+        for k in 0..5 {
+            e.update(&msg(k * 10 * MS, k as i64));
+        }
+        assert_eq!(e.update(&msg(50 * MS, 1_000_000_005)), None);
+        assert_eq!(e.outliers(), 1);
+        // The glitch never entered the window: 1 tick per 10 ms throughout.
+        let s = e.update(&msg(60 * MS, 6)).unwrap();
+        assert!((s.rate - q / 0.01).abs() < 1e-9, "{}", s.rate);
     }
 }

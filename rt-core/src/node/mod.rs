@@ -47,6 +47,10 @@ pub enum ControlNodeError {
 /// Period of the diagnostics message, ns (DESIGN §3: 1 Hz).
 const DIAGNOSTICS_PERIOD_NS: u64 = 1_000_000_000;
 
+/// An encoder step faster than this many times the motors' limit (the wheel command limit, the
+/// camera joint PID's output clamp) is an outlier: no motor reaches twice its command limit.
+const OUTLIER_RATE_FACTOR: f64 = 2.0;
+
 /// Cumulative counters of the node since it started.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct ControlCounters {
@@ -168,8 +172,12 @@ impl ControlNode {
                 kinematics,
                 sensors.wheel_encoders.ticks_per_rev,
                 sensors.wheel_encoders.rate_noise * sensors.wheel_encoders.rate_noise,
+                OUTLIER_RATE_FACTOR * config.robot.wheel_rate_limit,
             ),
-            camera_encoder: CameraEncoderRate::new(sensors.camera_encoder.ticks_per_rev),
+            camera_encoder: CameraEncoderRate::new(
+                sensors.camera_encoder.ticks_per_rev,
+                OUTLIER_RATE_FACTOR * config.robot.camera_joint.pid.output_limit,
+            ),
             differential_imu: DifferentialImu::new(tolerance_ns),
             follower: PlanFollower::new(FollowerSettings::from_config(&config.nmpc)),
             blend: HeadingBlend::new(
@@ -521,6 +529,8 @@ impl ControlNode {
             d.node = NodeId::Control as u32;
             d.received = self.counters.received;
             d.rejected = self.counters.rejected
+                + self.wheel_odometry.outliers()
+                + self.camera_encoder.outliers()
                 + robot_c.invalid
                 + camera_c.invalid
                 + robot_c.too_old
