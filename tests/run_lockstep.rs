@@ -10,7 +10,7 @@ use std::process::{Command, Stdio};
 use std::time::Duration;
 
 use common::{child, run_dir, start_run, swivel, wait_all_running, wait_exit};
-use publishers::msg::control::MotorCommand;
+use publishers::msg::control::{ControlStatus, MotorCommand};
 use publishers::msg::ground_truth::GroundTruth;
 use publishers::msg::plan::Obstacles;
 use publishers::recorder::{Recording, incarnation_file};
@@ -116,10 +116,22 @@ fn wait_for_ground_truth(dir: &Path, n: usize) {
     }
 }
 
+/// The plan id and waypoint index of the last status rt-core's first incarnation recorded.
+fn last_status(dir: &Path) -> Option<(u64, u32)> {
+    let first = vec![incarnation_file(dir, "control", 0)];
+    publishers::recorder::last_recorded::<ControlStatus>(&first, "control/status")
+        .map(|s| (s.plan_id, s.waypoint_index))
+}
+
 /// Starts a 40 s lockstep run, kills `name` with SIGKILL once the run is a few seconds in, and
 /// waits for the run to complete; returns the run directory. While a member is gone the sim runs
 /// at wall-clock pace, so the 1 s restart delay is about 1 s of simulated time.
 fn run_and_kill(name: &str) -> std::path::PathBuf {
+    run_and_kill_when(name, |_| true)
+}
+
+/// [`run_and_kill`], once `ready(dir)` also holds (polled, at most [`common::PATIENCE`]).
+fn run_and_kill_when(name: &str, ready: impl Fn(&Path) -> bool) -> std::path::PathBuf {
     let dir = run_dir(&format!("kill-{name}"));
     // A 1 s restart delay: long enough for the stale-input and watchdog stops to show.
     let mut run = start_run(
@@ -136,6 +148,14 @@ fn run_and_kill(name: &str) -> std::path::PathBuf {
     let p = wait_all_running(&dir);
     // Let the run get going: the sim has recorded a few seconds of ground truth.
     wait_for_ground_truth(&dir, 300);
+    let start = std::time::Instant::now();
+    while !ready(&dir) {
+        assert!(
+            start.elapsed() < common::PATIENCE,
+            "never ready to kill {name}"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
     let pid = child(&p, name)["pid"].as_u64().unwrap();
     common::signal(pid, libc::SIGKILL);
     assert_eq!(wait_exit(&mut run), Some(0), "the run did not complete");
@@ -168,7 +188,8 @@ fn truth_at(truth: &[GroundTruth], t_ns: u64) -> &GroundTruth {
 
 #[test]
 fn rt_core_killed_in_lockstep_the_watchdog_stops_the_robot_and_the_restart_drives_on() {
-    let dir = run_and_kill("rt-core");
+    // Killed on the route's third waypoint or later, so that a restart at waypoint 0 shows.
+    let dir = run_and_kill_when("rt-core", |d| last_status(d).is_some_and(|(_, i)| i >= 2));
     let commands: Vec<MotorCommand> = recorded(&dir, "sim", "cmd/motors");
     // The restarted rt-core numbers its commands from 0 again.
     let restart = commands
@@ -199,6 +220,25 @@ fn rt_core_killed_in_lockstep_the_watchdog_stops_the_robot_and_the_restart_drive
         "did not move again within 5 s of the restart"
     );
     assert!(dir.join("control.1.json").is_file());
+
+    // Issue 18 item 2: the restarted follower takes the plan up at the waypoint the first
+    // incarnation last recorded, never back at the route's start.
+    let (plan, index) = last_status(&dir).unwrap();
+    assert!(index >= 2);
+    let resumed: Vec<ControlStatus> = Recording::open(incarnation_file(&dir, "control", 1))
+        .unwrap()
+        .messages
+        .iter()
+        .filter(|m| m.topic == "control/status")
+        .map(|m| bytemuck::pod_read_unaligned::<ControlStatus>(&m.payload))
+        .filter(|s| s.plan_id == plan)
+        .collect();
+    assert_eq!(
+        resumed.first().map(|s| s.waypoint_index),
+        Some(index),
+        "the restart took plan {plan} up elsewhere"
+    );
+    assert!(resumed.iter().all(|s| s.waypoint_index >= index));
 
     // Both incarnations replay: the killed one up to its last complete tick (SIGKILL leaves no
     // footer), the restarted one in full from its own first keyframe.

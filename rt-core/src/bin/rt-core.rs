@@ -12,6 +12,7 @@ use std::process::ExitCode;
 
 use model::config::{Config, ConfigSources};
 use publishers::lockstep::{Barrier, Member, MemberId};
+use publishers::msg::control::{ControlState, ControlStatus};
 use publishers::msg::state::State;
 use publishers::process::{Failure, bad_input, exit_with, runtime};
 use publishers::recorder::{earlier_incarnations, incarnation_file, last_recorded};
@@ -22,6 +23,7 @@ use rt_core::executive::{
     ControlLoop, DEFAULT_RING_BYTES, LatencyReport, NoHook, RecordedClock, RecordingInfo,
     RtAllocator, RunLimit, TickRecorder, write_reports,
 };
+use rt_core::follower::FollowerResume;
 use rt_core::node::ControlNode;
 
 /// The loop thread's small allocations (iceoryx2's per-send block, Clarabel's per-solve map) come
@@ -185,7 +187,18 @@ fn run(args: Args) -> Result<String, Failure> {
     let resumed: Option<State> = last_recorded(&earlier, topic::STATE.name);
     let (pose, camera_angle) =
         resumed.map_or((args.start, 0.0), |s| (s.robot_pose, s.camera_angle));
-    let node = ControlNode::new(&config, pose, camera_angle).map_err(bad_input)?;
+    let mut node = ControlNode::new(&config, pose, camera_angle).map_err(bad_input)?;
+    // ... and takes its plan up at the waypoint it was on, not at the plan's first one.
+    let resumed_plan = last_recorded::<ControlStatus>(&earlier, topic::CONTROL_STATUS.name)
+        .filter(|s| s.plan_id != 0)
+        .map(|s| FollowerResume {
+            plan_id: s.plan_id,
+            waypoint_index: s.waypoint_index,
+            reached: ControlState::from_wire(s.state) == Some(ControlState::Reached),
+        });
+    if let Some(r) = resumed_plan {
+        node.resume_plan(r);
+    }
     let recording = incarnation_file(&out, RECORDING_STEM, args.incarnation);
 
     // The recorder's thread starts before the loop thread turns SCHED_FIFO, so it stays normal.
@@ -207,6 +220,15 @@ fn run(args: Args) -> Result<String, Failure> {
         eprintln!(
             "rt-core: incarnation {}: fresh estimate at the last recorded pose ({:.3}, {:.3}, {:.3})",
             args.incarnation, s.robot_pose[0], s.robot_pose[1], s.robot_pose[2]
+        );
+    }
+    if let Some(r) = resumed_plan {
+        eprintln!(
+            "rt-core: incarnation {}: plan {} resumes at waypoint {}{}",
+            args.incarnation,
+            r.plan_id,
+            r.waypoint_index,
+            if r.reached { " (reached)" } else { "" }
         );
     }
     if args.lockstep {

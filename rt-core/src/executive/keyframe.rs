@@ -31,8 +31,9 @@ pub const INFO_CAPACITY: usize = 32 * 1024;
 /// Version of the keyframe and info layouts; a replay refuses others. 2: messages name the
 /// position-fix frame they are in (`State::fixes`, `Obstacles::fixes`) and the node's state
 /// holds the fix frames (a format-1 recording's zero frame numbers would be refused after nine
-/// fixes).
-pub const FORMAT_VERSION: u32 = 2;
+/// fixes). 3: the node's state holds the encoder outlier counters and the follower's resume
+/// point (issue 18 items 2 and 3).
+pub const FORMAT_VERSION: u32 = 3;
 
 /// The control state before tick `tick` ran: the node's and the executive's.
 #[repr(C)]

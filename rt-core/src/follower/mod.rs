@@ -91,6 +91,18 @@ pub struct FollowerEvents {
     pub reset_nmpc: bool,
 }
 
+/// Where a control process that was restarted left its plan: the last status its earlier
+/// incarnations recorded (issue 18 item 2). The restarted follower takes the same plan up again
+/// at that waypoint instead of at the plan's first one, which would drive the robot back to where
+/// the plan began.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct FollowerResume {
+    pub plan_id: u64,
+    pub waypoint_index: u32,
+    /// The plan had been completed (REACHED).
+    pub reached: bool,
+}
+
 /// The plan follower's state.
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct PlanFollower {
@@ -108,6 +120,8 @@ pub struct PlanFollower {
     last_success_ns: u64,
     check_ns: u64,
     check_pose: FollowerPose,
+    /// Kept until the first non-empty plan arrives, then used if that plan is the one resumed.
+    resume: Option<FollowerResume>,
 }
 
 impl PlanFollower {
@@ -131,11 +145,18 @@ impl PlanFollower {
                 theta: 0.0,
                 camera_yaw: 0.0,
             },
+            resume: None,
         }
     }
 
-    /// Takes the latest plan. A new `plan_id` restarts at its first waypoint; id 0 or an empty
-    /// plan means "hold still"; the same id again changes nothing.
+    /// Takes the plan `r` names up at its waypoint when that plan is the first to arrive.
+    pub fn resume(&mut self, r: FollowerResume) {
+        self.resume = Some(r);
+    }
+
+    /// Takes the latest plan. A new `plan_id` restarts at its first waypoint (or where
+    /// [`resume`](Self::resume) says); id 0 or an empty plan means "hold still"; the same id
+    /// again changes nothing.
     pub fn take_plan(&mut self, now_ns: u64, plan: &Plan, pose: FollowerPose) {
         if plan.plan_id == 0 || plan.waypoints().is_empty() {
             self.active = false;
@@ -156,6 +177,13 @@ impl PlanFollower {
         self.last_success_ns = now_ns;
         self.check_ns = now_ns;
         self.check_pose = pose;
+        if let Some(r) = self.resume.take()
+            && r.plan_id == plan.plan_id
+            && (r.waypoint_index as usize) < plan.waypoints().len()
+        {
+            self.index = r.waypoint_index as usize;
+            self.finished = r.reached;
+        }
     }
 
     /// Advances past every waypoint already reached and returns what to track, or `None` when

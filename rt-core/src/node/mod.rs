@@ -28,7 +28,7 @@ use crate::estimation::imu_pairing::DifferentialImu;
 use crate::estimation::merged;
 use crate::estimation::robot_ekf::{RobotEkf, RobotEstimate};
 use crate::estimation::wheel_odometry::WheelOdometry;
-use crate::follower::{FollowerPose, FollowerSettings, HeadingBlend, PlanFollower};
+use crate::follower::{FollowerPose, FollowerResume, FollowerSettings, HeadingBlend, PlanFollower};
 use crate::nmpc::settings::NmpcSettings;
 use crate::nmpc::{Nmpc, NmpcInput, NmpcSolution, ObstaclePoint, SolveBudget, SolveStatus};
 use crate::obstacle_select;
@@ -567,6 +567,12 @@ impl ControlNode {
     /// The smoothness counters of the commands sent so far.
     pub fn smoothness(&self) -> &Smoothness {
         &self.smoothness
+    }
+
+    /// Takes the plan `r` names up where a restarted process's earlier incarnation left it
+    /// ([`PlanFollower::resume`]).
+    pub fn resume_plan(&mut self, r: FollowerResume) {
+        self.follower.resume(r);
     }
 
     /// The robot EKF (read-only), for tests and diagnostics.
