@@ -158,6 +158,81 @@ fn a_killed_rt_core_resumes_where_it_recorded_and_its_recordings_replay_as_one_r
     assert_eq!(j["identical"], true, "{j}");
 }
 
+/// Issue 18 item 9: `swivel run` killed with SIGKILL cannot clean up; its children, stopped by
+/// their parent-death signal, remove the run's shared memory on their way out.
+#[test]
+fn a_sigkilled_swivel_leaves_no_shared_memory() {
+    let dir = run_dir("sigkill-swivel");
+    let mut run = start_run(&dir, &["--realtime", "--duration", "60"]);
+    let p = wait_all_running(&dir);
+    let id = p["run_id"].as_str().unwrap().to_owned();
+    let start = std::time::Instant::now();
+    while !shm_files(&id)
+        .iter()
+        .any(|f| f.to_string_lossy().ends_with(".global_mgmt"))
+    {
+        assert!(start.elapsed() < PATIENCE, "the run made no shared memory");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    run.kill().unwrap();
+    run.wait().unwrap();
+    let pids: Vec<u64> = ["sim-bridge", "rt-core", "planner"]
+        .iter()
+        .map(|n| child(&p, n)["pid"].as_u64().unwrap())
+        .collect();
+    while pids.iter().any(|&pid| alive(pid)) {
+        assert!(start.elapsed() < PATIENCE, "a child outlived swivel");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    assert_eq!(shm_files(&id), Vec::<std::path::PathBuf>::new());
+}
+
+/// Issue 18 item 9: a sim-bridge restarted in real time ends the run when it would have ended.
+#[test]
+fn a_killed_realtime_sim_ends_the_run_at_its_duration() {
+    use publishers::msg::ground_truth::GroundTruth;
+    use publishers::recorder::{Recording, incarnation_file};
+    let stamps = |dir: &std::path::Path, k: u32| -> Vec<u64> {
+        Recording::open(incarnation_file(dir, "sim", k)).map_or(Vec::new(), |r| {
+            r.messages
+                .iter()
+                .filter(|m| m.topic == publishers::topic::GROUND_TRUTH.name)
+                .map(|m| {
+                    bytemuck::pod_read_unaligned::<GroundTruth>(&m.payload)
+                        .header
+                        .stamp_ns
+                })
+                .collect()
+        })
+    };
+    let dir = run_dir("restart-sim-realtime");
+    let mut run = start_run(&dir, &["--realtime", "--duration", "6"]);
+    let p = wait_all_running(&dir);
+    // Killed 2 s in (its chunks close every 0.25 s of stamps, so the first stamp is on disk).
+    let start = std::time::Instant::now();
+    while stamps(&dir, 0)
+        .last()
+        .is_none_or(|last| last - stamps(&dir, 0)[0] < 2_000_000_000)
+    {
+        assert!(start.elapsed() < PATIENCE, "the sim recorded no 2 s");
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    signal(
+        child(&p, "sim-bridge")["pid"].as_u64().unwrap(),
+        libc::SIGKILL,
+    );
+    assert_eq!(wait_exit(&mut run), Some(0));
+    let p = processes(&dir).unwrap();
+    assert_eq!(child(&p, "sim-bridge")["restarts"], 1);
+    let (first, second) = (stamps(&dir, 0), stamps(&dir, 1));
+    let span = second.last().unwrap() - first[0];
+    // 6 s from the run's start (the first ground truth is within its 10 ms period of it).
+    assert!(
+        (5_980_000_000..=6_010_000_000).contains(&span),
+        "the restarted sim ran to {span} ns after the run began"
+    );
+}
+
 fn plans(path: &std::path::Path) -> Vec<Plan> {
     let Ok(bytes) = std::fs::read(path) else {
         return Vec::new();

@@ -108,6 +108,7 @@ pub fn runtime(message: impl ToString) -> Failure {
 
 /// Ends process `name`: its summary line, or `name: <failure>`, on stderr, and the exit status.
 pub fn exit_with(name: &str, result: Result<String, Failure>) -> std::process::ExitCode {
+    crate::transport::run_files::clean_up_if_orphaned();
     match result {
         Ok(summary) => {
             eprintln!("{summary}");

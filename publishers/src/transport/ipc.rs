@@ -47,6 +47,7 @@ impl IpcTransport {
         // 0666): a run's files are the owner's only.
         crate::transport::run_files::restrict_run_files(run)
             .map_err(|e| fail(format!("cannot make the run's files owner-only: {e}")))?;
+        crate::transport::run_files::watch_for_orphaning(run);
         Ok(IpcTransport {
             node,
             run: run.clone(),

@@ -105,6 +105,36 @@ pub fn restrict_run_files(run: &RunId) -> io::Result<()> {
     Ok(())
 }
 
+/// The parent this process had when it opened its run's transport, and that run: what
+/// [`clean_up_if_orphaned`] needs.
+static WATCHED: std::sync::OnceLock<(libc::pid_t, RunId)> = std::sync::OnceLock::new();
+
+/// Notes that this process, a child of its current parent, uses `run`'s files (the first call
+/// wins; [`crate::transport::ipc::IpcTransport::new`] makes it).
+pub(crate) fn watch_for_orphaning(run: &RunId) {
+    // SAFETY: getppid cannot fail.
+    let parent = unsafe { libc::getppid() };
+    let _ = WATCHED.set((parent, run.clone()));
+}
+
+/// Removes the files of this process's run if its parent died while it ran (it was re-parented)
+/// and no process of the run is left: a `swivel run` killed with SIGKILL cannot clean up, and
+/// its children, stopped by their parent-death signal, are the last ones there (issue 18 item 9).
+/// Each child calls it on its way out, after its own node is gone, so whichever is last finds
+/// nothing alive and removes the rest. Does nothing for a process whose parent is still there
+/// (a run's supervisor cleans up itself; a standalone process leaves its files to the next run's
+/// stale-run cleanup). Returns how many files were removed.
+pub fn clean_up_if_orphaned() -> usize {
+    let Some((parent, run)) = WATCHED.get() else {
+        return 0;
+    };
+    // SAFETY: getppid cannot fail.
+    if unsafe { libc::getppid() } == *parent || run_alive(run) {
+        return 0;
+    }
+    remove_run_files(run).unwrap_or(0)
+}
+
 /// Removes every file of `run` and the node directories left empty; returns how many files were
 /// removed. Call it only when no process of the run is left.
 pub fn remove_run_files(run: &RunId) -> io::Result<usize> {

@@ -21,7 +21,7 @@
 //! - neither: free-running, as fast as it can, simulated time from 0, nobody stepped.
 //!
 //! It exits 0 once simulated time reaches `--duration` s (600 by default; a restarted sim still
-//! ends at that instant). `--out DIR` records every topic it publishes and the commands it takes
+//! ends at that instant, in real time too: it counts from the first incarnation's start). `--out DIR` records every topic it publishes and the commands it takes
 //! to `DIR/sim.mcap` (`sim.K.mcap` for incarnation K; [`sim_bridge::recording`]), except those
 //! named in `--no-record-topics` (comma-separated). `--incarnation K` (K > 0, the
 //! launcher's restart count) resumes from the earlier incarnations' recordings: the last recorded
@@ -114,7 +114,9 @@ fn main() -> ExitCode {
         eprintln!("sim-bridge: {message}");
         return ExitCode::from(1);
     }
-    match run(&options, node, control_rate_hz) {
+    let outcome = run(&options, node, control_rate_hz);
+    publishers::transport::run_files::clean_up_if_orphaned();
+    match outcome {
         Ok(()) => ExitCode::SUCCESS,
         Err(message) => {
             eprintln!("sim-bridge: {message}");
@@ -240,6 +242,20 @@ fn resume_point(options: &Options) -> Option<SimResume> {
     })
 }
 
+/// When a restarted real-time sim's run began: one step before the first ground truth its first
+/// incarnation recorded (exact when ground truth is published every step, else late by less
+/// than its period). `None` for the first incarnation, or when nothing was recorded.
+fn run_started_ns(options: &Options) -> Option<u64> {
+    let dir = options.out.as_ref().filter(|_| options.incarnation > 0)?;
+    let first =
+        publishers::recorder::Recording::open(incarnation_file(dir, RECORDING_STEM, 0)).ok()?;
+    let truth = first
+        .messages
+        .iter()
+        .find(|m| m.topic == topic::GROUND_TRUTH.name)?;
+    Some(truth.stamp_ns.saturating_sub(STEP_NS))
+}
+
 /// Starts the recording of incarnation `incarnation` in `dir`.
 fn start_recording(
     dir: &std::path::Path,
@@ -331,9 +347,10 @@ fn run(options: &Options, node: SimNode, control_rate_hz: f64) -> Result<(), Str
             now_ns = resume_ns;
         }
         Clock::Realtime => {
-            // Stamps are CLOCK_MONOTONIC; the run's duration counts from this start.
+            // Stamps are CLOCK_MONOTONIC; the run's duration counts from the first
+            // incarnation's start, so that a restart ends the run when it would have ended.
             let start = publishers::process::monotonic_ns() / STEP_NS * STEP_NS;
-            mono_offset_ns = start;
+            mono_offset_ns = run_started_ns(&options).map_or(start, |t| t.min(start));
             node = node.starting_at(start);
             now_ns = start;
         }
