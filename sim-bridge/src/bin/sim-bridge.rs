@@ -350,7 +350,7 @@ fn run(options: &Options, node: SimNode, control_rate_hz: f64) -> Result<(), Str
             // Stamps are CLOCK_MONOTONIC; the run's duration counts from the first
             // incarnation's start, so that a restart ends the run when it would have ended.
             let start = publishers::process::monotonic_ns() / STEP_NS * STEP_NS;
-            mono_offset_ns = run_started_ns(&options).map_or(start, |t| t.min(start));
+            mono_offset_ns = run_started_ns(options).map_or(start, |t| t.min(start));
             node = node.starting_at(start);
             now_ns = start;
         }
