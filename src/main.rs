@@ -5,6 +5,7 @@
 mod cli;
 mod evaluation;
 mod foxglove;
+mod fuzz;
 mod lockstep;
 mod supervisor;
 

@@ -4,6 +4,7 @@ mod bench;
 mod check;
 mod explore;
 mod export;
+mod fuzz;
 mod out_dir;
 mod record_topics;
 mod replay;
@@ -44,6 +45,7 @@ enum Command {
     Report(report::Args),
     Bench(bench::Args),
     Check(check::Args),
+    Fuzz(fuzz::Args),
 }
 
 /// `swivel --version`: the package version and the hash of the sources the control node was
@@ -69,6 +71,7 @@ pub fn run() -> ExitCode {
         Command::Report(args) => report::run(&args),
         Command::Bench(args) => bench::run(&args),
         Command::Check(args) => check::run(&args),
+        Command::Fuzz(args) => fuzz::run(&args),
     }
 }
 
