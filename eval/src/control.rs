@@ -25,6 +25,10 @@ pub struct ControlCounters {
     pub command_reversals: u64,
     /// Σ over ticks and the four body controls of |Δu| / range (range = 2 × limit).
     pub command_variation: f64,
+    /// Encoder steps the control node dropped as outliers (0 in a sound run; absent in runs
+    /// from before it was counted).
+    #[serde(default)]
+    pub encoder_outliers: u64,
 }
 
 /// The counters in `metrics.json`, with the shares and per-metre values derived from them.
@@ -80,6 +84,7 @@ mod tests {
             command_ticks: 1000,
             command_reversals: 5,
             command_variation: 12.5,
+            encoder_outliers: 0,
         };
         let m = ControlMetrics::new(c, 25.0);
         assert_eq!(m.safety_share, Some(0.04));

@@ -99,6 +99,7 @@ fn run_metrics_round_trip_through_json() {
                 command_ticks: 60_000,
                 command_reversals: 40,
                 command_variation: 81.25,
+                encoder_outliers: 0,
             },
             50.0,
         )),

@@ -207,6 +207,8 @@ pub struct Totals {
     pub command_reversals: u64,
     /// Σ|Δu|/range over ticks and controls.
     pub command_variation: f64,
+    /// Encoder steps dropped as outliers (wheels and camera joint; `estimation::wheel_odometry`).
+    pub encoder_outliers: u64,
 }
 
 /// The command-smoothness counters (see the module doc), cumulative since the node started.

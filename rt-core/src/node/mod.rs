@@ -561,6 +561,7 @@ impl ControlNode {
             command_ticks: self.smoothness.ticks,
             command_reversals: self.smoothness.reversal_ticks,
             command_variation: self.smoothness.variation,
+            encoder_outliers: self.wheel_odometry.outliers() + self.camera_encoder.outliers(),
         }
     }
 
