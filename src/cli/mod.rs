@@ -2,6 +2,7 @@
 
 mod bench;
 mod check;
+mod drill;
 mod explore;
 mod export;
 mod fuzz;
@@ -46,6 +47,7 @@ enum Command {
     Bench(bench::Args),
     Check(check::Args),
     Fuzz(fuzz::Args),
+    Drill(drill::Args),
 }
 
 /// `swivel --version`: the package version and the hash of the sources the control node was
@@ -72,6 +74,7 @@ pub fn run() -> ExitCode {
         Command::Bench(args) => bench::run(&args),
         Command::Check(args) => check::run(&args),
         Command::Fuzz(args) => fuzz::run(&args),
+        Command::Drill(args) => drill::run(&args),
     }
 }
 
