@@ -142,7 +142,7 @@ impl<'a> Walk<'a> {
         }
         records::header(header.body).map_err(|r| corrupt(pos, format!("bad Header: {r}")))?;
         pos = header.end;
-        // Message count per channel of the last chunk, for the indexes that follow it: checking
+        // Each message's time and offset per channel of the last chunk, for the indexes that follow it: checking
         // them keeps a chunk whose opcode was damaged from passing as an index and being skipped.
         let mut unindexed = BTreeMap::new();
         loop {
@@ -165,8 +165,9 @@ impl<'a> Walk<'a> {
         }
     }
 
-    /// Checks one chunk and takes its records; returns its message count per channel.
-    fn chunk(&mut self, record: &Framed<'a>) -> Walked<BTreeMap<u16, usize>> {
+    /// Checks one chunk and takes its records; returns, per channel, each message's log time
+    /// and offset in the chunk (what its message index must say).
+    fn chunk(&mut self, record: &Framed<'a>) -> Walked<BTreeMap<u16, Vec<(u64, u64)>>> {
         let at = record.start;
         let chunk =
             records::chunk(record.body).map_err(|r| corrupt(at, format!("bad Chunk: {r}")))?;
@@ -196,7 +197,10 @@ impl<'a> Walk<'a> {
                 op::SCHEMA => self.schema(inner.body),
                 op::CHANNEL => self.channel(inner.body),
                 op::MESSAGE => self.message(inner.body).map(|(channel, message)| {
-                    *counts.entry(channel).or_insert(0) += 1;
+                    counts
+                        .entry(channel)
+                        .or_insert_with(Vec::new)
+                        .push((message.stamp_ns, pos as u64));
                     messages.push(message);
                 }),
                 other => Err(format!("unexpected record 0x{other:02x} in a chunk")),
@@ -267,10 +271,17 @@ impl<'a> Walk<'a> {
     }
 }
 
-fn check_index(record: &Framed<'_>, unindexed: &mut BTreeMap<u16, usize>) -> Walked<()> {
-    let index = records::message_index(record.body)
+fn check_index(record: &Framed<'_>, unindexed: &mut BTreeMap<u16, Vec<(u64, u64)>>) -> Walked<()> {
+    let mut index = records::message_index(record.body)
         .map_err(|r| corrupt(record.start, format!("bad Message Index: {r}")))?;
-    if unindexed.remove(&index.channel_id) != Some(index.entries) {
+    // Entry for entry, in either order (a writer may sort them by time): a message index has no
+    // CRC of its own, so a byte flipped in it is found here, not only by the data section's CRC.
+    index.entries.sort_unstable();
+    let chunk = unindexed.remove(&index.channel_id).map(|mut e| {
+        e.sort_unstable();
+        e
+    });
+    if chunk.as_ref() != Some(&index.entries) {
         return Err(corrupt(
             record.start,
             "message index does not match the chunk before it",

@@ -144,21 +144,31 @@ pub(super) fn chunk(body: &[u8]) -> Parse<Chunk<'_>> {
 
 pub(super) struct MessageIndex {
     pub channel_id: u16,
-    pub entries: usize,
+    /// (log time, offset of the message record in the chunk's records), as written.
+    pub entries: Vec<(u64, u64)>,
 }
 
 pub(super) fn message_index(body: &[u8]) -> Parse<MessageIndex> {
     let mut b = Body(body);
     let channel_id = b.u16()?;
     let entries_len = length(b.u32()?.into())?;
-    b.bytes(entries_len)?;
+    let raw = b.bytes(entries_len)?;
     b.end()?;
     if entries_len % INDEX_ENTRY_LEN != 0 {
         return Err("message index entries are not 16 bytes each");
     }
+    let entries = raw
+        .chunks_exact(INDEX_ENTRY_LEN)
+        .map(|e| {
+            let word = |i: usize| {
+                u64::from_le_bytes(e[i..i + 8].try_into().expect("an entry is 16 bytes"))
+            };
+            (word(0), word(8))
+        })
+        .collect();
     Ok(MessageIndex {
         channel_id,
-        entries: entries_len / INDEX_ENTRY_LEN,
+        entries,
     })
 }
 
@@ -270,6 +280,8 @@ mod tests {
         assert!(message_index(&index).is_err());
         index[2] = 16;
         index.push(0);
-        assert_eq!(message_index(&index).map(|i| i.entries), Ok(1));
+        index[6] = 7; // log time 7
+        index[14] = 3; // offset 3
+        assert_eq!(message_index(&index).map(|i| i.entries), Ok(vec![(7, 3)]));
     }
 }
