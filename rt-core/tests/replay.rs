@@ -29,10 +29,11 @@ use rt_core::replay::{ReplayError, ReplayOptions, replay};
 
 const TICKS: u64 = 600;
 const KEYFRAME_EVERY: u64 = 100;
-/// The NMPC's wall budget: short enough that many solves are cut, long enough that the robot moves.
-const DEADLINE_S: f64 = 0.001;
+/// The NMPC's wall budget: short enough that most solves are cut on any machine (at 1 ms a faster
+/// machine cut only 17 of 600), long enough that the robot moves.
+const DEADLINE_S: f64 = 0.0003;
 
-/// A real-time run of `TICKS` ticks in process with a 1 ms NMPC deadline (most solves are cut)
+/// A real-time run of `TICKS` ticks in process with a 0.3 ms NMPC deadline (most solves are cut)
 /// and ticks 200–211 stalled past their deadline (hold after three misses, safe stop after ten).
 /// Returns the recording's bytes and the loop's tick records.
 fn record_realtime() -> (Vec<u8>, Vec<TickRecord>) {
@@ -241,7 +242,11 @@ fn a_truncated_recording_replays_up_to_its_last_complete_tick() {
                 last = o.ticks;
             }
             // Cut before the first chunk closed: nothing to replay, and it says so.
-            Err(ReplayError::NoInfo | ReplayError::NoKeyframes) => assert_eq!(recorded_ticks, 0),
+            Err(
+                ReplayError::NoInfo
+                | ReplayError::NoKeyframes
+                | ReplayError::EndsBeforeFirstTick { .. },
+            ) => assert_eq!(recorded_ticks, 0),
             Err(e) => panic!("cut at {cut}: {e}"),
         }
     }

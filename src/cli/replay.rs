@@ -311,7 +311,8 @@ fn classify(name: &str, e: ReplayError) -> Failure {
         | ReplayError::Info(_)
         | ReplayError::Config(_)
         | ReplayError::Node(_)
-        | ReplayError::NoKeyframes => Failure::BadInput(line),
+        | ReplayError::NoKeyframes
+        | ReplayError::EndsBeforeFirstTick { .. } => Failure::BadInput(line),
         ReplayError::Snapshot { .. }
         | ReplayError::Malformed(_)
         | ReplayError::Incomplete { .. } => Failure::Runtime(line),

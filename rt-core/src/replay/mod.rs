@@ -46,6 +46,9 @@ pub enum ReplayError {
     Node(String),
     #[error("the recording has no keyframe to start from")]
     NoKeyframes,
+    /// A crash or a cut between a keyframe and the rest of its tick, before any tick completed.
+    #[error("the recording ends inside tick {tick}, its first keyframe's: nothing to replay")]
+    EndsBeforeFirstTick { tick: u64 },
     #[error("keyframe of tick {tick}: {source}")]
     Snapshot { tick: u64, source: SnapshotError },
     #[error("malformed recording: {0}")]
@@ -195,6 +198,9 @@ pub fn replay(
     }
     if outcome.divergence.is_none() {
         outcome.partial_tail = ticks.partial_tail();
+    }
+    if !started && outcome.partial_tail {
+        return Err(ReplayError::EndsBeforeFirstTick { tick: start_tick });
     }
     if !started {
         return Err(ReplayError::Malformed(format!(
