@@ -157,9 +157,9 @@ pub fn run(args: &Args) -> ExitCode {
 fn write_table(out: &mut impl Write, outcomes: &[Outcome]) -> std::io::Result<()> {
     writeln!(
         out,
-        "| executive | process | fault | passed | stood after (ms), max | last waypoint | left in /dev/shm | wall s, max |"
+        "| executive | process | fault | passed | stood after (ms), max | recording lost (ms), max | last waypoint | left in /dev/shm | wall s, max |"
     )?;
-    writeln!(out, "|---|---|---|---:|---:|---|---:|---:|")?;
+    writeln!(out, "|---|---|---|---:|---:|---:|---|---:|---:|")?;
     let mut rows: Vec<Vec<&Outcome>> = Vec::new();
     for o in outcomes {
         let same = |r: &&Outcome| {
@@ -178,19 +178,24 @@ fn write_table(out: &mut impl Write, outcomes: &[Outcome]) -> std::io::Result<()
             .iter()
             .filter_map(|o| o.stopped_after_ms)
             .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.max(v))));
+        let lost = row
+            .iter()
+            .filter_map(|o| o.recording_lost_ms)
+            .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.max(v))));
         let waypoints: Vec<String> = row
             .iter()
             .map(|o| o.last_waypoint.map_or("-".into(), |w| w.to_string()))
             .collect();
         writeln!(
             out,
-            "| {} | {} | {} | {}/{} | {} | {} | {} | {:.0} |",
+            "| {} | {} | {} | {}/{} | {} | {} | {} | {} | {:.0} |",
             if d.realtime { "real time" } else { "lockstep" },
             d.victim.name(),
             d.fault.label(),
             row.iter().filter(|o| o.passed()).count(),
             row.len(),
             stood.map_or("-".into(), |v| format!("{v:.0}")),
+            lost.map_or("-".into(), |v| format!("{v:.0}")),
             waypoints.join(", "),
             row.iter().map(|o| o.shm_left).sum::<usize>(),
             row.iter().map(|o| o.wall_s).fold(0.0, f64::max)

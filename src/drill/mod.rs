@@ -93,6 +93,9 @@ pub struct Outcome {
     /// ms from the controller's last command (rt-core) or the planner's last obstacle update
     /// (planner) to the robot standing still; `None` for the sim or when no gap was found.
     pub stopped_after_ms: Option<f64>,
+    /// For rt-core killed: how much of its output its recording lost, ms: the newest command the
+    /// sim took from it minus the newest command its `control.mcap` holds (issue 18 item 8).
+    pub recording_lost_ms: Option<f64>,
     /// The follower's (plan, waypoint) never went back.
     pub route_went_on: bool,
     /// The last waypoint index reached before the run ended.
@@ -129,6 +132,7 @@ pub fn run_drill(
         completed: false,
         restarts: 0,
         stopped_after_ms: None,
+        recording_lost_ms: None,
         route_went_on: false,
         last_waypoint: None,
         shm_left: 0,
@@ -267,6 +271,9 @@ fn judge(
     outcome.stopped_after_ms = match drill.victim {
         Victim::RtCore => {
             let commands = messages::<MotorCommand>(dir, "sim", "cmd/motors");
+            if drill.fault == Fault::Kill {
+                outcome.recording_lost_ms = recording_lost_ms(dir, &commands);
+            }
             stopped_after(&stamps(&commands), &truth)
         }
         Victim::Planner => {
@@ -317,6 +324,26 @@ fn judge(
         return Err("no gap in the commands: was rt-core hurt?".into());
     }
     Ok(())
+}
+
+/// The stamp of the last command the sim took from rt-core's first incarnation (a restarted
+/// rt-core numbers its commands from 0 again) minus that of the last one `control.mcap` holds.
+fn recording_lost_ms(dir: &Path, taken: &[(u64, MotorCommand)]) -> Option<f64> {
+    let restart = taken
+        .windows(2)
+        .position(|w| w[1].1.header.seq < w[0].1.header.seq)?;
+    let last_taken = taken[restart].1.header.stamp_ns;
+    let path = incarnation_file(dir, "control", 0);
+    let recorded = Recording::open(&path).ok()?;
+    let last_recorded = recorded
+        .messages
+        .iter()
+        .rev()
+        .find(|m| m.topic == "cmd/motors")
+        .and_then(|m| bytemuck::try_pod_read_unaligned::<MotorCommand>(&m.payload).ok())?
+        .header
+        .stamp_ns;
+    Some(last_taken.saturating_sub(last_recorded) as f64 * 1e-6)
 }
 
 fn stamps<T>(messages: &[(u64, T)]) -> Vec<u64> {
