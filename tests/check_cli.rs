@@ -1,5 +1,7 @@
 //! `swivel check` on the shipped configs and on a corpus of broken ones, through the real binary.
 
+mod common;
+
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -12,6 +14,22 @@ fn swivel(args: &[&Path]) -> Output {
         .args(args)
         .output()
         .expect("the swivel binary runs")
+}
+
+/// [`swivel`], and the child's peak RSS, MB, which must stay within [`common::BAD_INPUT_RSS_MB`].
+fn swivel_within_memory(args: &[&Path]) -> Output {
+    let (output, rss) = common::output_with_peak_rss(
+        Command::new(env!("CARGO_BIN_EXE_swivel"))
+            .current_dir(REPO)
+            .args(args),
+    );
+    assert!(
+        rss < common::BAD_INPUT_RSS_MB,
+        "{args:?}: peak RSS {rss:.1} MB"
+    );
+    // Seen with --nocapture: docs/reliability.md's figures.
+    eprintln!("peak RSS {rss:.1} MB: {args:?}");
+    output
 }
 
 fn stderr(output: &Output) -> String {
@@ -252,7 +270,7 @@ fn broken_configs_exit_2_with_one_line_naming_file_position_and_field() {
             }
             None => PathBuf::from(case.file),
         };
-        let output = swivel(&[Path::new("check"), &path]);
+        let output = swivel_within_memory(&[Path::new("check"), &path]);
         let err = stderr(&output);
         let what = case.what;
         assert_eq!(output.status.code(), Some(2), "{what}: {err}");
@@ -620,7 +638,7 @@ fn malformed_worlds_exit_2_with_one_line_naming_the_problem() {
     for (i, case) in cases.iter().enumerate() {
         let case_dir = dir.join(i.to_string());
         let yaml = write_world(&case_dir, &case.yaml, &case.pgm);
-        let output = swivel(&[Path::new("check"), &yaml]);
+        let output = swivel_within_memory(&[Path::new("check"), &yaml]);
         let err = stderr(&output);
         let what = case.what;
         assert_eq!(output.status.code(), Some(2), "{what}: {err}");

@@ -282,7 +282,14 @@ fn bad_input_is_exit_2_with_one_line() {
         (&not_control, &[][..], "not a replayable control recording"),
         (explored(), &["--from=-1"][..], "--from"),
     ] {
-        let out = replay(args, target);
+        let (out, rss) = common::output_with_peak_rss(
+            Command::new(swivel()).arg("replay").args(args).arg(target),
+        );
+        assert!(
+            rss < common::BAD_INPUT_RSS_MB,
+            "{target:?}: peak RSS {rss:.1} MB"
+        );
+        eprintln!("peak RSS {rss:.1} MB: replay {target:?}");
         assert_eq!(out.status.code(), Some(2), "{target:?} {args:?}");
         let e = stderr(&out);
         assert_eq!(e.lines().count(), 1, "{e}");

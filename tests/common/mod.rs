@@ -175,3 +175,45 @@ pub fn assert_only_run_files(dir: &Path) {
         );
     }
 }
+
+/// Runs `cmd` to its end, as [`Command::output`] does, and also returns the child's peak resident
+/// set (`wait4`'s `ru_maxrss`), MB: issue 18's bound on what bad input may cost.
+#[allow(clippy::zombie_processes)] // reaped by wait4, which Child does not know of
+pub fn output_with_peak_rss(cmd: &mut Command) -> (std::process::Output, f64) {
+    use std::io::Read;
+    use std::os::unix::process::ExitStatusExt;
+    let mut child = cmd
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    // The outputs are a line or two: reading one pipe to its end cannot block the other.
+    let (mut stdout, mut stderr) = (Vec::new(), Vec::new());
+    child
+        .stdout
+        .take()
+        .unwrap()
+        .read_to_end(&mut stdout)
+        .unwrap();
+    child
+        .stderr
+        .take()
+        .unwrap()
+        .read_to_end(&mut stderr)
+        .unwrap();
+    let mut status = 0;
+    // SAFETY: wait4 on our own unreaped child, with a zeroed rusage to fill.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    let pid = unsafe { libc::wait4(child.id() as libc::pid_t, &mut status, 0, &mut usage) };
+    assert_eq!(pid, child.id() as libc::pid_t, "wait4 failed");
+    let output = std::process::Output {
+        status: std::process::ExitStatus::from_raw(status),
+        stdout,
+        stderr,
+    };
+    (output, usage.ru_maxrss as f64 / 1024.0)
+}
+
+/// Bad input may cost at most this much memory (issue 18's acceptance), MB.
+pub const BAD_INPUT_RSS_MB: f64 = 100.0;
