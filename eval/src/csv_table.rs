@@ -1,9 +1,8 @@
-//! Reading the small CSV files of a run directory (`truth.csv`, `series.csv`, `loops.csv`,
-//! `map_samples.csv`): a header of column names, then one row per line; columns are found by
-//! name, so a file with added columns still reads. Fields hold no commas (every writer here
-//! writes numbers and identifiers only).
+//! Reading the CSV files of a run directory and of a report (`truth.csv`, `series.csv`,
+//! `loops.csv`, `map_samples.csv`, `directions.csv`, …): a header of column names, then one row
+//! per record; columns are found by name, so a file with added columns still reads. Parsed by the
+//! `csv` crate, so quoted fields (a report's `(Y0, Y0_NC)`) read as written (RFC 4180).
 
-use std::io::BufRead;
 use std::str::FromStr;
 
 use thiserror::Error;
@@ -21,36 +20,70 @@ pub enum CsvError {
     Io(#[from] std::io::Error),
 }
 
+impl From<csv::Error> for CsvError {
+    fn from(e: csv::Error) -> Self {
+        let line = e.position().map_or(0, |p| p.line() as usize);
+        match e.into_kind() {
+            csv::ErrorKind::Io(io) => CsvError::Io(io),
+            other => CsvError::Parse {
+                line,
+                message: format!("{other:?}"),
+            },
+        }
+    }
+}
+
 /// A header and its rows.
 pub(crate) struct Table {
     columns: Vec<String>,
     pub rows: Vec<Row>,
 }
 
-/// One data line: its 1-based line number and its fields.
+/// One data record: its 1-based line number and its fields.
 pub(crate) struct Row {
     line: usize,
     fields: Vec<String>,
 }
 
 impl Table {
-    /// Reads the header and every non-blank line.
-    pub fn read(input: impl BufRead) -> Result<Self, CsvError> {
-        let mut lines = input.lines().enumerate();
-        let header = match lines.next() {
-            Some((_, line)) => line?,
-            None => return Err(CsvError::Empty),
+    /// Reads the header and every record that is not blank. Rows may have fewer or more fields
+    /// than the header (a field beyond the row is an error when asked for).
+    pub fn read(mut input: impl std::io::Read) -> Result<Self, CsvError> {
+        // Whole, to number rows by the file's lines (the csv crate's own count skips blank ones);
+        // these files are a few MB at most.
+        let mut bytes = Vec::new();
+        input.read_to_end(&mut bytes)?;
+        let line_at = |p: Option<&csv::Position>| {
+            p.map_or(0, |p| {
+                // A record's position is where the reader started it, before the blank lines
+                // it skipped.
+                let mut upto = (p.byte() as usize).min(bytes.len());
+                while upto < bytes.len() && matches!(bytes[upto], b'\n' | b'\r') {
+                    upto += 1;
+                }
+                1 + bytes[..upto].iter().filter(|&&b| b == b'\n').count()
+            })
         };
-        let columns = header.split(',').map(|c| c.trim().to_owned()).collect();
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(true)
+            .flexible(true)
+            .trim(csv::Trim::All)
+            .from_reader(bytes.as_slice());
+        let header = reader.headers()?;
+        if header.is_empty() {
+            return Err(CsvError::Empty);
+        }
+        let columns = header.iter().map(str::to_owned).collect();
         let mut rows = Vec::new();
-        for (i, line) in lines {
-            let line = line?;
-            if !line.trim().is_empty() {
-                rows.push(Row {
-                    line: i + 1,
-                    fields: line.split(',').map(|f| f.trim().to_owned()).collect(),
-                });
+        for record in reader.records() {
+            let record = record?;
+            if record.iter().all(str::is_empty) {
+                continue;
             }
+            rows.push(Row {
+                line: line_at(record.position()),
+                fields: record.iter().map(str::to_owned).collect(),
+            });
         }
         Ok(Self { columns, rows })
     }
@@ -109,5 +142,30 @@ impl Row {
         let text = self.text(k)?;
         text.parse::<T>()
             .map_err(|e| self.error(format!("field {}: `{text}`: {e}", k + 1)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quoted_fields_blank_lines_and_line_numbers_read_as_written() {
+        let text = "pair, direction,held\n\"(Y0, Y0_NC)\",lower,1\n\n\"say \"\"hi\"\"\",x,0\n";
+        let t = Table::read(text.as_bytes()).unwrap();
+        let [pair, held] = t.columns(["pair", "held"]).unwrap();
+        assert_eq!(t.rows.len(), 2);
+        assert_eq!(t.rows[0].text(pair).unwrap(), "(Y0, Y0_NC)");
+        assert_eq!(t.rows[1].text(pair).unwrap(), "say \"hi\"");
+        assert_eq!(t.rows[1].parse::<u32>(held).unwrap(), 0);
+        assert_eq!(t.rows[1].line, 4);
+        assert!(matches!(t.column("nope"), Err(CsvError::MissingColumn(_))));
+        assert!(matches!(Table::read(&b""[..]), Err(CsvError::Empty)));
+        // A row too short for a column is an error naming its line.
+        let short = Table::read(&b"a,b\n1\n"[..]).unwrap();
+        assert!(matches!(
+            short.rows[0].text(1),
+            Err(CsvError::Parse { line: 2, .. })
+        ));
     }
 }
