@@ -10,7 +10,7 @@ use std::ops::Range;
 use publishers::recorder::{
     RecordedMessage, RecordingEnd, RecordingOptions, RecordingWriter, read_recording,
 };
-use recorder_fixture::{expected, record, register, samples, temp_path};
+use recorder_fixture::{Sample, expected, record, register, samples, temp_path};
 
 /// A chunk of a finished recording, located by the reference MCAP reader.
 struct Chunk {
@@ -220,27 +220,37 @@ mod recorder {
         );
     }
 
-    #[test]
-    fn a_crash_after_flush_keeps_every_closed_chunk() {
-        let input = samples(200);
-        let path = temp_path("crash");
-        let options = RecordingOptions {
-            chunk_size: 1024,
-            chunk_period_ns: None,
-        };
+    /// Writes `input` to a file with `options` and flushes it: what the disk holds if the
+    /// process dies then, and the file once finished.
+    fn crash_after_flush(
+        label: &str,
+        options: RecordingOptions,
+        input: &[Sample],
+    ) -> (Vec<u8>, Vec<u8>) {
+        let path = temp_path(label);
         let file = BufWriter::new(File::create(&path).unwrap());
         let mut w = RecordingWriter::with_options(file, options).unwrap();
         let ids = register(&mut w);
-        for s in &input {
+        for s in input {
             w.write(ids[s.topic], s.stamp_ns, s.seq, &s.payload)
                 .unwrap();
         }
         w.flush().unwrap();
-        // What the disk holds if the process dies now.
         let crashed = std::fs::read(&path).unwrap();
         w.finish().unwrap();
         let finished = std::fs::read(&path).unwrap();
         std::fs::remove_file(&path).unwrap();
+        (crashed, finished)
+    }
+
+    #[test]
+    fn a_crash_after_flush_keeps_every_closed_chunk() {
+        let input = samples(200);
+        let options = RecordingOptions {
+            chunk_size: 1024,
+            chunk_period_ns: None,
+        };
+        let (crashed, finished) = crash_after_flush("crash", options, &input);
 
         let chunks = chunks(&finished);
         let open = chunks.last().unwrap();
@@ -265,23 +275,11 @@ mod recorder {
         // 1 ms apart, 3000 messages: 3 s of stamps, about 500 kB, in one chunk by size alone.
         let input = samples(3000);
         let period = 250_000_000;
-        let path = temp_path("crash-period");
         let options = RecordingOptions {
             chunk_size: u64::MAX,
             chunk_period_ns: Some(period),
         };
-        let file = BufWriter::new(File::create(&path).unwrap());
-        let mut w = RecordingWriter::with_options(file, options).unwrap();
-        let ids = register(&mut w);
-        for s in &input {
-            w.write(ids[s.topic], s.stamp_ns, s.seq, &s.payload)
-                .unwrap();
-        }
-        w.flush().unwrap();
-        let crashed = std::fs::read(&path).unwrap();
-        w.finish().unwrap();
-        let finished = std::fs::read(&path).unwrap();
-        std::fs::remove_file(&path).unwrap();
+        let (crashed, finished) = crash_after_flush("crash-period", options, &input);
 
         let recovered = read_recording(&crashed).messages;
         let last_written = input.last().unwrap().stamp_ns;
