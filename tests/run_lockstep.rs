@@ -18,22 +18,11 @@ use publishers::recorder::{Recording, incarnation_file};
 const ROUTE: &str = "configs/routes/apartment_tour.toml";
 
 /// Every message of `topic` in the recordings `<stem>.mcap`, `<stem>.1.mcap`, … of `dir`, in order.
-fn recorded<T: bytemuck::Pod>(dir: &Path, stem: &str, topic: &str) -> Vec<T> {
-    let mut out = Vec::new();
-    for k in 0..10 {
-        let path = incarnation_file(dir, stem, k);
-        let Ok(recording) = Recording::open(&path) else {
-            continue;
-        };
-        out.extend(
-            recording
-                .messages
-                .iter()
-                .filter(|m| m.topic == topic)
-                .map(|m| bytemuck::pod_read_unaligned::<T>(&m.payload)),
-        );
-    }
-    out
+fn recorded<T: publishers::Message>(dir: &Path, stem: &str, topic: &str) -> Vec<T> {
+    publishers::recorder::run_messages(dir, stem, topic)
+        .into_iter()
+        .map(|(_, m)| m)
+        .collect()
 }
 
 fn json_file(path: &Path) -> serde_json::Value {

@@ -14,11 +14,10 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use publishers::Message;
 use publishers::msg::control::{ControlStatus, MotorCommand};
 use publishers::msg::ground_truth::GroundTruth;
 use publishers::msg::plan::Obstacles;
-use publishers::recorder::{Recording, incarnation_file};
+use publishers::recorder::{Recording, incarnation_file, run_messages as messages};
 use publishers::transport::RunId;
 use serde::Serialize;
 
@@ -367,32 +366,6 @@ fn stopped_after(stamps: &[u64], truth: &[(u64, GroundTruth)]) -> Option<f64> {
 
 fn speed(g: &GroundTruth) -> f64 {
     g.twist[0].hypot(g.twist[1]) + g.twist[2].abs() * 0.17
-}
-
-/// Every message of `topic` (its recorded stamp and value) in `<stem>.mcap`, `<stem>.1.mcap`, …
-fn messages<T: Message>(dir: &Path, stem: &str, topic: &str) -> Vec<(u64, T)> {
-    let mut out = Vec::new();
-    for k in 0..16 {
-        let path = incarnation_file(dir, stem, k);
-        if !path.exists() {
-            break;
-        }
-        let Ok(recording) = Recording::open(&path) else {
-            continue;
-        };
-        out.extend(
-            recording
-                .messages
-                .iter()
-                .filter(|m| m.topic == topic && m.type_name == T::TYPE_NAME)
-                .filter_map(|m| {
-                    bytemuck::try_pod_read_unaligned::<T>(&m.payload)
-                        .ok()
-                        .map(|v| (m.stamp_ns, v))
-                }),
-        );
-    }
-    out
 }
 
 fn processes(dir: &Path) -> Option<serde_json::Value> {

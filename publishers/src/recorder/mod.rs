@@ -31,7 +31,7 @@ mod writer;
 pub use error::RecordingError;
 pub use producer::RecorderProducer;
 pub use reader::{MAX_RECORDING_BYTES, RecordedMessage, Recording, RecordingEnd, read_recording};
-pub use resume::{earlier_incarnations, incarnation_file, last_recorded};
+pub use resume::{earlier_incarnations, incarnation_file, last_recorded, run_messages};
 pub use rewrite::write_messages;
 pub use thread::{Recorder, RecorderHandle, RecorderStats};
 pub use writer::{DEFAULT_CHUNK_SIZE, RecordingOptions, RecordingWriter, TopicId};

@@ -38,3 +38,32 @@ pub fn last_recorded<T: Message>(paths: &[PathBuf], topic: &str) -> Option<T> {
         })
     })
 }
+
+/// Every message on `topic` of type `T` that the incarnations of process `stem` recorded in `dir`,
+/// oldest file first, each with its recorded stamp: the whole run's stream, for judging a run
+/// (drills, tests). A file that cannot be read is skipped; the first missing incarnation ends the
+/// list.
+pub fn run_messages<T: Message>(dir: &Path, stem: &str, topic: &str) -> Vec<(u64, T)> {
+    let mut out = Vec::new();
+    for k in 0.. {
+        let path = incarnation_file(dir, stem, k);
+        if !path.is_file() {
+            break;
+        }
+        let Ok(recording) = Recording::open(&path) else {
+            continue;
+        };
+        out.extend(
+            recording
+                .messages
+                .iter()
+                .filter(|m| m.topic == topic && m.type_name == T::TYPE_NAME)
+                .filter_map(|m| {
+                    bytemuck::try_pod_read_unaligned::<T>(&m.payload)
+                        .ok()
+                        .map(|v| (m.stamp_ns, v))
+                }),
+        );
+    }
+    out
+}
