@@ -106,6 +106,30 @@ pub fn runtime(message: impl ToString) -> Failure {
     }
 }
 
+/// The command line of process `name`, parsed by clap into `T`, with swivel's conventions: `--help`
+/// and `--version` print and exit 0 (`Err(ExitCode::SUCCESS)`); any other error is one line,
+/// `name: <what is wrong>`, on stderr and exit 2.
+pub fn parse_command_line<T: clap::Parser>(name: &str) -> Result<T, std::process::ExitCode> {
+    T::try_parse().map_err(|e| {
+        use clap::error::ErrorKind;
+        if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
+            let _ = e.print();
+            return std::process::ExitCode::SUCCESS;
+        }
+        // clap's message up to its usage lines, as one line.
+        let text = e.to_string();
+        let what: Vec<&str> = text
+            .lines()
+            .map(str::trim)
+            .take_while(|l| !l.starts_with("Usage:") && !l.starts_with("For more information"))
+            .filter(|l| !l.is_empty())
+            .collect();
+        let what = what.join(" ");
+        eprintln!("{name}: {}", what.trim_start_matches("error: "));
+        std::process::ExitCode::from(EXIT_BAD_INPUT)
+    })
+}
+
 /// Ends process `name`: its summary line, or `name: <failure>`, on stderr, and the exit status.
 pub fn exit_with(name: &str, result: Result<String, Failure>) -> std::process::ExitCode {
     crate::transport::run_files::clean_up_if_orphaned();

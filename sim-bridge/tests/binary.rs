@@ -33,17 +33,23 @@ fn bad_input_is_one_line_and_exit_2() {
         &["--run-id", "t", "--world", "castle"],
         "unknown world \"castle\"",
     );
-    one_line_exit_2(&["--world", "apartment"], "--run-id is required");
+    one_line_exit_2(
+        &["--world", "apartment"],
+        "required arguments were not provided: --run-id",
+    );
     one_line_exit_2(&["--run-id", "a/b"], "invalid run id");
     one_line_exit_2(
         &["--run-id", "t", "--bogus"],
-        "unknown argument \"--bogus\"",
+        "unexpected argument '--bogus'",
     );
     one_line_exit_2(
         &["--run-id", "t", "--duration", "-1"],
-        "--duration expects seconds",
+        "'--duration <S>': expects seconds",
     );
-    one_line_exit_2(&["--run-id", "t", "--seed"], "--seed needs a value");
+    one_line_exit_2(
+        &["--run-id", "t", "--seed"],
+        "a value is required for '--seed <N>'",
+    );
     one_line_exit_2(
         &["--run-id", "t", "--start", "1,2"],
         "--start expects X,Y,YAW",

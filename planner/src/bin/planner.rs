@@ -32,31 +32,6 @@ const NODE_NAME: &str = "swivel-planner";
 /// Step period in real time, ns (100 Hz: the obstacle and heading rates are 10 Hz).
 const PERIOD_NS: u64 = 10_000_000;
 
-const USAGE: &str = "usage: planner --run-id ID --out DIR (--start X,Y,YAW [--seed N] | --route FILE) \
-                     [--incarnation K] [--lockstep | --realtime] [--duration S] [--config FILE]... \
-                     [--scenario NAME] [--no-record-topics LIST]";
-
-const HELP: &str = "\
-Runs swivel's planner over iceoryx2 for one run: exploring, or following a route.
-
-  --run-id ID        the run's id: its services are swivel/ID/<topic> (required)
-  --out DIR          the run directory: planner.mcap and, exploring, the map go there (required)
-  --start X,Y,YAW    explore from this start pose (the control node's start; the map's centre)
-  --seed N           seed of the explorer's random choices (default 1)
-  --route FILE       follow this route file instead of exploring
-  --incarnation K    the K-th restart: continue from the plans recorded in DIR (default 0)
-  --realtime         step every 10 ms on CLOCK_MONOTONIC (the default)
-  --lockstep         be stepped by the simulation's clock barrier
-  --duration S       stop after S seconds (default: until SIGINT or SIGTERM)
-  --config FILE ...  section files or one scenario file over the defaults; repeatable
-  --scenario NAME    a scenario of the paper's Table I (a, a_nc, hh, hh_nc, oc, oc_nc, y0, y0_nc)
-  --no-record-topics LIST
-                     topics left out of planner.mcap, comma-separated (plan, obstacles, headings,
-                     diagnostics, odom/icp, loc/fix; default: all recorded). Without plans a
-                     restarted route-mode planner starts the tour over
-
-Exit status: 0 done, 2 bad arguments, configuration or route, 1 runtime failure.";
-
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Clock {
     Realtime,
@@ -81,116 +56,99 @@ struct Args {
     record: PlannerTopics,
 }
 
-enum Parsed {
-    Run(Args),
-    Help,
+/// Runs swivel's planner over iceoryx2 for one run: exploring, or following a route.
+#[derive(clap::Parser)]
+#[command(
+    name = "planner",
+    version,
+    after_help = "Exit status: 0 done, 2 bad arguments, configuration or route, 1 runtime failure."
+)]
+#[command(group = clap::ArgGroup::new("mode").required(true).args(["start", "route"]))]
+struct Cli {
+    /// The run's id: its services are swivel/ID/<topic>
+    #[arg(long, value_name = "ID")]
+    run_id: String,
+    /// The run directory: planner.mcap and, exploring, the map go there
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// Explore from this start pose (the control node's start; the map's centre)
+    #[arg(long, value_name = "X,Y,YAW", value_parser = |v: &str| model::world::parse_start(v).map_err(|e| e.to_string()), allow_hyphen_values = true)]
+    start: Option<model::world::StartPose>,
+    /// Seed of the explorer's random choices
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = 1,
+        allow_hyphen_values = true
+    )]
+    seed: u64,
+    /// Follow this route file instead of exploring
+    #[arg(long, value_name = "FILE")]
+    route: Option<PathBuf>,
+    /// The K-th restart: continue from the plans recorded in DIR
+    #[arg(
+        long,
+        value_name = "K",
+        default_value_t = 0,
+        allow_hyphen_values = true
+    )]
+    incarnation: u32,
+    /// Step every 10 ms on CLOCK_MONOTONIC (the default)
+    #[arg(long, conflicts_with = "lockstep")]
+    realtime: bool,
+    /// Be stepped by the simulation's clock barrier
+    #[arg(long)]
+    lockstep: bool,
+    /// Stop after S seconds, in (0, 1e7] (default: until SIGINT or SIGTERM)
+    #[arg(long = "duration", value_name = "S", value_parser = duration_seconds, allow_hyphen_values = true)]
+    duration_s: Option<f64>,
+    /// Section files or one scenario file over the defaults; repeatable, and the files up to the
+    /// next option belong to it
+    #[arg(long = "config", value_name = "FILE", num_args = 1.., action = clap::ArgAction::Append)]
+    configs: Vec<PathBuf>,
+    /// A scenario of the paper's Table I (a, a_nc, hh, hh_nc, oc, oc_nc, y0, y0_nc)
+    #[arg(long, value_name = "NAME")]
+    scenario: Option<String>,
+    /// Topics left out of planner.mcap, comma-separated (plan, obstacles, headings, diagnostics,
+    /// odom/icp, loc/fix; default: all recorded). Without plans a restarted route-mode planner
+    /// starts the tour over
+    #[arg(long, value_name = "LIST", value_parser = |v: &str| PlannerTopics::without_list(v).map_err(|e| e.to_string()))]
+    no_record_topics: Option<PlannerTopics>,
 }
 
-fn parse(mut argv: impl Iterator<Item = String>) -> Result<Parsed, String> {
-    let (mut run_id, mut out, mut route) = (None, None, None);
-    let (mut start, mut seed) = (None, 1u64);
-    let mut incarnation = 0;
-    let mut clock = None;
-    let mut duration_s = None;
-    let mut configs = Vec::new();
-    let mut scenario = None;
-    let mut record = PlannerTopics::ALL;
-    let mut pending: Option<String> = None;
-    while let Some(arg) = pending.take().or_else(|| argv.next()) {
-        let mut value = |name: &str| {
-            argv.next()
-                .filter(|v| !v.starts_with("--"))
-                .ok_or_else(|| format!("{name} needs a value; {USAGE}"))
-        };
-        let mut set_clock = |c: Clock| {
-            if clock.is_some_and(|old| old != c) {
-                return Err("--lockstep and --realtime exclude each other".to_owned());
-            }
-            clock = Some(c);
-            Ok(())
-        };
-        match arg.as_str() {
-            "-h" | "--help" => return Ok(Parsed::Help),
-            "--run-id" => run_id = Some(value("--run-id")?),
-            "--out" => out = Some(PathBuf::from(value("--out")?)),
-            "--route" => route = Some(PathBuf::from(value("--route")?)),
-            "--start" => {
-                // A start pose may begin with '-': take the next argument whatever it is.
-                let v = argv
-                    .next()
-                    .ok_or_else(|| format!("--start needs a value; {USAGE}"))?;
-                let p = model::world::parse_start(&v).map_err(|e| format!("--start: {e}"))?;
-                start = Some([p.x, p.y, p.yaw]);
-            }
-            "--seed" => {
-                let v = value("--seed")?;
-                seed = v
-                    .parse()
-                    .map_err(|_| format!("--seed expects a non-negative integer, got {v:?}"))?;
-            }
-            "--incarnation" => {
-                let v = value("--incarnation")?;
-                incarnation = v.parse().map_err(|_| {
-                    format!("--incarnation expects a non-negative integer, got {v:?}")
-                })?;
-            }
-            "--realtime" => set_clock(Clock::Realtime)?,
-            "--lockstep" => set_clock(Clock::Lockstep)?,
-            "--duration" => {
-                let v = value("--duration")?;
-                duration_s = Some(
-                    v.parse::<f64>()
-                        .ok()
-                        .filter(|d| d.is_finite() && *d > 0.0 && *d <= 1e7)
-                        .ok_or_else(|| {
-                            format!("--duration expects seconds in (0, 1e7], got {v:?}")
-                        })?,
-                );
-            }
-            "--scenario" => {
-                if scenario.is_some() {
-                    return Err("--scenario given twice".to_owned());
-                }
-                scenario = Some(value("--scenario")?);
-            }
-            "--no-record-topics" => {
-                record = PlannerTopics::without_list(&value("--no-record-topics")?)
-                    .map_err(|e| e.to_string())?;
-            }
-            "--config" => {
-                configs.push(PathBuf::from(value("--config")?));
-                // Further files up to the next option belong to it too.
-                for v in argv.by_ref() {
-                    if v.starts_with("--") {
-                        pending = Some(v);
-                        break;
-                    }
-                    configs.push(PathBuf::from(v));
-                }
-            }
-            other => return Err(format!("unexpected argument {other:?}; {USAGE}")),
+fn duration_seconds(v: &str) -> Result<f64, String> {
+    v.parse::<f64>()
+        .ok()
+        .filter(|d| d.is_finite() && *d > 0.0 && *d <= 1e7)
+        .ok_or_else(|| format!("expects seconds in (0, 1e7], got {v:?}"))
+}
+
+impl From<Cli> for Args {
+    fn from(c: Cli) -> Self {
+        Args {
+            run_id: c.run_id,
+            out: c.out,
+            // The group makes exactly one of the two present.
+            mode: match (c.start, c.route) {
+                (Some(p), _) => ModeArg::Explore {
+                    start: [p.x, p.y, p.yaw],
+                    seed: c.seed,
+                },
+                (None, Some(route)) => ModeArg::Route(route),
+                (None, None) => unreachable!("clap requires --start or --route"),
+            },
+            incarnation: c.incarnation,
+            clock: if c.lockstep {
+                Clock::Lockstep
+            } else {
+                Clock::Realtime
+            },
+            duration_s: c.duration_s,
+            configs: c.configs,
+            scenario: c.scenario,
+            record: c.no_record_topics.unwrap_or(PlannerTopics::ALL),
         }
     }
-    Ok(Parsed::Run(Args {
-        run_id: required(run_id, "--run-id")?,
-        out: required(out, "--out")?,
-        mode: match (start, route) {
-            (Some(start), None) => ModeArg::Explore { start, seed },
-            (None, Some(route)) => ModeArg::Route(route),
-            (Some(_), Some(_)) => return Err("--start and --route exclude each other".to_owned()),
-            (None, None) => return Err(format!("--start or --route is required; {USAGE}")),
-        },
-        incarnation,
-        clock: clock.unwrap_or(Clock::Realtime),
-        duration_s,
-        configs,
-        scenario,
-        record,
-    }))
-}
-
-fn required<T>(v: Option<T>, name: &str) -> Result<T, String> {
-    v.ok_or_else(|| format!("{name} is required; {USAGE}"))
 }
 
 /// Steps every [`PERIOD_NS`] on CLOCK_MONOTONIC, sleeping to absolute deadlines, until
@@ -344,13 +302,9 @@ fn run(args: Args) -> Result<String, Failure> {
 
 fn main() -> ExitCode {
     publishers::process::create_files_owner_only();
-    let result = match parse(std::env::args().skip(1)) {
-        Ok(Parsed::Help) => {
-            println!("{USAGE}\n\n{HELP}");
-            return ExitCode::SUCCESS;
-        }
-        Ok(Parsed::Run(args)) => run(args),
-        Err(message) => Err(bad_input(message)),
+    let args: Args = match publishers::process::parse_command_line::<Cli>("planner") {
+        Ok(cli) => cli.into(),
+        Err(code) => return code,
     };
-    exit_with("planner", result)
+    exit_with("planner", run(args))
 }

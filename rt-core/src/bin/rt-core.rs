@@ -38,128 +38,63 @@ const RECORDING_STEM: &str = "control";
 /// The iceoryx2 node name of this process.
 const NODE_NAME: &str = "swivel-rt";
 
-const USAGE: &str = "usage: rt-core --run-id ID [--scenario NAME] [--config FILE ...] \
-                     [--start X,Y,YAW] [--duration S] [--out DIR] [--no-record] [--lockstep] \
-                     [--incarnation K]";
-
-const HELP: &str = "\
-Runs swivel's control node in its real-time loop over iceoryx2 for one run.
-
-  --run-id ID        the run's id: its services are swivel/ID/<topic> (required)
-  --scenario NAME    a scenario overlay of the paper's Table I (a, a_nc, hh, hh_nc, oc, oc_nc,
-                     y0, y0_nc); default: the base configuration (hh)
-  --config FILE ...  section files (robot.toml, ..., rt.toml) replacing that section, or one
-                     scenario file; repeatable
-  --start X,Y,YAW    start pose, m and rad: the odometry frame starts there (default 0,0,0)
-  --duration S       run this long, s (default: until SIGINT or SIGTERM)
-  --out DIR          where latency.json, control-*.hgrm and control.mcap go (default run-ID)
-  --no-record        write no control.mcap
-  --lockstep         be stepped by sim-bridge through the clock barrier (simulated time) instead
-                     of running the real-time loop; ends when the sim ends the run, then writes
-                     control.json (ticks and the fingerprint of every output) instead of the
-                     latency reports
-  --incarnation K    the launcher's restart count: K > 0 resumes from the last state recorded by
-                     the earlier incarnations in --out (a fresh estimate there), and names this
-                     incarnation's files control.K.* so the earlier ones are kept
-
-Exit status: 0 done, 2 bad arguments or configuration, 1 runtime failure.";
-
-/// The parsed command line.
+/// Runs swivel's control node in its real-time loop over iceoryx2 for one run.
+#[derive(clap::Parser)]
+#[command(
+    name = "rt-core",
+    version,
+    after_help = "Exit status: 0 done, 2 bad arguments or configuration, 1 runtime failure."
+)]
 struct Args {
+    /// The run's id: its services are swivel/ID/<topic>
+    #[arg(long, value_name = "ID")]
     run_id: String,
+    /// A scenario overlay of the paper's Table I (a, a_nc, hh, hh_nc, oc, oc_nc, y0, y0_nc);
+    /// default: the base configuration (hh)
+    #[arg(long, value_name = "NAME")]
     scenario: Option<String>,
+    /// Section files (robot.toml, ..., rt.toml) replacing that section, or one scenario file;
+    /// repeatable, and the files up to the next option belong to it
+    #[arg(long = "config", value_name = "FILE", num_args = 1.., action = clap::ArgAction::Append)]
     configs: Vec<PathBuf>,
+    /// Start pose, m and rad: the odometry frame starts there
+    #[arg(long, value_name = "X,Y,YAW", default_value = "0,0,0", value_parser = parse_start, allow_hyphen_values = true)]
     start: [f64; 3],
+    /// Run this long, s (default: until SIGINT or SIGTERM)
+    #[arg(long = "duration", value_name = "S", value_parser = positive_seconds, allow_hyphen_values = true)]
     duration_s: Option<f64>,
+    /// Where latency.json, control-*.hgrm and control.mcap go (default run-ID)
+    #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
+    /// Write no control.mcap
+    #[arg(long = "no-record", action = clap::ArgAction::SetFalse)]
     record: bool,
+    /// Be stepped by sim-bridge through the clock barrier (simulated time) instead of running the
+    /// real-time loop; ends when the sim ends the run, then writes control.json (ticks and the
+    /// fingerprint of every output) instead of the latency reports
+    #[arg(long)]
     lockstep: bool,
+    /// The launcher's restart count: K > 0 resumes from the last state and waypoint recorded by
+    /// the earlier incarnations in --out (a fresh estimate there), and names this incarnation's
+    /// files control.K.* so the earlier ones are kept
+    #[arg(
+        long,
+        value_name = "K",
+        default_value_t = 0,
+        allow_hyphen_values = true
+    )]
     incarnation: u32,
 }
 
-enum Parsed {
-    Run(Args),
-    Help,
-}
-
-fn parse(mut argv: impl Iterator<Item = String>) -> Result<Parsed, String> {
-    let mut run_id = None;
-    let mut scenario = None;
-    let mut configs = Vec::new();
-    let mut start = [0.0; 3];
-    let mut duration_s = None;
-    let mut out = None;
-    let mut record = true;
-    let mut lockstep = false;
-    let mut incarnation = 0;
-    let mut pending: Option<String> = None;
-    while let Some(arg) = pending.take().or_else(|| argv.next()) {
-        let mut value = |name: &str| {
-            argv.next()
-                .filter(|v| !v.starts_with("--"))
-                .ok_or_else(|| format!("{name} needs a value; {USAGE}"))
-        };
-        match arg.as_str() {
-            "-h" | "--help" => return Ok(Parsed::Help),
-            "--run-id" => run_id = Some(value("--run-id")?),
-            "--scenario" => {
-                if scenario.is_some() {
-                    return Err("--scenario given twice".to_owned());
-                }
-                scenario = Some(value("--scenario")?);
-            }
-            "--config" => {
-                configs.push(PathBuf::from(value("--config")?));
-                // Further files up to the next option belong to it too.
-                for v in argv.by_ref() {
-                    if v.starts_with("--") {
-                        pending = Some(v);
-                        break;
-                    }
-                    configs.push(PathBuf::from(v));
-                }
-            }
-            "--start" => start = parse_start(&value("--start")?)?,
-            "--duration" => {
-                let v = value("--duration")?;
-                let d: f64 = v
-                    .parse()
-                    .map_err(|_| format!("--duration {v:?} is not a number of seconds"))?;
-                if !(d.is_finite() && d > 0.0) {
-                    return Err(format!(
-                        "--duration must be a positive number of seconds, got {v}"
-                    ));
-                }
-                duration_s = Some(d);
-            }
-            "--out" => out = Some(PathBuf::from(value("--out")?)),
-            "--no-record" => record = false,
-            "--lockstep" => lockstep = true,
-            "--incarnation" => {
-                let v = value("--incarnation")?;
-                incarnation = v
-                    .parse()
-                    .map_err(|_| format!("--incarnation {v:?} is not a non-negative integer"))?;
-            }
-            other => return Err(format!("unexpected argument {other:?}; {USAGE}")),
-        }
+fn positive_seconds(v: &str) -> Result<f64, String> {
+    match v.parse::<f64>() {
+        Ok(d) if d.is_finite() && d > 0.0 => Ok(d),
+        _ => Err(format!("must be a positive number of seconds, got {v:?}")),
     }
-    let run_id = run_id.ok_or_else(|| format!("--run-id is required; {USAGE}"))?;
-    Ok(Parsed::Run(Args {
-        run_id,
-        scenario,
-        configs,
-        start,
-        duration_s,
-        out,
-        record,
-        lockstep,
-        incarnation,
-    }))
 }
 
 fn parse_start(v: &str) -> Result<[f64; 3], String> {
-    let bad = || format!("--start {v:?}: expected X,Y,YAW (three finite numbers, m, m, rad)");
+    let bad = || format!("{v:?}: expected X,Y,YAW (three finite numbers, m, m, rad)");
     let parts: Vec<f64> = v
         .split(',')
         .map(|p| p.trim().parse::<f64>().ok().filter(|x| x.is_finite()))
@@ -346,13 +281,9 @@ fn write_control_counters(
 
 fn main() -> ExitCode {
     publishers::process::create_files_owner_only();
-    let result = match parse(std::env::args().skip(1)) {
-        Ok(Parsed::Help) => {
-            println!("{USAGE}\n\n{HELP}");
-            return ExitCode::SUCCESS;
-        }
-        Ok(Parsed::Run(args)) => run(args),
-        Err(message) => Err(bad_input(message)),
+    let args = match publishers::process::parse_command_line::<Args>("rt-core") {
+        Ok(args) => args,
+        Err(code) => return code,
     };
-    exit_with("rt-core", result)
+    exit_with("rt-core", run(args))
 }

@@ -52,11 +52,6 @@ use sim_bridge::process::SimProcess;
 use sim_bridge::recording::{SimRecorder, SimTopic, SimTopics};
 use sim_bridge::{STEP_NS, SimNode, SimResume};
 
-const USAGE: &str = "usage: sim-bridge --run-id ID [--out DIR] [--incarnation K] \
-                     [--lockstep | --realtime] [--world NAME|PATH.yaml] [--start X,Y,YAW] \
-                     [--seed N] [--duration S] [--config FILE]... [--scenario NAME] [--tum FILE] \
-                     [--no-record-topics LIST]";
-
 /// How the sim keeps time.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Clock {
@@ -82,12 +77,11 @@ struct Options {
 
 fn main() -> ExitCode {
     publishers::process::create_files_owner_only();
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    if args.iter().any(|a| a == "--help" || a == "-h") {
-        println!("{USAGE}");
-        return ExitCode::SUCCESS;
-    }
-    let setup = parse(&args).and_then(|options| {
+    let options: Options = match publishers::process::parse_command_line::<Cli>("sim-bridge") {
+        Ok(cli) => cli.into(),
+        Err(code) => return code,
+    };
+    let setup = Ok::<_, String>(options).and_then(|options| {
         let (config, world, start) = load(&options)?;
         let resume = resume_point(&options);
         let start = resume.map_or(start, |r| StartPose {
@@ -125,79 +119,96 @@ fn main() -> ExitCode {
     }
 }
 
-fn parse(args: &[String]) -> Result<Options, String> {
-    let mut run_id = None;
-    let mut options = Options {
-        run_id: RunId::new("unset").expect("a valid id"),
-        world: model::world::DEFAULT_WORLD.to_owned(),
-        start: None,
-        seed: 1,
-        duration_s: 600.0,
-        clock: Clock::Free,
-        out: None,
-        incarnation: 0,
-        configs: Vec::new(),
-        scenario: None,
-        tum: None,
-        record: SimTopics::ALL,
-    };
-    let mut it = args.iter();
-    while let Some(flag) = it.next() {
-        let mut value = || {
-            it.next()
-                .ok_or_else(|| format!("{flag} needs a value ({USAGE})"))
-        };
-        match flag.as_str() {
-            "--run-id" => run_id = Some(RunId::new(value()?).map_err(|e| e.to_string())?),
-            "--world" => options.world = value()?.clone(),
-            "--start" => options.start = Some(parse_start(value()?).map_err(|e| e.to_string())?),
-            "--seed" => {
-                let v = value()?;
-                options.seed = v
-                    .parse()
-                    .map_err(|_| format!("--seed expects a non-negative integer, got {v:?}"))?;
-            }
-            "--duration" => {
-                let v = value()?;
-                options.duration_s = v
-                    .parse::<f64>()
-                    .ok()
-                    .filter(|d| d.is_finite() && *d > 0.0 && *d <= 1e7)
-                    .ok_or_else(|| format!("--duration expects seconds in (0, 1e7], got {v:?}"))?;
-            }
-            "--realtime" | "--lockstep" => {
-                let clock = if flag == "--realtime" {
-                    Clock::Realtime
-                } else {
-                    Clock::Lockstep
-                };
-                if options.clock != Clock::Free && options.clock != clock {
-                    return Err("--realtime and --lockstep exclude each other".into());
-                }
-                options.clock = clock;
-            }
-            "--out" => options.out = Some(PathBuf::from(value()?)),
-            "--incarnation" => {
-                let v = value()?;
-                options.incarnation = v.parse().map_err(|_| {
-                    format!("--incarnation expects a non-negative integer, got {v:?}")
-                })?;
-            }
-            "--config" => options.configs.push(PathBuf::from(value()?)),
-            "--scenario" => {
-                let v = value()?;
-                options.scenario =
-                    Some(Scenario::from_name(v).ok_or_else(|| format!("unknown scenario {v:?}"))?);
-            }
-            "--tum" => options.tum = Some(PathBuf::from(value()?)),
-            "--no-record-topics" => {
-                options.record = SimTopics::without_list(value()?).map_err(|e| e.to_string())?;
-            }
-            other => return Err(format!("unknown argument {other:?} ({USAGE})")),
+/// Simulates the robot and its world for one run and publishes its sensors over iceoryx2.
+#[derive(clap::Parser)]
+#[command(
+    name = "sim-bridge",
+    version,
+    after_help = "Exit status: 0 done, 2 bad arguments, configuration, world or start, 1 runtime \
+                  failure."
+)]
+struct Cli {
+    /// The run's id: its services are swivel/ID/<topic>
+    #[arg(long, value_name = "ID", value_parser = |v: &str| RunId::new(v).map_err(|e| e.to_string()))]
+    run_id: RunId,
+    /// Where sim.mcap (sim.K.mcap for incarnation K) and command_latency.csv go; nothing is
+    /// recorded without it
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// The launcher's restart count: K > 0 resumes from the earlier incarnations' recordings
+    #[arg(
+        long,
+        value_name = "K",
+        default_value_t = 0,
+        allow_hyphen_values = true
+    )]
+    incarnation: u32,
+    /// Step rt-core and the planner through the clock barrier (simulated time)
+    #[arg(long, conflicts_with = "realtime")]
+    lockstep: bool,
+    /// Run at wall-clock pace, stamped on CLOCK_MONOTONIC
+    #[arg(long)]
+    realtime: bool,
+    /// A shipped world (apartment, bistro, bistro_people) or a map_server YAML file
+    #[arg(long, value_name = "NAME|PATH.yaml", default_value = model::world::DEFAULT_WORLD)]
+    world: String,
+    /// Start pose X,Y,YAW (m, m, rad); default: the world's `start`
+    #[arg(long, value_name = "X,Y,YAW", value_parser = |v: &str| parse_start(v).map_err(|e| e.to_string()), allow_hyphen_values = true)]
+    start: Option<StartPose>,
+    /// Seed of the simulator's noise
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = 1,
+        allow_hyphen_values = true
+    )]
+    seed: u64,
+    /// Simulated seconds until the run ends, in (0, 1e7]
+    #[arg(long = "duration", value_name = "S", default_value_t = 600.0, value_parser = duration_seconds, allow_hyphen_values = true)]
+    duration_s: f64,
+    /// A section file (robot.toml, ..., rt.toml) replacing that section, or a scenario file;
+    /// repeatable
+    #[arg(long = "config", value_name = "FILE", action = clap::ArgAction::Append)]
+    configs: Vec<PathBuf>,
+    /// A scenario of the paper's Table I (a, a_nc, hh, hh_nc, oc, oc_nc, y0, y0_nc)
+    #[arg(long, value_name = "NAME", value_parser = |v: &str| Scenario::from_name(v).ok_or_else(|| format!("unknown scenario {v:?}")))]
+    scenario: Option<Scenario>,
+    /// Write the camera's ground-truth trajectory (TUM) here at the end
+    #[arg(long, value_name = "FILE")]
+    tum: Option<PathBuf>,
+    /// Topics to leave out of sim.mcap, comma-separated
+    #[arg(long, value_name = "LIST", value_parser = |v: &str| SimTopics::without_list(v).map_err(|e| e.to_string()))]
+    no_record_topics: Option<SimTopics>,
+}
+
+fn duration_seconds(v: &str) -> Result<f64, String> {
+    v.parse::<f64>()
+        .ok()
+        .filter(|d| d.is_finite() && *d > 0.0 && *d <= 1e7)
+        .ok_or_else(|| format!("expects seconds in (0, 1e7], got {v:?}"))
+}
+
+impl From<Cli> for Options {
+    fn from(c: Cli) -> Self {
+        Options {
+            run_id: c.run_id,
+            world: c.world,
+            start: c.start,
+            seed: c.seed,
+            duration_s: c.duration_s,
+            clock: match (c.lockstep, c.realtime) {
+                (true, _) => Clock::Lockstep,
+                (_, true) => Clock::Realtime,
+                _ => Clock::Free,
+            },
+            out: c.out,
+            incarnation: c.incarnation,
+            configs: c.configs,
+            scenario: c.scenario,
+            tum: c.tum,
+            record: c.no_record_topics.unwrap_or(SimTopics::ALL),
         }
     }
-    options.run_id = run_id.ok_or_else(|| format!("--run-id is required ({USAGE})"))?;
-    Ok(options)
 }
 
 fn load(options: &Options) -> Result<(Config, World, StartPose), String> {
