@@ -339,7 +339,8 @@ fn help_lists_the_subcommands_in_design_order() {
     assert_eq!(
         commands,
         [
-            "explore", "run", "replay", "export", "sweep", "report", "bench", "check", "help"
+            "explore", "run", "replay", "export", "sweep", "report", "bench", "check", "fuzz",
+            "drill", "help"
         ],
         "{help}"
     );
