@@ -106,6 +106,14 @@ pub fn runtime(message: impl ToString) -> Failure {
     }
 }
 
+/// A `--duration` value: seconds in (0, 1e7] (about 115 days), for clap's `value_parser`.
+pub fn parse_duration_seconds(v: &str) -> Result<f64, String> {
+    v.parse::<f64>()
+        .ok()
+        .filter(|d| d.is_finite() && *d > 0.0 && *d <= 1e7)
+        .ok_or_else(|| format!("expects seconds in (0, 1e7], got {v:?}"))
+}
+
 /// The command line of process `name`, parsed by clap into `T`, with swivel's conventions: `--help`
 /// and `--version` print and exit 0 (`Err(ExitCode::SUCCESS)`); any other error is one line,
 /// `name: <what is wrong>`, on stderr and exit 2.

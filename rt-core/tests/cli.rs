@@ -37,7 +37,7 @@ fn bad_arguments_are_one_line_and_exit_2() {
         (&[][..], "--run-id"),
         (
             &["--run-id", "x", "--duration", "-1"][..],
-            "positive number of seconds",
+            "expects seconds in (0, 1e7]",
         ),
         (&["--run-id", "x", "--start", "1,2"][..], "X,Y,YAW"),
         (

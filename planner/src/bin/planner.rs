@@ -100,7 +100,7 @@ struct Cli {
     #[arg(long)]
     lockstep: bool,
     /// Stop after S seconds, in (0, 1e7] (default: until SIGINT or SIGTERM)
-    #[arg(long = "duration", value_name = "S", value_parser = duration_seconds, allow_hyphen_values = true)]
+    #[arg(long = "duration", value_name = "S", value_parser = publishers::process::parse_duration_seconds, allow_hyphen_values = true)]
     duration_s: Option<f64>,
     /// Section files or one scenario file over the defaults; repeatable, and the files up to the
     /// next option belong to it
@@ -114,13 +114,6 @@ struct Cli {
     /// starts the tour over
     #[arg(long, value_name = "LIST", value_parser = |v: &str| PlannerTopics::without_list(v).map_err(|e| e.to_string()))]
     no_record_topics: Option<PlannerTopics>,
-}
-
-fn duration_seconds(v: &str) -> Result<f64, String> {
-    v.parse::<f64>()
-        .ok()
-        .filter(|d| d.is_finite() && *d > 0.0 && *d <= 1e7)
-        .ok_or_else(|| format!("expects seconds in (0, 1e7], got {v:?}"))
 }
 
 impl From<Cli> for Args {

@@ -61,7 +61,7 @@ struct Args {
     #[arg(long, value_name = "X,Y,YAW", default_value = "0,0,0", value_parser = parse_start, allow_hyphen_values = true)]
     start: [f64; 3],
     /// Run this long, s (default: until SIGINT or SIGTERM)
-    #[arg(long = "duration", value_name = "S", value_parser = positive_seconds, allow_hyphen_values = true)]
+    #[arg(long = "duration", value_name = "S", value_parser = publishers::process::parse_duration_seconds, allow_hyphen_values = true)]
     duration_s: Option<f64>,
     /// Where latency.json, control-*.hgrm and control.mcap go (default run-ID)
     #[arg(long, value_name = "DIR")]
@@ -84,13 +84,6 @@ struct Args {
         allow_hyphen_values = true
     )]
     incarnation: u32,
-}
-
-fn positive_seconds(v: &str) -> Result<f64, String> {
-    match v.parse::<f64>() {
-        Ok(d) if d.is_finite() && d > 0.0 => Ok(d),
-        _ => Err(format!("must be a positive number of seconds, got {v:?}")),
-    }
 }
 
 fn parse_start(v: &str) -> Result<[f64; 3], String> {

@@ -164,7 +164,7 @@ struct Cli {
     )]
     seed: u64,
     /// Simulated seconds until the run ends, in (0, 1e7]
-    #[arg(long = "duration", value_name = "S", default_value_t = 600.0, value_parser = duration_seconds, allow_hyphen_values = true)]
+    #[arg(long = "duration", value_name = "S", default_value_t = 600.0, value_parser = publishers::process::parse_duration_seconds, allow_hyphen_values = true)]
     duration_s: f64,
     /// A section file (robot.toml, ..., rt.toml) replacing that section, or a scenario file;
     /// repeatable
@@ -179,13 +179,6 @@ struct Cli {
     /// Topics to leave out of sim.mcap, comma-separated
     #[arg(long, value_name = "LIST", value_parser = |v: &str| SimTopics::without_list(v).map_err(|e| e.to_string()))]
     no_record_topics: Option<SimTopics>,
-}
-
-fn duration_seconds(v: &str) -> Result<f64, String> {
-    v.parse::<f64>()
-        .ok()
-        .filter(|d| d.is_finite() && *d > 0.0 && *d <= 1e7)
-        .ok_or_else(|| format!("expects seconds in (0, 1e7], got {v:?}"))
 }
 
 impl From<Cli> for Options {
