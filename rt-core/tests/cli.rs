@@ -60,3 +60,33 @@ fn bad_arguments_are_one_line_and_exit_2() {
         );
     }
 }
+
+#[test]
+fn nmpc_timing_takes_its_flags_by_clap() {
+    let run = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_nmpc-timing"))
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let help = run(&["--help"]);
+    assert_eq!(help.status.code(), Some(0));
+    let text = String::from_utf8_lossy(&help.stdout);
+    for flag in ["--json", "--duration", "--scenarios", "--max-sqp"] {
+        assert!(text.contains(flag), "{flag}: {text}");
+    }
+    for (args, says) in [
+        (&["--max-sqp", "99"][..], "--max-sqp"),
+        (&["--scenarios", "zz"][..], "unknown scenario"),
+        (&["--duration", "-1"][..], "--duration"),
+    ] {
+        let out = run(args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+        assert!(
+            err.starts_with("nmpc-timing: ") && err.contains(says),
+            "{err}"
+        );
+    }
+}

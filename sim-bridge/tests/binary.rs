@@ -171,3 +171,43 @@ fn monotonic_ns() -> u64 {
     unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
     ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
 }
+
+/// The two other simulator binaries read their command lines by clap, with the same conventions.
+#[test]
+fn sensor_player_and_sim_throughput_help_and_bad_flags() {
+    for (exe, flags) in [
+        (
+            env!("CARGO_BIN_EXE_sensor-player"),
+            &[
+                "--run-id",
+                "--from",
+                "--out",
+                "--incarnation",
+                "--duration",
+                "--wait-for-control",
+                "--no-record-topics",
+            ][..],
+        ),
+        (
+            env!("CARGO_BIN_EXE_sim-throughput"),
+            &["--world", "--duration", "--seed", "--json"][..],
+        ),
+    ] {
+        let help = std::process::Command::new(exe)
+            .arg("--help")
+            .output()
+            .unwrap();
+        assert_eq!(help.status.code(), Some(0), "{exe}");
+        let text = String::from_utf8_lossy(&help.stdout);
+        for flag in flags {
+            assert!(text.contains(flag), "{exe}: {flag} missing: {text}");
+        }
+        let bad = std::process::Command::new(exe)
+            .args(["--duration", "-1"])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&bad.stderr);
+        assert_eq!(bad.status.code(), Some(2), "{exe}: {err}");
+        assert_eq!(err.lines().count(), 1, "{exe}: {err}");
+    }
+}

@@ -141,7 +141,7 @@ fn a_recording_without_the_sensor_topics_is_refused_in_one_line() {
 
     for (args, says) in [
         (&["--from", "/nonexistent"][..], "no simulator recording"),
-        (&[][..], "--from is required"),
+        (&[][..], "required arguments were not provided: --from"),
         (
             &[
                 "--from",
@@ -157,7 +157,7 @@ fn a_recording_without_the_sensor_topics_is_refused_in_one_line() {
         ),
         (
             &["--from", from.to_str().unwrap(), "--duration", "0"],
-            "--duration expects seconds",
+            "'--duration <S>': expects seconds",
         ),
     ] {
         let out = player(&run_id, args);

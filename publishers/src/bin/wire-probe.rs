@@ -13,32 +13,42 @@ use publishers::topic::{self, Topic, all_topics};
 use publishers::transport::ipc::{IpcPublisher, IpcSubscriber, IpcTransport};
 use publishers::transport::{Publisher, RunId, Subscriber, Transport, TransportError};
 
+/// Inspect swivel's wire: its topics, their shared memory, and an echo between two runs.
+#[derive(clap::Parser)]
+#[command(name = "wire-probe", version)]
+struct Cli {
+    #[command(subcommand)]
+    command: Probe,
+}
+
+#[derive(clap::Subcommand)]
+enum Probe {
+    /// Print every topic with its message size and the shared memory its services reserve
+    Topics,
+    /// Create one publisher and one subscriber per topic and measure what that takes in /dev/shm
+    Shm,
+    /// Republish every message of one run on another, byte for byte
+    Echo(EchoOpts),
+}
+
 fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let result = match args.first().map(String::as_str) {
-        Some("topics") => {
+    publishers::process::create_files_owner_only();
+    let cli = match publishers::process::parse_command_line::<Cli>("wire-probe") {
+        Ok(cli) => cli,
+        Err(code) => return code,
+    };
+    let result = match cli.command {
+        Probe::Topics => {
             print_topics();
             Ok(())
         }
-        Some("shm") => measure_shm(),
-        Some("echo") => match parse_echo(&args[1..]) {
-            Ok(opts) => echo(&opts),
-            Err(usage) => {
-                eprintln!("error: {usage}");
-                return ExitCode::from(2);
-            }
-        },
-        _ => {
-            eprintln!(
-                "usage: wire-probe topics | shm | echo --from RUN --to RUN [--count N] [--timeout-s S] [--hold]"
-            );
-            return ExitCode::from(2);
-        }
+        Probe::Shm => measure_shm(),
+        Probe::Echo(opts) => echo(&opts),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e}");
+            eprintln!("wire-probe: {e}");
             ExitCode::from(1)
         }
     }
@@ -97,52 +107,32 @@ fn measure_shm() -> Result<(), TransportError> {
     Ok(())
 }
 
+#[derive(clap::Args)]
 struct EchoOpts {
+    /// The run whose messages are read
+    #[arg(long, value_name = "RUN", value_parser = |v: &str| RunId::new(v).map_err(|e| e.to_string()))]
     from: RunId,
+    /// The run they are published on
+    #[arg(long, value_name = "RUN", value_parser = |v: &str| RunId::new(v).map_err(|e| e.to_string()))]
     to: RunId,
+    /// Stop after this many messages (default: no limit)
+    #[arg(long, value_name = "N", default_value_t = usize::MAX, hide_default_value = true)]
     count: usize,
+    /// Give up after this many seconds
+    #[arg(long = "timeout-s", value_name = "S", default_value = "30", value_parser = timeout)]
     timeout: Duration,
     /// Keep the publishers alive until stdin closes: iceoryx2 drops a publisher's unread samples
-    /// with the publisher, so a child that exited right after forwarding would race its reader.
+    /// with the publisher, so a child that exited right after forwarding would race its reader
+    #[arg(long)]
     hold: bool,
 }
 
-fn parse_echo(args: &[String]) -> Result<EchoOpts, String> {
-    let mut from = None;
-    let mut to = None;
-    let mut count = usize::MAX;
-    let mut timeout = Duration::from_secs(30);
-    let mut hold = false;
-    let mut it = args.iter();
-    while let Some(flag) = it.next() {
-        if flag == "--hold" {
-            hold = true;
-            continue;
-        }
-        let value = it.next().ok_or_else(|| format!("{flag} needs a value"))?;
-        match flag.as_str() {
-            "--from" => from = Some(RunId::new(value).map_err(|e| e.to_string())?),
-            "--to" => to = Some(RunId::new(value).map_err(|e| e.to_string())?),
-            "--count" => count = value.parse().map_err(|_| format!("bad --count {value}"))?,
-            "--timeout-s" => {
-                let s: f64 = value
-                    .parse()
-                    .map_err(|_| format!("bad --timeout-s {value}"))?;
-                if !(s.is_finite() && s > 0.0) {
-                    return Err(format!("bad --timeout-s {value}"));
-                }
-                timeout = Duration::from_secs_f64(s);
-            }
-            other => return Err(format!("unknown option {other}")),
-        }
-    }
-    Ok(EchoOpts {
-        from: from.ok_or("--from is required")?,
-        to: to.ok_or("--to is required")?,
-        count,
-        timeout,
-        hold,
-    })
+fn timeout(v: &str) -> Result<Duration, String> {
+    v.parse::<f64>()
+        .ok()
+        .filter(|s| s.is_finite() && *s > 0.0 && *s <= 1e7)
+        .map(Duration::from_secs_f64)
+        .ok_or_else(|| format!("expects seconds in (0, 1e7], got {v:?}"))
 }
 
 /// A subscriber on one run and a publisher of the same topic on another.

@@ -16,62 +16,44 @@ use model::config::Scenario;
 use rt_core::harness::stats::{Summary, summarize};
 use rt_core::harness::{SolveTiming, TimingOptions, time_closed_loop};
 
+/// Times the NMPC in closed loop on the standard course, per scenario, as percentiles.
+#[derive(clap::Parser)]
+#[command(name = "nmpc-timing", version)]
 struct Options {
+    /// Print the results as JSON
+    #[arg(long)]
     json: bool,
+    /// Simulated seconds per scenario, in (0, 86400]
+    #[arg(long = "duration", value_name = "S", default_value_t = 60.0, value_parser = day_seconds, allow_hyphen_values = true)]
     duration_s: f64,
-    scenarios: Vec<Scenario>,
+    /// Scenarios to time: `all`, or a comma-separated list (a, hh, oc, y0, ...); default: the four
+    /// distinct NMPCs (the _NC variants share theirs)
+    #[arg(long, value_name = "all|a,hh,...", default_value = "a,hh,oc,y0", value_parser = scenario_list)]
+    scenarios: Scenarios,
+    /// At most K SQP iterations per tick, 1..=50 (1: pure RTI)
+    #[arg(long = "max-sqp", value_name = "K", value_parser = clap::value_parser!(u32).range(1..=50), allow_hyphen_values = true)]
     max_sqp: Option<u32>,
 }
 
-const USAGE: &str =
-    "usage: nmpc-timing [--json] [--duration S] [--scenarios all|a,hh,oc,y0,...] [--max-sqp K]";
+fn day_seconds(v: &str) -> Result<f64, String> {
+    v.parse::<f64>()
+        .ok()
+        .filter(|d| d.is_finite() && *d > 0.0 && *d <= 86_400.0)
+        .ok_or_else(|| format!("expects seconds in (0, 86400], got {v:?}"))
+}
 
-fn parse(args: &[String]) -> Result<Options, String> {
-    let mut o = Options {
-        json: false,
-        duration_s: 60.0,
-        // The NC variants share their NMPC with the merged ones: the four distinct NMPCs.
-        scenarios: vec![Scenario::A, Scenario::Hh, Scenario::Oc, Scenario::Y0],
-        max_sqp: None,
-    };
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        match a.as_str() {
-            "--json" => o.json = true,
-            "--duration" => {
-                let v = it.next().ok_or("--duration needs a value")?;
-                o.duration_s = v
-                    .parse::<f64>()
-                    .ok()
-                    .filter(|d| d.is_finite() && *d > 0.0 && *d <= 86_400.0)
-                    .ok_or_else(|| format!("bad --duration {v}"))?;
-            }
-            "--scenarios" => {
-                let v = it.next().ok_or("--scenarios needs a value")?;
-                o.scenarios = if v == "all" {
-                    Scenario::ALL.to_vec()
-                } else {
-                    v.split(',')
-                        .map(|n| {
-                            Scenario::from_name(n).ok_or_else(|| format!("unknown scenario {n}"))
-                        })
-                        .collect::<Result<_, _>>()?
-                };
-            }
-            "--max-sqp" => {
-                let v = it.next().ok_or("--max-sqp needs a value")?;
-                o.max_sqp = Some(
-                    v.parse::<u32>()
-                        .ok()
-                        .filter(|k| (1..=50).contains(k))
-                        .ok_or_else(|| format!("bad --max-sqp {v} (1..=50)"))?,
-                );
-            }
-            "-h" | "--help" => return Err(USAGE.to_string()),
-            other => return Err(format!("unknown option {other}")),
-        }
+/// One `--scenarios` value (a list; a bare `Vec` field would make clap expect one per flag).
+#[derive(Clone)]
+struct Scenarios(Vec<Scenario>);
+
+fn scenario_list(v: &str) -> Result<Scenarios, String> {
+    if v == "all" {
+        return Ok(Scenarios(Scenario::ALL.to_vec()));
     }
-    Ok(o)
+    v.split(',')
+        .map(|n| Scenario::from_name(n).ok_or_else(|| format!("unknown scenario {n:?}")))
+        .collect::<Result<_, _>>()
+        .map(Scenarios)
 }
 
 struct VariantResult {
@@ -204,16 +186,12 @@ fn print_table(results: &[VariantResult]) {
 
 fn main() -> ExitCode {
     publishers::process::create_files_owner_only();
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let opts = match parse(&args) {
+    let opts = match publishers::process::parse_command_line::<Options>("nmpc-timing") {
         Ok(o) => o,
-        Err(e) => {
-            eprintln!("nmpc-timing: {e}");
-            return ExitCode::from(2);
-        }
+        Err(code) => return code,
     };
     let mut results = Vec::new();
-    for &s in &opts.scenarios {
+    for &s in &opts.scenarios.0 {
         match run(s, &opts) {
             Ok(r) => results.push(r),
             Err(e) => {

@@ -41,9 +41,6 @@ use sim_bridge::replay::resume::resume_position;
 use sim_bridge::replay::source::STEM;
 use sim_bridge::replay::{PLAYED, load_recorded_run};
 
-const USAGE: &str = "usage: sensor-player --run-id ID --from RUN_DIR [--out DIR] [--incarnation K] \
-                     [--duration S] [--wait-for-control S] [--no-record-topics LIST]";
-
 /// The iceoryx2 node name of this process.
 const NODE_NAME: &str = "swivel-sensor-player";
 /// Commands taken off the subscriber per wake-up; its buffer holds fewer.
@@ -51,67 +48,41 @@ const MAX_COMMANDS: usize = 64;
 /// How often the wait for rt-core's first command looks.
 const WAIT_POLL: Duration = Duration::from_millis(1);
 
+/// Plays a recorded run's sensor topics into live rt-core and planner processes, in real time, as a
+/// hardware driver would.
+#[derive(clap::Parser)]
+#[command(
+    name = "sensor-player",
+    version,
+    after_help = "Exit status: 0 done, 2 bad arguments or recording, 1 runtime failure."
+)]
 struct Args {
+    /// The run's id: its services are swivel/ID/<topic>
+    #[arg(long, value_name = "ID", value_parser = |v: &str| RunId::new(v).map_err(|e| e.to_string()))]
     run_id: RunId,
+    /// The run directory whose sim.mcap is played
+    #[arg(long, value_name = "RUN_DIR")]
     from: PathBuf,
+    /// Where this player's own recording goes (not the played directory)
+    #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
+    /// The launcher's restart count: K > 0 resumes where the earlier incarnations stopped playing
+    #[arg(
+        long,
+        value_name = "K",
+        default_value_t = 0,
+        allow_hyphen_values = true
+    )]
     incarnation: u32,
+    /// Stop after S seconds, in (0, 1e7] (default: when the recording is played out)
+    #[arg(long = "duration", value_name = "S", value_parser = publishers::process::parse_duration_seconds, allow_hyphen_values = true)]
     duration_s: Option<f64>,
+    /// Wait up to S seconds for rt-core's first command before playing
+    #[arg(long = "wait-for-control", value_name = "S", value_parser = publishers::process::parse_duration_seconds, allow_hyphen_values = true)]
     wait_for_control_s: Option<f64>,
+    /// Topics to leave out of this player's recording, comma-separated
+    #[arg(long = "no-record-topics", value_name = "LIST", default_value = "", hide_default_value = true, value_parser = |v: &str| SimTopics::without_list(v).map_err(|e| e.to_string()))]
     record: SimTopics,
-}
-
-enum Parsed {
-    Run(Args),
-    Help,
-}
-
-fn seconds(flag: &str, v: &str) -> Result<f64, String> {
-    v.parse::<f64>()
-        .ok()
-        .filter(|d| d.is_finite() && *d > 0.0 && *d <= 1e7)
-        .ok_or_else(|| format!("{flag} expects seconds in (0, 1e7], got {v:?}"))
-}
-
-fn parse(args: &[String]) -> Result<Parsed, String> {
-    let (mut run_id, mut from, mut out) = (None, None, None);
-    let mut incarnation = 0;
-    let (mut duration_s, mut wait_for_control_s) = (None, None);
-    let mut record = SimTopics::ALL;
-    let mut it = args.iter();
-    while let Some(flag) = it.next() {
-        let mut value = || {
-            it.next()
-                .ok_or_else(|| format!("{flag} needs a value ({USAGE})"))
-        };
-        match flag.as_str() {
-            "-h" | "--help" => return Ok(Parsed::Help),
-            "--run-id" => run_id = Some(RunId::new(value()?).map_err(|e| e.to_string())?),
-            "--from" => from = Some(PathBuf::from(value()?)),
-            "--out" => out = Some(PathBuf::from(value()?)),
-            "--incarnation" => {
-                let v = value()?;
-                incarnation = v.parse().map_err(|_| {
-                    format!("--incarnation expects a non-negative integer, got {v:?}")
-                })?;
-            }
-            "--duration" => duration_s = Some(seconds(flag, value()?)?),
-            "--wait-for-control" => wait_for_control_s = Some(seconds(flag, value()?)?),
-            "--no-record-topics" => {
-                record = SimTopics::without_list(value()?).map_err(|e| e.to_string())?;
-            }
-            other => return Err(format!("unknown argument {other:?} ({USAGE})")),
-        }
-    }
-    Ok(Parsed::Run(Args {
-        run_id: run_id.ok_or_else(|| format!("--run-id is required ({USAGE})"))?,
-        from: from.ok_or_else(|| format!("--from is required ({USAGE})"))?,
-        out,
-        incarnation,
-        duration_s,
-        wait_for_control_s,
-        record,
-    }))
 }
 
 /// Whether `a` and `b` name the same existing directory.
@@ -281,14 +252,9 @@ fn run(args: &Args) -> Result<String, Failure> {
 
 fn main() -> ExitCode {
     publishers::process::create_files_owner_only();
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let result = match parse(&args) {
-        Ok(Parsed::Help) => {
-            println!("{USAGE}");
-            return ExitCode::SUCCESS;
-        }
-        Ok(Parsed::Run(args)) => run(&args),
-        Err(message) => Err(bad_input(message)),
+    let args = match publishers::process::parse_command_line::<Args>("sensor-player") {
+        Ok(args) => args,
+        Err(code) => return code,
     };
-    exit_with("sensor-player", result)
+    exit_with("sensor-player", run(&args))
 }

@@ -44,51 +44,35 @@ fn places(world: &str) -> Vec<[f64; 2]> {
     }
 }
 
+/// Measures how fast the simulator steps: `--duration` simulated seconds of a scripted drive,
+/// alone (no transport).
+#[derive(clap::Parser)]
+#[command(name = "sim-throughput", version)]
 struct Options {
+    /// A shipped world or a map_server YAML file
+    #[arg(long, value_name = "NAME|PATH.yaml", default_value = "apartment")]
     world: String,
+    /// Simulated seconds, in (0, 1e7]
+    #[arg(long, value_name = "S", default_value_t = 600.0, value_parser = publishers::process::parse_duration_seconds, allow_hyphen_values = true)]
     duration: f64,
+    /// Seed of the simulator's noise
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = 1,
+        allow_hyphen_values = true
+    )]
     seed: u64,
+    /// Print the result as one JSON object
+    #[arg(long)]
     json: bool,
-}
-
-fn parse(args: &[String]) -> Result<Options, String> {
-    let mut o = Options {
-        world: "apartment".into(),
-        duration: 600.0,
-        seed: 1,
-        json: false,
-    };
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        let mut value = || it.next().ok_or(format!("{a} needs a value"));
-        match a.as_str() {
-            "--world" => o.world = value()?.clone(),
-            "--duration" => {
-                o.duration = value()?
-                    .parse()
-                    .ok()
-                    .filter(|d: &f64| d.is_finite() && *d > 0.0)
-                    .ok_or("--duration expects seconds > 0")?
-            }
-            "--seed" => o.seed = value()?.parse().map_err(|_| "--seed expects an integer")?,
-            "--json" => o.json = true,
-            other => return Err(format!("unknown argument {other:?}")),
-        }
-    }
-    Ok(o)
 }
 
 fn main() -> ExitCode {
     publishers::process::create_files_owner_only();
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let options = match parse(&args) {
+    let options = match publishers::process::parse_command_line::<Options>("sim-throughput") {
         Ok(o) => o,
-        Err(e) => {
-            eprintln!(
-                "sim-throughput: {e} (usage: sim-throughput [--world NAME|PATH.yaml] [--duration S] [--seed N] [--json])"
-            );
-            return ExitCode::from(2);
-        }
+        Err(code) => return code,
     };
     let world = match World::load(&options.world) {
         Ok(w) => w,
