@@ -1,11 +1,13 @@
 //! `swivel export` through the real binary on a short `swivel explore` run: the companion MCAP
-//! opens with the `mcap` crate's reader, every channel carries a JSON Schema under Foxglove's (or
-//! swivel's) name, every message conforms to it, counts and numbers match the recordings and run
-//! files they come from, two exports are byte-identical, a truncated or damaged recording gives
-//! its readable prefix with one warning, and a directory without a recording is exit 2.
+//! opens with the `mcap` crate's reader; every channel of a Foxglove well-known type carries the
+//! official SDK's own schema for it, byte for byte, and swivel's records their derived protobuf
+//! schemas; every message decodes under its channel's schema; counts and numbers match the
+//! recordings and run files they come from; two exports are byte-identical; a truncated or
+//! damaged recording gives its readable prefix with one warning; and a directory without a
+//! recording is exit 2.
 
-#[path = "../src/foxglove/conform.rs"]
-mod conform;
+#[path = "support/protobuf_json.rs"]
+mod protobuf_json;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -15,6 +17,7 @@ use std::sync::OnceLock;
 use base64::Engine as _;
 use base64::engine::general_purpose::STANDARD as BASE64;
 use bytemuck::Zeroable;
+use foxglove::Encode;
 use publishers::msg::ground_truth::GroundTruth;
 use publishers::msg::plan::Plan;
 use publishers::msg::scan::Scan;
@@ -67,17 +70,71 @@ fn expected_schema(topic: &str) -> &'static str {
         "/scan" => "foxglove.LaserScan",
         "/obstacles" => "foxglove.SceneUpdate",
         "/map" => "foxglove.Grid",
-        "/headings" => "swivel.Headings",
-        "/cmd/motors" => "swivel.MotorCommand",
-        "/control/status" => "swivel.ControlStatus",
-        "/diagnostics" => "swivel.Diagnostics",
+        "/headings" => "headings.Headings",
+        "/cmd/motors" => "motorcommand.MotorCommand",
+        "/control/status" => "controlstatus.ControlStatus",
+        "/diagnostics" => "diagnostics.Diagnostics",
         other => panic!("unexpected channel {other}"),
     }
 }
 
-/// A read-back export: per topic, its schema (name, JSON) and its messages (log time, JSON).
+/// The SDK's own schema of a Foxglove well-known type; `None` for swivel's records.
+fn sdk_schema(name: &str) -> Option<foxglove::Schema> {
+    use foxglove::messages as m;
+    match name {
+        "foxglove.FrameTransform" => m::FrameTransform::get_schema(),
+        "foxglove.PoseInFrame" => m::PoseInFrame::get_schema(),
+        "foxglove.PosesInFrame" => m::PosesInFrame::get_schema(),
+        "foxglove.LaserScan" => m::LaserScan::get_schema(),
+        "foxglove.SceneUpdate" => m::SceneUpdate::get_schema(),
+        "foxglove.Grid" => m::Grid::get_schema(),
+        _ => None,
+    }
+}
+
+/// The fields of swivel's records, as the SDK derives them from `src/foxglove/records.rs`.
+fn record_fields(name: &str) -> &'static [&'static str] {
+    match name {
+        "headings.Headings" => &["timestamp", "seq", "headings", "scores"],
+        "motorcommand.MotorCommand" => &["timestamp", "seq", "wheel_rates", "joint_rate"],
+        "controlstatus.ControlStatus" => &[
+            "timestamp",
+            "seq",
+            "plan_id",
+            "waypoint_index",
+            "state",
+            "state_name",
+            "solver_iterations",
+            "consecutive_failures",
+            "kkt",
+            "distance_to_waypoint",
+        ],
+        "diagnostics.Diagnostics" => &[
+            "timestamp",
+            "seq",
+            "node",
+            "received",
+            "rejected",
+            "dropped",
+            "gated",
+            "deadline_misses",
+            "solver_failures",
+            "stale_inputs",
+            "restarts",
+            "safety_scaled",
+            "safety_stopped",
+            "command_ticks",
+            "command_reversals",
+            "command_variation",
+        ],
+        other => panic!("{other} is not a swivel record"),
+    }
+}
+
+/// A read-back export: per topic, its schema name and its messages (log time, decoded under the
+/// channel's schema).
 struct Export {
-    schemas: BTreeMap<String, (String, Value)>,
+    schemas: BTreeMap<String, String>,
     messages: BTreeMap<String, Vec<(u64, Value)>>,
     log_times: Vec<u64>,
 }
@@ -95,28 +152,57 @@ fn read_export(path: &Path) -> Export {
         messages: BTreeMap::new(),
         log_times: Vec::new(),
     };
+    let mut decoders: BTreeMap<String, protobuf_json::Schema> = BTreeMap::new();
     for m in mcap::MessageStream::new(&bytes).unwrap() {
         let m = m.unwrap();
-        assert_eq!(m.channel.message_encoding, "json", "{}", m.channel.topic);
+        let topic = m.channel.topic.clone();
+        assert_eq!(m.channel.message_encoding, "protobuf", "{topic}");
         let schema = m
             .channel
             .schema
             .as_ref()
             .expect("every channel has a schema");
-        assert_eq!(schema.encoding, "jsonschema", "{}", m.channel.topic);
-        let schema_json: Value = serde_json::from_slice(&schema.data).unwrap();
-        assert_eq!(schema_json["title"], schema.name.as_str());
-        assert_eq!(schema_json["type"], "object");
-        export
-            .schemas
-            .entry(m.channel.topic.clone())
-            .or_insert((schema.name.clone(), schema_json));
-        let value: Value = serde_json::from_slice(&m.data)
-            .unwrap_or_else(|e| panic!("{}: a message is not JSON: {e}", m.channel.topic));
+        assert_eq!(schema.encoding, "protobuf", "{topic}");
+        if !decoders.contains_key(&topic) {
+            assert_eq!(schema.name, expected_schema(&topic), "{topic}");
+            match sdk_schema(&schema.name) {
+                Some(sdk) => {
+                    assert_eq!(sdk.encoding, schema.encoding, "{topic}");
+                    assert!(
+                        *sdk.data == *schema.data,
+                        "{topic}: not the SDK's schema of {}",
+                        schema.name
+                    );
+                }
+                None => {
+                    let fields = record_fields(&schema.name);
+                    let empty = protobuf_json::Schema::parse(&schema.name, &schema.data)
+                        .unwrap()
+                        .decode(&[])
+                        .unwrap();
+                    let names: Vec<&str> = empty
+                        .as_object()
+                        .unwrap()
+                        .keys()
+                        .map(String::as_str)
+                        .collect();
+                    let mut want = fields.to_vec();
+                    want.sort_unstable();
+                    assert_eq!(names, want, "{topic}: the record's fields");
+                }
+            }
+            let decoder = protobuf_json::Schema::parse(&schema.name, &schema.data)
+                .unwrap_or_else(|e| panic!("{topic}: {e}"));
+            decoders.insert(topic.clone(), decoder);
+            export.schemas.insert(topic.clone(), schema.name.clone());
+        }
+        let value = decoders[&topic]
+            .decode(&m.data)
+            .unwrap_or_else(|e| panic!("{topic}: a message does not decode under its schema: {e}"));
         export.log_times.push(m.log_time);
         export
             .messages
-            .entry(m.channel.topic.clone())
+            .entry(topic)
             .or_default()
             .push((m.log_time, value));
     }
@@ -158,12 +244,9 @@ fn export_opens_conforms_and_matches_the_run() {
     assert_eq!(report["out"], s(&path));
     let export = read_export(&path);
 
-    // Every channel under its schema; every message conforms to it.
-    for (topic, (name, schema)) in &export.schemas {
+    // Every channel under its schema (read_export checks them and decodes every message).
+    for (topic, name) in &export.schemas {
         assert_eq!(name, expected_schema(topic), "{topic}");
-        for (t, message) in &export.messages[topic] {
-            conform::check(schema, message).unwrap_or_else(|e| panic!("{topic} at {t}: {e}"));
-        }
     }
     for topic in [
         "/tf",
@@ -246,11 +329,11 @@ fn export_opens_conforms_and_matches_the_run() {
     let state = &states[k];
     assert_eq!(*t, state.header.stamp_ns);
     assert_eq!(
-        pose["timestamp"]["sec"].as_u64().unwrap(),
+        pose["timestamp"]["seconds"].as_u64().unwrap(),
         state.header.stamp_ns / 1_000_000_000
     );
     assert_eq!(
-        pose["timestamp"]["nsec"].as_u64().unwrap(),
+        pose["timestamp"]["nanos"].as_u64().unwrap(),
         state.header.stamp_ns % 1_000_000_000
     );
     let position = &pose["pose"]["position"];
@@ -525,17 +608,12 @@ fn scans_ground_truth_and_restarts_come_from_the_simulator_and_the_planner() {
             .collect::<Vec<_>>(),
         ["/ground_truth/pose", "/plan", "/scan", "/tf"]
     );
-    for (topic, (_, schema)) in &export.schemas {
-        for (_, m) in &export.messages[topic] {
-            conform::check(schema, m).unwrap_or_else(|e| panic!("{topic}: {e}"));
-        }
-    }
     assert_eq!(export.count("/ground_truth/pose"), 5);
     assert_eq!(export.count("/tf"), 10);
     assert_eq!(export.count("/plan"), 1);
     let scans = &export.messages["/scan"];
     assert_eq!(scans.len(), 3);
-    assert_eq!(export.schemas["/scan"].0, "foxglove.LaserScan");
+    assert_eq!(export.schemas["/scan"], "foxglove.LaserScan");
     let last = &scans[2].1;
     assert_eq!(last["frame_id"], "base_link");
     assert_eq!(last["ranges"][0], 0.0, "no return is written as 0");

@@ -14,6 +14,7 @@ mod run;
 mod scene;
 mod sensors_from;
 mod sweep;
+mod view;
 
 use std::io::Write;
 use std::process::ExitCode;
@@ -48,6 +49,7 @@ enum Command {
     Check(check::Args),
     Fuzz(fuzz::Args),
     Drill(drill::Args),
+    View(view::Args),
 }
 
 /// `swivel --version`: the package version and the hash of the sources the control node was
@@ -64,7 +66,12 @@ fn version() -> &'static str {
 }
 
 pub fn run() -> ExitCode {
-    match Cli::parse().command {
+    // The conventions of every binary of the tree: a bad argument is one line and exit 2.
+    let cli = match publishers::process::parse_command_line::<Cli>("swivel") {
+        Ok(cli) => cli,
+        Err(code) => return code,
+    };
+    match cli.command {
         Command::Explore(args) => explore::run(&args),
         Command::Run(args) => run::run(&args),
         Command::Replay(args) => replay::run(&args),
@@ -75,6 +82,7 @@ pub fn run() -> ExitCode {
         Command::Check(args) => check::run(&args),
         Command::Fuzz(args) => fuzz::run(&args),
         Command::Drill(args) => drill::run(&args),
+        Command::View(args) => view::run(&args),
     }
 }
 

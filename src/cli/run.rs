@@ -29,6 +29,7 @@ use super::record_topics::RecordTopics;
 use super::scene::{Scene, SceneArgs};
 use super::sensors_from::SensorReplay;
 use super::{EXIT_BAD_INPUT, EXIT_RUNTIME, say};
+use crate::foxglove::live::LiveView;
 use crate::supervisor::{ChildSpec, supervise};
 
 /// Run sim-bridge, rt-core and planner as processes over iceoryx2 (lockstep by default)
@@ -60,6 +61,11 @@ pub struct Args {
     /// Topics left out of sim.mcap and planner.mcap, comma-separated (e.g. scan,camera)
     #[arg(long, value_name = "LIST")]
     no_record_topics: Option<String>,
+    /// Serve the run live to Foxglove over its WebSocket protocol, on ADDR (default
+    /// 127.0.0.1:8765, loopback; port 0 takes any free port, said on stderr)
+    #[arg(long, value_name = "ADDR", num_args = 0..=1,
+          default_missing_value = crate::foxglove::live::DEFAULT_ADDR)]
+    foxglove: Option<std::net::SocketAddr>,
 }
 
 /// What `--json` prints.
@@ -81,6 +87,8 @@ struct Report {
     evaluation_skipped: Option<String>,
     /// The recorded run whose sensors were replayed.
     sensors_from: Option<String>,
+    /// With --foxglove: what the live view logged.
+    foxglove: Option<crate::foxglove::live::LiveReport>,
 }
 
 /// The binary `name` next to this executable.
@@ -125,12 +133,45 @@ pub fn run(args: &Args) -> ExitCode {
     for note in replay.iter().flat_map(|r| &r.notes) {
         say(&format!("swivel run: {note}"));
     }
-    let outcome = match supervise(
+    let live = match args.foxglove {
+        Some(addr) => {
+            let start = [scene.start.x, scene.start.y, scene.start.yaw];
+            match LiveView::start(&run, addr, &scene.config, start) {
+                Ok(view) => {
+                    say(&format!(
+                        "swivel run: Foxglove live view on ws://{}",
+                        view.addr()
+                    ));
+                    Some(view)
+                }
+                Err(e) => {
+                    say(&format!("swivel run: {e}"));
+                    return ExitCode::from(EXIT_BAD_INPUT);
+                }
+            }
+        }
+        None => None,
+    };
+    let supervised = supervise(
         &run,
         &dir,
         children,
         std::time::Duration::from_millis(args.restart_delay_ms),
-    ) {
+    );
+    let live = live.map(LiveView::stop);
+    if let Some(r) = &live {
+        let logged: u64 = r.logged.values().sum();
+        say(&format!(
+            "swivel run: the live view logged {logged} messages on {} channels ({} samples \
+             dropped)",
+            r.logged.values().filter(|n| **n > 0).count(),
+            r.dropped.values().sum::<u64>()
+        ));
+        for topic in &r.unavailable {
+            say(&format!("swivel run: the live view has no {topic}"));
+        }
+    }
+    let outcome = match supervised {
         Ok(o) => o,
         Err(message) => {
             say(&format!("swivel run: {message}"));
@@ -206,6 +247,7 @@ pub fn run(args: &Args) -> ExitCode {
             metrics,
             evaluation_skipped,
             sensors_from: replay.map(|r| r.dir.display().to_string()),
+            foxglove: live,
         };
         let line = serde_json::to_string(&report).unwrap_or_default();
         let _ = writeln!(std::io::stdout().lock(), "{line}");

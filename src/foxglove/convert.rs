@@ -1,5 +1,6 @@
-//! From swivel's messages and run files to the export's JSON messages: one pure function per
-//! message kind, each writing every field its schema ([`super::schema`]) requires.
+//! From swivel's messages and run files to Foxglove's messages: one pure function per message
+//! kind, returning the official SDK's well-known types (`foxglove::messages`, protobuf) or
+//! swivel's own records ([`super::records`]), for the export and for the live view alike.
 //!
 //! Frames: the estimate's odometry frame starts at the true start pose (rt-core's EKF and the
 //! planner are given it), so it is drawn as `world`, the frame of the ground truth and the map.
@@ -7,10 +8,14 @@
 //! the ground truth's frames are the same under `ground_truth/`. The lidar sits at the base
 //! centre, x forward (sim-bridge's lidar), so scans are in `base_link`.
 
-use base64::Engine as _;
-use base64::engine::general_purpose::STANDARD as BASE64;
 use eval::TumPose;
 use eval::truth::TruthRow;
+use foxglove::bytes::Bytes;
+use foxglove::messages::{
+    ArrowPrimitive, Color, Duration, FrameTransform, Grid, KeyValuePair, LaserScan,
+    PackedElementField, Pose, PoseInFrame, PosesInFrame, Quaternion, SceneEntity, SceneUpdate,
+    SpherePrimitive, Timestamp, Vector2, Vector3, packed_element_field::NumericType,
+};
 use model::grid::{Cell, OccupancyGrid};
 use publishers::Message;
 use publishers::msg::control::{ControlState, ControlStatus, MotorCommand};
@@ -19,7 +24,8 @@ use publishers::msg::ground_truth::GroundTruth;
 use publishers::msg::plan::{Headings, Obstacles, Plan};
 use publishers::msg::scan::Scan;
 use publishers::msg::state::State;
-use serde_json::{Value, json};
+
+use super::records;
 
 /// The fixed frame: the map's, the ground truth's and (from the start pose on) the estimate's.
 pub const WORLD: &str = "world";
@@ -38,9 +44,10 @@ const OBSTACLE_MARKER_M: f64 = 0.1;
 /// would be after it.
 const VELOCITY_ARROW_S: f64 = 1.0;
 
-/// `{sec, nsec}` of a stamp in nanoseconds.
-pub fn time(stamp_ns: u64) -> Value {
-    json!({"sec": stamp_ns / 1_000_000_000, "nsec": stamp_ns % 1_000_000_000})
+/// A stamp in nanoseconds as Foxglove's `{sec, nsec}`; saturates past 2106 (u32 seconds).
+pub fn time(stamp_ns: u64) -> Timestamp {
+    let sec = u32::try_from(stamp_ns / 1_000_000_000).unwrap_or(u32::MAX);
+    Timestamp::new(sec, (stamp_ns % 1_000_000_000) as u32)
 }
 
 /// A stamp in seconds (TUM files, `truth.csv`) as nanoseconds; negative or non-finite gives none.
@@ -49,48 +56,56 @@ pub fn seconds_to_ns(t: f64) -> Option<u64> {
     (ns.is_finite() && ns >= 0.0 && ns < u64::MAX as f64).then_some(ns as u64)
 }
 
-fn vector3(x: f64, y: f64, z: f64) -> Value {
-    json!({"x": x, "y": y, "z": z})
+fn vector3(x: f64, y: f64, z: f64) -> Vector3 {
+    Vector3 { x, y, z }
 }
 
 /// The rotation by `yaw` about z.
-fn yaw_quaternion(yaw: f64) -> Value {
+fn yaw_quaternion(yaw: f64) -> Quaternion {
     let (s, c) = (0.5 * yaw).sin_cos();
-    json!({"x": 0.0, "y": 0.0, "z": s, "w": c})
+    Quaternion {
+        x: 0.0,
+        y: 0.0,
+        z: s,
+        w: c,
+    }
 }
 
 /// A planar pose `[x, y, yaw]` in 3-D.
-fn planar_pose(pose: [f64; 3]) -> Value {
-    json!({"position": vector3(pose[0], pose[1], 0.0), "orientation": yaw_quaternion(pose[2])})
+fn planar_pose(pose: [f64; 3]) -> Pose {
+    Pose {
+        position: Some(vector3(pose[0], pose[1], 0.0)),
+        orientation: Some(yaw_quaternion(pose[2])),
+    }
 }
 
-fn identity_pose() -> Value {
-    planar_pose([0.0, 0.0, 0.0])
-}
-
-fn color(r: f64, g: f64, b: f64, a: f64) -> Value {
-    json!({"r": r, "g": g, "b": b, "a": a})
+fn color(r: f64, g: f64, b: f64, a: f64) -> Color {
+    Color { r, g, b, a }
 }
 
 /// `foxglove.FrameTransform`: `child` at planar `pose` in `parent`.
-pub fn frame_transform(stamp_ns: u64, parent: &str, child: &str, pose: [f64; 3]) -> Value {
-    json!({
-        "timestamp": time(stamp_ns),
-        "parent_frame_id": parent,
-        "child_frame_id": child,
-        "translation": vector3(pose[0], pose[1], 0.0),
-        "rotation": yaw_quaternion(pose[2]),
-    })
+pub fn frame_transform(stamp_ns: u64, parent: &str, child: &str, pose: [f64; 3]) -> FrameTransform {
+    FrameTransform {
+        timestamp: Some(time(stamp_ns)),
+        parent_frame_id: parent.to_owned(),
+        child_frame_id: child.to_owned(),
+        translation: Some(vector3(pose[0], pose[1], 0.0)),
+        rotation: Some(yaw_quaternion(pose[2])),
+    }
 }
 
 /// `foxglove.PoseInFrame` of a planar pose.
-pub fn pose_in_frame(stamp_ns: u64, frame: &str, pose: [f64; 3]) -> Value {
-    json!({"timestamp": time(stamp_ns), "frame_id": frame, "pose": planar_pose(pose)})
+pub fn pose_in_frame(stamp_ns: u64, frame: &str, pose: [f64; 3]) -> PoseInFrame {
+    PoseInFrame {
+        timestamp: Some(time(stamp_ns)),
+        frame_id: frame.to_owned(),
+        pose: Some(planar_pose(pose)),
+    }
 }
 
 /// The estimate's transforms: world → base_link (the robot EKF), base_link → camera (the camera
 /// EKF's joint angle γ).
-pub fn state_transforms(s: &State) -> [Value; 2] {
+pub fn state_transforms(s: &State) -> [FrameTransform; 2] {
     let t = s.header.stamp_ns;
     [
         frame_transform(t, WORLD, BASE, s.robot_pose),
@@ -99,12 +114,12 @@ pub fn state_transforms(s: &State) -> [Value; 2] {
 }
 
 /// The robot estimate `[x, y, θ]`.
-pub fn state_pose(s: &State) -> Value {
+pub fn state_pose(s: &State) -> PoseInFrame {
     pose_in_frame(s.header.stamp_ns, WORLD, s.robot_pose)
 }
 
 /// The merged estimate x_sum `[x, y, θ+γ]`: the camera's pose, as SLAM is fed it.
-pub fn merged_pose(s: &State) -> Value {
+pub fn merged_pose(s: &State) -> PoseInFrame {
     pose_in_frame(s.header.stamp_ns, WORLD, s.merged_pose)
 }
 
@@ -144,7 +159,7 @@ impl TruthPose {
 }
 
 /// The ground truth's transforms: world → ground_truth/base_link → ground_truth/camera.
-pub fn truth_transforms(g: &TruthPose) -> [Value; 2] {
+pub fn truth_transforms(g: &TruthPose) -> [FrameTransform; 2] {
     [
         frame_transform(g.stamp_ns, WORLD, TRUTH_BASE, g.pose),
         frame_transform(
@@ -157,130 +172,138 @@ pub fn truth_transforms(g: &TruthPose) -> [Value; 2] {
 }
 
 /// The true base pose.
-pub fn truth_pose(g: &TruthPose) -> Value {
+pub fn truth_pose(g: &TruthPose) -> PoseInFrame {
     pose_in_frame(g.stamp_ns, WORLD, g.pose)
 }
 
 /// `foxglove.LaserScan` in `base_link`. A beam with no return (`+∞`) is written as range 0,
-/// since JSON has no infinity and Foxglove draws every number it is given.
-pub fn scan(s: &Scan) -> Value {
+/// which Foxglove leaves undrawn, where it would draw a point at any finite range.
+pub fn scan(s: &Scan) -> LaserScan {
     let ranges: Vec<f64> = s
         .ranges()
         .iter()
         .map(|&r| if r.is_finite() { r } else { 0.0 })
         .collect();
     let last = ranges.len().saturating_sub(1);
-    json!({
-        "timestamp": time(s.header.stamp_ns),
-        "frame_id": BASE,
-        "pose": identity_pose(),
-        "start_angle": s.angle_min,
-        "end_angle": s.bearing(last),
-        "ranges": ranges,
-        "intensities": [],
-    })
+    LaserScan {
+        timestamp: Some(time(s.header.stamp_ns)),
+        frame_id: BASE.to_owned(),
+        pose: Some(planar_pose([0.0; 3])),
+        start_angle: s.angle_min,
+        end_angle: s.bearing(last),
+        ranges,
+        intensities: Vec::new(),
+    }
 }
 
 /// `foxglove.PosesInFrame`: the plan's waypoints, each with its desired camera heading.
-pub fn plan(p: &Plan) -> Value {
-    let poses: Vec<Value> = p
-        .waypoints()
-        .iter()
-        .map(|w| planar_pose([w.position[0], w.position[1], w.heading]))
-        .collect();
-    json!({"timestamp": time(p.header.stamp_ns), "frame_id": WORLD, "poses": poses})
+pub fn plan(p: &Plan) -> PosesInFrame {
+    PosesInFrame {
+        timestamp: Some(time(p.header.stamp_ns)),
+        frame_id: WORLD.to_owned(),
+        poses: p
+            .waypoints()
+            .iter()
+            .map(|w| planar_pose([w.position[0], w.position[1], w.heading]))
+            .collect(),
+    }
 }
 
 /// `foxglove.PosesInFrame` of TUM poses (`slam.tum`: the optimised keyframes), at `stamp_ns`.
-pub fn tum_path(poses: &[TumPose], stamp_ns: u64) -> Value {
-    let poses: Vec<Value> = poses
-        .iter()
-        .map(|p| {
-            json!({
-                "position": vector3(p.p[0], p.p[1], p.p[2]),
-                "orientation": {"x": p.q[0], "y": p.q[1], "z": p.q[2], "w": p.q[3]},
+pub fn tum_path(poses: &[TumPose], stamp_ns: u64) -> PosesInFrame {
+    PosesInFrame {
+        timestamp: Some(time(stamp_ns)),
+        frame_id: WORLD.to_owned(),
+        poses: poses
+            .iter()
+            .map(|p| Pose {
+                position: Some(vector3(p.p[0], p.p[1], p.p[2])),
+                orientation: Some(Quaternion {
+                    x: p.q[0],
+                    y: p.q[1],
+                    z: p.q[2],
+                    w: p.q[3],
+                }),
             })
-        })
-        .collect();
-    json!({"timestamp": time(stamp_ns), "frame_id": WORLD, "poses": poses})
+            .collect(),
+    }
 }
 
 /// `foxglove.SceneUpdate`: the NMPC's obstacle points as spheres (red static, orange tracked)
 /// and each tracked velocity as an arrow, in one entity that replaces the previous list.
-pub fn obstacles(o: &Obstacles) -> Value {
-    let t = o.header.stamp_ns;
+pub fn obstacles(o: &Obstacles) -> SceneUpdate {
     let list = o.obstacles();
-    let spheres: Vec<Value> = list
+    let tracked_color = color(1.0, 0.55, 0.0, 1.0);
+    let spheres = list
         .iter()
-        .map(|ob| {
-            let c = if ob.tracked == 1 {
-                color(1.0, 0.55, 0.0, 1.0)
+        .map(|ob| SpherePrimitive {
+            pose: Some(planar_pose([ob.position[0], ob.position[1], 0.0])),
+            size: Some(vector3(
+                OBSTACLE_MARKER_M,
+                OBSTACLE_MARKER_M,
+                OBSTACLE_MARKER_M,
+            )),
+            color: Some(if ob.tracked == 1 {
+                tracked_color
             } else {
                 color(0.9, 0.1, 0.1, 1.0)
-            };
-            json!({
-                "pose": planar_pose([ob.position[0], ob.position[1], 0.0]),
-                "size": vector3(OBSTACLE_MARKER_M, OBSTACLE_MARKER_M, OBSTACLE_MARKER_M),
-                "color": c,
-            })
+            }),
         })
         .collect();
-    let arrows: Vec<Value> = list
+    let arrows = list
         .iter()
         .filter(|ob| ob.tracked == 1 && ob.velocity[0].hypot(ob.velocity[1]) > 0.0)
         .map(|ob| {
             let [vx, vy] = ob.velocity;
             let length = vx.hypot(vy) * VELOCITY_ARROW_S;
-            json!({
-                "pose": planar_pose([ob.position[0], ob.position[1], vy.atan2(vx)]),
-                "shaft_length": 0.8 * length,
-                "shaft_diameter": 0.02,
-                "head_length": 0.2 * length,
-                "head_diameter": 0.06,
-                "color": color(1.0, 0.55, 0.0, 1.0),
-            })
+            ArrowPrimitive {
+                pose: Some(planar_pose([ob.position[0], ob.position[1], vy.atan2(vx)])),
+                shaft_length: 0.8 * length,
+                shaft_diameter: 0.02,
+                head_length: 0.2 * length,
+                head_diameter: 0.06,
+                color: Some(tracked_color),
+            }
         })
         .collect();
-    json!({
-        "deletions": [],
-        "entities": [{
-            "timestamp": time(t),
-            "frame_id": WORLD,
-            "id": "obstacles",
-            "lifetime": {"sec": 0, "nsec": 0},
-            "frame_locked": false,
-            "metadata": [{"key": "count", "value": list.len().to_string()}],
-            "arrows": arrows,
-            "cubes": [],
-            "spheres": spheres,
-            "cylinders": [],
-            "lines": [],
-            "triangles": [],
-            "texts": [],
-            "models": [],
+    SceneUpdate {
+        deletions: Vec::new(),
+        entities: vec![SceneEntity {
+            timestamp: Some(time(o.header.stamp_ns)),
+            frame_id: WORLD.to_owned(),
+            id: "obstacles".to_owned(),
+            lifetime: Some(Duration::new(0, 0)),
+            frame_locked: false,
+            metadata: vec![KeyValuePair {
+                key: "count".to_owned(),
+                value: list.len().to_string(),
+            }],
+            arrows,
+            spheres,
+            ..Default::default()
         }],
-    })
+    }
 }
 
-/// `swivel.Headings`.
-pub fn headings(h: &Headings) -> Value {
+/// swivel's `Headings` record.
+pub fn headings(h: &Headings) -> records::Headings {
     let n = h.headings().len();
-    json!({
-        "timestamp": time(h.header.stamp_ns),
-        "seq": h.header.seq,
-        "headings": h.headings(),
-        "scores": &h.scores[..n],
-    })
+    records::Headings {
+        timestamp: time(h.header.stamp_ns),
+        seq: h.header.seq,
+        headings: h.headings().to_vec(),
+        scores: h.scores[..n].to_vec(),
+    }
 }
 
-/// `swivel.MotorCommand`.
-pub fn motor_command(c: &MotorCommand) -> Value {
-    json!({
-        "timestamp": time(c.header.stamp_ns),
-        "seq": c.header.seq,
-        "wheel_rates": c.wheel_rates,
-        "joint_rate": c.joint_rate,
-    })
+/// swivel's `MotorCommand` record.
+pub fn motor_command(c: &MotorCommand) -> records::MotorCommand {
+    records::MotorCommand {
+        timestamp: time(c.header.stamp_ns),
+        seq: c.header.seq,
+        wheel_rates: c.wheel_rates.to_vec(),
+        joint_rate: c.joint_rate,
+    }
 }
 
 fn state_name(wire: u32) -> &'static str {
@@ -295,48 +318,48 @@ fn state_name(wire: u32) -> &'static str {
     }
 }
 
-/// `swivel.ControlStatus`.
-pub fn control_status(s: &ControlStatus) -> Value {
-    json!({
-        "timestamp": time(s.header.stamp_ns),
-        "seq": s.header.seq,
-        "plan_id": s.plan_id,
-        "waypoint_index": s.waypoint_index,
-        "state": s.state,
-        "state_name": state_name(s.state),
-        "solver_iterations": s.solver_iterations,
-        "consecutive_failures": s.consecutive_failures,
-        "kkt": s.kkt,
-        "distance_to_waypoint": s.distance_to_waypoint,
-    })
+/// swivel's `ControlStatus` record.
+pub fn control_status(s: &ControlStatus) -> records::ControlStatus {
+    records::ControlStatus {
+        timestamp: time(s.header.stamp_ns),
+        seq: s.header.seq,
+        plan_id: s.plan_id,
+        waypoint_index: s.waypoint_index,
+        state: s.state,
+        state_name: state_name(s.state).to_owned(),
+        solver_iterations: s.solver_iterations,
+        consecutive_failures: s.consecutive_failures,
+        kkt: s.kkt,
+        distance_to_waypoint: s.distance_to_waypoint,
+    }
 }
 
-/// `swivel.Diagnostics`.
-pub fn diagnostics(d: &Diagnostics) -> Value {
+/// swivel's `Diagnostics` record.
+pub fn diagnostics(d: &Diagnostics) -> records::Diagnostics {
     let node = match NodeId::from_wire(d.node) {
         Some(NodeId::Sim) => "sim",
         Some(NodeId::Control) => "control",
         Some(NodeId::Planner) => "planner",
         None => "unknown",
     };
-    json!({
-        "timestamp": time(d.header().stamp_ns),
-        "seq": d.header().seq,
-        "node": node,
-        "received": d.received,
-        "rejected": d.rejected,
-        "dropped": d.dropped,
-        "gated": d.gated,
-        "deadline_misses": d.deadline_misses,
-        "solver_failures": d.solver_failures,
-        "stale_inputs": d.stale_inputs,
-        "restarts": d.restarts,
-        "safety_scaled": d.safety_scaled,
-        "safety_stopped": d.safety_stopped,
-        "command_ticks": d.command_ticks,
-        "command_reversals": d.command_reversals,
-        "command_variation": d.command_variation,
-    })
+    records::Diagnostics {
+        timestamp: time(d.header().stamp_ns),
+        seq: d.header().seq,
+        node: node.to_owned(),
+        received: d.received,
+        rejected: d.rejected,
+        dropped: d.dropped,
+        gated: d.gated,
+        deadline_misses: d.deadline_misses,
+        solver_failures: d.solver_failures,
+        stale_inputs: d.stale_inputs,
+        restarts: d.restarts,
+        safety_scaled: d.safety_scaled,
+        safety_stopped: d.safety_stopped,
+        command_ticks: d.command_ticks,
+        command_reversals: d.command_reversals,
+        command_variation: d.command_variation,
+    }
 }
 
 /// Cell values in the grid's one INT8 field: ROS's occupancy convention (free 0, occupied 100,
@@ -351,27 +374,32 @@ fn occupancy(cell: Cell) -> u8 {
 
 /// `foxglove.Grid` of an occupancy grid at `stamp_ns`: one INT8 `occupancy` field per cell,
 /// rows from the grid's origin corner (its lower left) upwards.
-pub fn grid(g: &OccupancyGrid, stamp_ns: u64) -> Value {
+pub fn grid(g: &OccupancyGrid, stamp_ns: u64) -> Grid {
     let data: Vec<u8> = g.cells().iter().map(|&c| occupancy(c)).collect();
     let [ox, oy] = g.origin();
-    json!({
-        "timestamp": time(stamp_ns),
-        "frame_id": WORLD,
-        "pose": planar_pose([ox, oy, 0.0]),
-        "column_count": g.width(),
-        "cell_size": {"x": g.resolution(), "y": g.resolution()},
-        "row_stride": g.width(),
-        "cell_stride": 1,
-        // NumericType INT8 = 2.
-        "fields": [{"name": "occupancy", "offset": 0, "type": 2}],
-        "data": BASE64.encode(&data),
-    })
+    let width = u32::try_from(g.width()).unwrap_or(u32::MAX);
+    Grid {
+        timestamp: Some(time(stamp_ns)),
+        frame_id: WORLD.to_owned(),
+        pose: Some(planar_pose([ox, oy, 0.0])),
+        column_count: width,
+        cell_size: Some(Vector2 {
+            x: g.resolution(),
+            y: g.resolution(),
+        }),
+        row_stride: width,
+        cell_stride: 1,
+        fields: vec![PackedElementField {
+            name: "occupancy".to_owned(),
+            offset: 0,
+            r#type: NumericType::Int8 as i32,
+        }],
+        data: Bytes::from(data),
+    }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::super::conform::check;
-    use super::super::schema;
     use super::*;
     use bytemuck::Zeroable;
     use publishers::Header;
@@ -381,17 +409,22 @@ mod tests {
         Header { stamp_ns, seq: 7 }
     }
 
-    fn yaw_of(q: &Value) -> f64 {
-        2.0 * q["z"].as_f64().unwrap().atan2(q["w"].as_f64().unwrap())
+    fn yaw_of(q: &Option<Quaternion>) -> f64 {
+        let q = q.as_ref().unwrap();
+        2.0 * q.z.atan2(q.w)
+    }
+
+    fn position(p: &Option<Pose>) -> [f64; 3] {
+        let v = p.as_ref().unwrap().position.as_ref().unwrap();
+        [v.x, v.y, v.z]
     }
 
     #[test]
     fn time_splits_seconds_and_nanoseconds() {
-        assert_eq!(
-            time(12_345_678_901),
-            json!({"sec": 12, "nsec": 345_678_901})
-        );
-        assert_eq!(time(0), json!({"sec": 0, "nsec": 0}));
+        let t = time(12_345_678_901);
+        assert_eq!((t.sec(), t.nsec()), (12, 345_678_901));
+        assert_eq!(time(0), Timestamp::new(0, 0));
+        assert_eq!(time(u64::MAX).sec(), u32::MAX);
         assert_eq!(seconds_to_ns(0.067), Some(67_000_000));
         assert_eq!(seconds_to_ns(-1.0), None);
         assert_eq!(seconds_to_ns(f64::NAN), None);
@@ -405,27 +438,23 @@ mod tests {
         s.camera_angle = -0.5;
         s.merged_pose = [1.25, -3.5, 0.25];
         let pose = state_pose(&s);
-        check(&schema::pose_in_frame().json, &pose).unwrap();
-        assert_eq!(pose["pose"]["position"]["x"], 1.25);
-        assert_eq!(pose["pose"]["position"]["y"], -3.5);
-        assert!((yaw_of(&pose["pose"]["orientation"]) - 0.75).abs() < 1e-12);
-        assert_eq!(pose["timestamp"], json!({"sec": 2, "nsec": 500_000_000}));
+        assert_eq!(position(&pose.pose), [1.25, -3.5, 0.0]);
+        assert!((yaw_of(&pose.pose.as_ref().unwrap().orientation) - 0.75).abs() < 1e-12);
+        assert_eq!(pose.timestamp, Some(Timestamp::new(2, 500_000_000)));
+        assert_eq!(pose.frame_id, WORLD);
         let merged = merged_pose(&s);
-        assert!((yaw_of(&merged["pose"]["orientation"]) - 0.25).abs() < 1e-12);
+        assert!((yaw_of(&merged.pose.as_ref().unwrap().orientation) - 0.25).abs() < 1e-12);
         let [world_base, base_camera] = state_transforms(&s);
-        for tf in [&world_base, &base_camera] {
-            check(&schema::frame_transform().json, tf).unwrap();
-        }
         assert_eq!(
             (
-                &world_base["parent_frame_id"],
-                &world_base["child_frame_id"]
+                world_base.parent_frame_id.as_str(),
+                world_base.child_frame_id.as_str()
             ),
-            (&json!(WORLD), &json!(BASE))
+            (WORLD, BASE)
         );
-        assert_eq!(base_camera["child_frame_id"], CAMERA);
-        assert_eq!(base_camera["translation"], vector3(0.0, 0.0, 0.0));
-        assert!((yaw_of(&base_camera["rotation"]) + 0.5).abs() < 1e-12);
+        assert_eq!(base_camera.child_frame_id, CAMERA);
+        assert_eq!(base_camera.translation, Some(vector3(0.0, 0.0, 0.0)));
+        assert!((yaw_of(&base_camera.rotation) + 0.5).abs() < 1e-12);
     }
 
     #[test]
@@ -436,12 +465,10 @@ mod tests {
         g.camera_angle = 0.3;
         let t = TruthPose::from(&g);
         let [base, camera] = truth_transforms(&t);
-        assert_eq!(base["child_frame_id"], TRUTH_BASE);
-        assert_eq!(camera["parent_frame_id"], TRUTH_BASE);
-        assert_eq!(camera["child_frame_id"], TRUTH_CAMERA);
-        let pose = truth_pose(&t);
-        check(&schema::pose_in_frame().json, &pose).unwrap();
-        assert_eq!(pose["pose"]["position"]["x"], 2.5);
+        assert_eq!(base.child_frame_id, TRUTH_BASE);
+        assert_eq!(camera.parent_frame_id, TRUTH_BASE);
+        assert_eq!(camera.child_frame_id, TRUTH_CAMERA);
+        assert_eq!(position(&truth_pose(&t).pose)[0], 2.5);
         let row = TruthRow {
             time_s: 0.11,
             x: 1.0,
@@ -478,14 +505,11 @@ mod tests {
             };
         }
         let v = scan(&s);
-        check(&schema::laser_scan().json, &v).unwrap();
-        let ranges = v["ranges"].as_array().unwrap();
-        assert_eq!(ranges.len(), 360);
-        assert_eq!(ranges[0], 1.0);
-        assert_eq!(ranges[1], 0.0);
-        assert_eq!(v["start_angle"], -std::f64::consts::PI);
-        assert_eq!(v["end_angle"], s.bearing(359));
-        assert_eq!(v["frame_id"], BASE);
+        assert_eq!(v.ranges.len(), 360);
+        assert_eq!((v.ranges[0], v.ranges[1]), (1.0, 0.0));
+        assert_eq!(v.start_angle, -std::f64::consts::PI);
+        assert_eq!(v.end_angle, s.bearing(359));
+        assert_eq!(v.frame_id, BASE);
     }
 
     #[test]
@@ -507,13 +531,11 @@ mod tests {
             reserved: 0,
         };
         let v = plan(&p);
-        check(&schema::poses_in_frame().json, &v).unwrap();
-        let poses = v["poses"].as_array().unwrap();
-        assert_eq!(poses.len(), 2);
-        assert_eq!(poses[1]["position"]["x"], 3.0);
-        assert!((yaw_of(&poses[1]["orientation"]) + 2.0).abs() < 1e-12);
+        assert_eq!(v.poses.len(), 2);
+        assert_eq!(v.poses[1].position.as_ref().unwrap().x, 3.0);
+        assert!((yaw_of(&v.poses[1].orientation) + 2.0).abs() < 1e-12);
         p.count = 0;
-        assert_eq!(plan(&p)["poses"], json!([]));
+        assert!(plan(&p).poses.is_empty());
     }
 
     #[test]
@@ -534,52 +556,42 @@ mod tests {
             reserved: 0,
         };
         let v = obstacles(&o);
-        check(&schema::scene_update().json, &v).unwrap();
-        let entity = &v["entities"][0];
-        assert_eq!(entity["spheres"].as_array().unwrap().len(), 2);
-        let arrows = entity["arrows"].as_array().unwrap();
-        assert_eq!(arrows.len(), 1);
-        assert!(
-            (yaw_of(&arrows[0]["pose"]["orientation"]) - std::f64::consts::FRAC_PI_2).abs() < 1e-12
-        );
-        let length = arrows[0]["shaft_length"].as_f64().unwrap()
-            + arrows[0]["head_length"].as_f64().unwrap();
-        assert!((length - 0.5).abs() < 1e-12);
+        let entity = &v.entities[0];
+        assert_eq!(entity.spheres.len(), 2);
+        assert_eq!(entity.arrows.len(), 1);
+        let arrow = &entity.arrows[0];
+        let orientation = &arrow.pose.as_ref().unwrap().orientation;
+        assert!((yaw_of(orientation) - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        assert!((arrow.shaft_length + arrow.head_length - 0.5).abs() < 1e-12);
+        assert_eq!(entity.metadata[0].value, "2");
     }
 
     #[test]
-    fn plain_records_conform() {
+    fn plain_records_keep_their_numbers() {
         let mut c = MotorCommand::zeroed();
         c.header = header(1);
         c.wheel_rates = [1.0, -2.0, 3.0];
         c.joint_rate = 0.25;
         let v = motor_command(&c);
-        check(&schema::motor_command().json, &v).unwrap();
-        assert_eq!(v["wheel_rates"], json!([1.0, -2.0, 3.0]));
+        assert_eq!(v.wheel_rates, [1.0, -2.0, 3.0]);
+        assert_eq!((v.seq, v.joint_rate), (7, 0.25));
 
         let mut s = ControlStatus::zeroed();
         s.state = 3;
-        let v = control_status(&s);
-        check(&schema::control_status().json, &v).unwrap();
-        assert_eq!(v["state_name"], "OSCILLATING");
+        assert_eq!(control_status(&s).state_name, "OSCILLATING");
 
         let mut h = Headings::zeroed();
         h.count = 2;
         h.headings[..2].copy_from_slice(&[0.5, -0.5]);
         h.scores[..2].copy_from_slice(&[10.0, 10.0]);
         let v = headings(&h);
-        check(&schema::headings().json, &v).unwrap();
-        assert_eq!(v["scores"], json!([10.0, 10.0]));
+        assert_eq!((v.headings, v.scores), (vec![0.5, -0.5], vec![10.0, 10.0]));
 
         let mut d = Diagnostics::zeroed();
         d.node = 2;
         d.rejected = 3;
         let v = diagnostics(&d);
-        check(&schema::diagnostics().json, &v).unwrap();
-        assert_eq!(
-            (v["node"].as_str(), v["rejected"].as_u64()),
-            (Some("planner"), Some(3))
-        );
+        assert_eq!((v.node.as_str(), v.rejected), ("planner", 3));
     }
 
     #[test]
@@ -589,15 +601,11 @@ mod tests {
         g.set(CellIndex::new(0, 0), Cell::Free);
         g.set(CellIndex::new(2, 1), Cell::Occupied);
         let v = grid(&g, 9);
-        check(&schema::grid().json, &v).unwrap();
-        let data = BASE64.decode(v["data"].as_str().unwrap()).unwrap();
-        assert_eq!(data.len(), 6);
-        assert_eq!(data[0], 0);
-        assert_eq!(data[5], 100);
-        assert_eq!(data[1], 255);
-        assert_eq!(v["column_count"], 3);
-        assert_eq!(v["cell_size"], json!({"x": 0.05, "y": 0.05}));
-        assert_eq!(v["pose"]["position"], vector3(-1.0, 2.0, 0.0));
+        assert_eq!(&v.data[..], &[0, 255, 255, 255, 255, 100]);
+        assert_eq!(v.column_count, 3);
+        assert_eq!(v.cell_size, Some(Vector2 { x: 0.05, y: 0.05 }));
+        assert_eq!(position(&v.pose), [-1.0, 2.0, 0.0]);
+        assert_eq!(v.fields[0].r#type, NumericType::Int8 as i32);
     }
 
     #[test]
@@ -608,8 +616,7 @@ mod tests {
             q: [0.0, 0.0, 0.6, 0.8],
         }];
         let v = tum_path(&poses, 42);
-        check(&schema::poses_in_frame().json, &v).unwrap();
-        assert_eq!(v["poses"][0]["orientation"]["z"], 0.6);
-        assert_eq!(v["timestamp"], time(42));
+        assert_eq!(v.poses[0].orientation.as_ref().unwrap().z, 0.6);
+        assert_eq!(v.timestamp, Some(time(42)));
     }
 }

@@ -1,6 +1,8 @@
 //! Writing a run directory's companion MCAP: which recorded topic or run file feeds each channel,
-//! and the file itself (JSON messages, uncompressed, pinned library string, so the same run
-//! directory always gives the same bytes).
+//! and the file itself, through the Foxglove SDK's MCAP writer on a private context (protobuf
+//! messages under the SDK's schemas, uncompressed, pinned chunk size, messages logged in time
+//! order with their recorded stamps, so the same run directory always gives the same bytes for
+//! one SDK version; the Header's library string names that version).
 //!
 //! A topic recorded by two processes is taken from one, the first of its list that has it:
 //! the planner's plans, obstacles and headings as it published them, else as rt-core consumed
@@ -14,8 +16,7 @@ use std::collections::BTreeMap;
 use std::io::{BufReader, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use mcap::records::MessageHeader;
-use mcap::{WriteOptions, Writer};
+use foxglove::{Encode, PartialMetadata, Schema};
 use publishers::Message;
 use publishers::msg::control::{ControlStatus, MotorCommand};
 use publishers::msg::diagnostics::Diagnostics;
@@ -26,16 +27,13 @@ use publishers::msg::state::State;
 use publishers::recorder::RecordedMessage;
 use publishers::topic;
 use serde::Serialize;
-use serde_json::Value;
 use thiserror::Error;
 
 use super::convert::{self, TruthPose};
-use super::schema::{self, Schema};
+use super::encode;
+use super::records;
 use super::sources::{self, SourceReport, Sources};
 
-/// The Header's `library`: names this exporter, not the mcap crate's version, so that a crate
-/// update leaves the bytes unchanged. Bump it when the output changes.
-pub const LIBRARY: &str = "swivel-export/1";
 /// The default output file name inside the run directory.
 pub const DEFAULT_FILE: &str = "foxglove.mcap";
 /// Target uncompressed chunk size, bytes (pinned: the chunking is part of the bytes).
@@ -60,9 +58,9 @@ pub enum ExportError {
         source: std::io::Error,
     },
     #[error("{}: {source}", path.display())]
-    Mcap {
+    Foxglove {
         path: PathBuf,
-        source: mcap::McapError,
+        source: foxglove::FoxgloveError,
     },
 }
 
@@ -83,7 +81,7 @@ impl ExportError {
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 pub struct ChannelReport {
     pub topic: &'static str,
-    pub schema: &'static str,
+    pub schema: String,
     pub messages: usize,
     /// Where its messages come from: a recording's stem and topic, or a run file.
     pub source: String,
@@ -122,17 +120,30 @@ fn type_of(topic: &str) -> &'static str {
         .map_or("message type", |t| t.type_name)
 }
 
-/// A channel's messages before writing: (log time, JSON bytes). Serialised at once, since a
-/// `Value` tree takes several times the memory of its text.
+/// A channel's messages before writing: (log time, encoded bytes). Encoded at once, since a
+/// message struct takes several times the memory of its encoding.
 struct Channel {
     topic: &'static str,
     schema: Schema,
+    encoding: String,
     source: String,
     messages: Vec<(u64, Vec<u8>)>,
 }
 
-fn json(value: &Value) -> Vec<u8> {
-    serde_json::to_vec(value).expect("a JSON value always serialises")
+impl Channel {
+    fn new<T: Encode>(
+        topic: &'static str,
+        source: String,
+        messages: impl IntoIterator<Item = (u64, T)>,
+    ) -> Self {
+        Channel {
+            topic,
+            schema: T::get_schema().expect("every exported type has a schema"),
+            encoding: T::get_message_encoding(),
+            source,
+            messages: messages.into_iter().map(|(t, m)| (t, encode(&m))).collect(),
+        }
+    }
 }
 
 /// Recorded messages left out per topic because they are not of the expected type and size or
@@ -208,7 +219,7 @@ pub fn export_run(dir: &Path, out: Option<&Path>) -> Result<ExportReport, Export
             .iter()
             .map(|c| ChannelReport {
                 topic: c.topic,
-                schema: c.schema.name,
+                schema: c.schema.name.clone(),
                 messages: c.messages.len(),
                 source: c.source.clone(),
             })
@@ -241,12 +252,7 @@ fn recorded_channels(
     warnings: &mut Vec<String>,
 ) -> Vec<Channel> {
     let states: Vec<State> = decode_all(&sources.first_of(topic::STATE.name, CONTROL), skipped);
-    let per_state = |f: fn(&State) -> Value| -> Vec<(u64, Vec<u8>)> {
-        states
-            .iter()
-            .map(|s| (s.header.stamp_ns, json(&f(s))))
-            .collect()
-    };
+    let state_source = source_of(CONTROL, sources, topic::STATE.name);
 
     let recorded_truth: Vec<TruthPose> =
         decode_all::<GroundTruth>(&sources.first_of(topic::GROUND_TRUTH.name, SIM), skipped)
@@ -262,15 +268,16 @@ fn recorded_channels(
         )
     };
 
-    let mut tf = Vec::with_capacity(2 * (states.len() + truth.len()));
-    for s in &states {
-        tf.extend(convert::state_transforms(s).map(|v| (s.header.stamp_ns, json(&v))));
-    }
-    for g in &truth {
-        tf.extend(convert::truth_transforms(g).map(|v| (g.stamp_ns, json(&v))));
-    }
+    let tf = states
+        .iter()
+        .flat_map(|s| convert::state_transforms(s).map(|m| (s.header.stamp_ns, m)))
+        .chain(
+            truth
+                .iter()
+                .flat_map(|g| convert::truth_transforms(g).map(|m| (g.stamp_ns, m))),
+        );
     let tf_source = [
-        (!states.is_empty()).then(|| source_of(CONTROL, sources, topic::STATE.name)),
+        (!states.is_empty()).then(|| state_source.clone()),
         (!truth.is_empty()).then(|| truth_source.clone()),
     ]
     .into_iter()
@@ -279,82 +286,69 @@ fn recorded_channels(
     .join(", ");
 
     let mut channels = vec![
-        Channel {
-            topic: "/tf",
-            schema: schema::frame_transform(),
-            source: tf_source,
-            messages: tf,
-        },
-        Channel {
-            topic: "/state/pose",
-            schema: schema::pose_in_frame(),
-            source: source_of(CONTROL, sources, topic::STATE.name),
-            messages: per_state(convert::state_pose),
-        },
-        Channel {
-            topic: "/state/merged",
-            schema: schema::pose_in_frame(),
-            source: source_of(CONTROL, sources, topic::STATE.name),
-            messages: per_state(convert::merged_pose),
-        },
-        Channel {
-            topic: "/ground_truth/pose",
-            schema: schema::pose_in_frame(),
-            source: truth_source,
-            messages: truth
+        Channel::new("/tf", tf_source, tf),
+        Channel::new(
+            "/state/pose",
+            state_source.clone(),
+            states
                 .iter()
-                .map(|g| (g.stamp_ns, json(&convert::truth_pose(g))))
-                .collect(),
-        },
+                .map(|s| (s.header.stamp_ns, convert::state_pose(s))),
+        ),
+        Channel::new(
+            "/state/merged",
+            state_source,
+            states
+                .iter()
+                .map(|s| (s.header.stamp_ns, convert::merged_pose(s))),
+        ),
+        Channel::new(
+            "/ground_truth/pose",
+            truth_source,
+            truth.iter().map(|g| (g.stamp_ns, convert::truth_pose(g))),
+        ),
     ];
-    channels.push(from_topic::<Scan>(
+    channels.push(from_topic::<Scan, _>(
         "/scan",
-        schema::laser_scan(),
         topic::SCAN.name,
         SIM,
         sources,
         skipped,
         convert::scan,
     ));
-    channels.push(from_topic::<Plan>(
+    channels.push(from_topic::<Plan, _>(
         "/plan",
-        schema::poses_in_frame(),
         topic::PLAN.name,
         PLANNER_THEN_CONTROL,
         sources,
         skipped,
         convert::plan,
     ));
-    channels.push(from_topic::<Obstacles>(
+    channels.push(from_topic::<Obstacles, _>(
         "/obstacles",
-        schema::scene_update(),
         topic::OBSTACLES.name,
         PLANNER_THEN_CONTROL,
         sources,
         skipped,
         convert::obstacles,
     ));
-    channels.push(from_topic::<Headings>(
+    channels.push(from_topic::<Headings, _>(
         "/headings",
-        schema::headings(),
         topic::HEADINGS.name,
         PLANNER_THEN_CONTROL,
         sources,
         skipped,
         convert::headings,
     ));
-    channels.push(from_topic::<MotorCommand>(
+    channels.push(from_topic::<MotorCommand, _>(
         "/cmd/motors",
-        schema::motor_command(),
         topic::CMD_MOTORS.name,
         CONTROL_THEN_SIM,
         sources,
         skipped,
         convert::motor_command,
     ));
-    channels.push(from_topic::<ControlStatus>(
+    channels.push(from_topic::<ControlStatus, _>(
         "/control/status",
-        schema::control_status(),
         topic::CONTROL_STATUS.name,
         CONTROL,
         sources,
@@ -366,38 +360,31 @@ fn recorded_channels(
         &sources.on(topic::DIAGNOSTICS.name, &sources::STEMS),
         skipped,
     );
-    channels.push(Channel {
-        topic: "/diagnostics",
-        schema: schema::diagnostics(),
-        source: format!("every recording's {}", topic::DIAGNOSTICS.name),
-        messages: diagnostics
+    channels.push(Channel::new::<records::Diagnostics>(
+        "/diagnostics",
+        format!("every recording's {}", topic::DIAGNOSTICS.name),
+        diagnostics
             .iter()
-            .map(|d| (d.header.stamp_ns, json(&convert::diagnostics(d))))
-            .collect(),
-    });
+            .map(|d| (d.header.stamp_ns, convert::diagnostics(d))),
+    ));
     channels
 }
 
 /// A channel with one message per recorded message of type `T` on `topic`.
-fn from_topic<T: Message>(
+fn from_topic<T: Message, M: Encode>(
     out_topic: &'static str,
-    schema: Schema,
     topic: &str,
     stems: &[&str],
     sources: &Sources,
     skipped: &mut Skipped,
-    convert: fn(&T) -> Value,
+    convert: fn(&T) -> M,
 ) -> Channel {
-    let messages = decode_all::<T>(&sources.first_of(topic, stems), skipped)
-        .iter()
-        .map(|m| (m.header().stamp_ns, json(&convert(m))))
-        .collect();
-    Channel {
-        topic: out_topic,
-        schema,
-        source: source_of(stems, sources, topic),
-        messages,
-    }
+    let messages = decode_all::<T>(&sources.first_of(topic, stems), skipped);
+    Channel::new(
+        out_topic,
+        source_of(stems, sources, topic),
+        messages.iter().map(|m| (m.header().stamp_ns, convert(m))),
+    )
 }
 
 /// The ground truth of `truth.csv`, if the run has one that reads.
@@ -432,30 +419,22 @@ fn run_file_channels(
     let map_yaml = dir.join("map.yaml");
     if map_yaml.is_file() {
         match model::map_io::load(&map_yaml) {
-            Ok(map) => channels.push(Channel {
-                topic: "/map",
-                schema: schema::grid(),
-                source: "map.yaml".to_owned(),
-                messages: stamps
-                    .iter()
-                    .map(|&t| (t, json(&convert::grid(&map.grid, t))))
-                    .collect(),
-            }),
+            Ok(map) => channels.push(Channel::new(
+                "/map",
+                "map.yaml".to_owned(),
+                stamps.iter().map(|&t| (t, convert::grid(&map.grid, t))),
+            )),
             Err(e) => warnings.push(format!("{e}; /map left out")),
         }
     }
     let slam = dir.join("slam.tum");
     if slam.is_file() {
         match eval::read_tum(&slam) {
-            Ok(poses) => channels.push(Channel {
-                topic: "/slam/path",
-                schema: schema::poses_in_frame(),
-                source: "slam.tum".to_owned(),
-                messages: stamps
-                    .iter()
-                    .map(|&t| (t, json(&convert::tum_path(&poses, t))))
-                    .collect(),
-            }),
+            Ok(poses) => channels.push(Channel::new(
+                "/slam/path",
+                "slam.tum".to_owned(),
+                stamps.iter().map(|&t| (t, convert::tum_path(&poses, t))),
+            )),
             Err(e) => warnings.push(format!("{e}; /slam/path left out")),
         }
     }
@@ -480,25 +459,28 @@ fn write_file(tmp: &Path, out: &Path, channels: &[Channel]) -> Result<u64, Expor
         path: out.to_path_buf(),
         source,
     };
-    let mcap = |source| ExportError::Mcap {
+    let sdk = |source| ExportError::Foxglove {
         path: out.to_path_buf(),
         source,
     };
     let file = model::regular_file::create_regular(tmp).map_err(io)?;
-    let options = WriteOptions::new()
+    // A context of this export's own: nothing else logs into it, and dropping it ends it.
+    let ctx = foxglove::Context::new();
+    let options = foxglove::McapWriteOptions::new()
         .compression(None)
-        .library(LIBRARY)
         .chunk_size(Some(CHUNK_SIZE));
-    let mut writer = Writer::with_options(BufWriter::new(file), options).map_err(mcap)?;
-    let mut ids = Vec::with_capacity(channels.len());
+    let writer = ctx
+        .mcap_writer_with_options(options)
+        .create(BufWriter::new(file))
+        .map_err(sdk)?;
+    let mut raw = Vec::with_capacity(channels.len());
     for c in channels {
-        let schema_id = writer
-            .add_schema(c.schema.name, "jsonschema", &c.schema.bytes())
-            .map_err(mcap)?;
-        ids.push(
-            writer
-                .add_channel(schema_id, c.topic, "json", &Default::default())
-                .map_err(mcap)?,
+        raw.push(
+            ctx.channel_builder(c.topic)
+                .schema(c.schema.clone())
+                .message_encoding(c.encoding.clone())
+                .build_raw()
+                .map_err(sdk)?,
         );
     }
     // Messages in time order across channels; within a time, channel order, then each channel's.
@@ -513,21 +495,13 @@ fn write_file(tmp: &Path, out: &Path, channels: &[Channel]) -> Result<u64, Expor
         })
         .collect();
     order.sort_unstable();
-    let mut sequence = vec![0u32; channels.len()];
     for (t, c, k) in order {
-        let header = MessageHeader {
-            channel_id: ids[c],
-            sequence: sequence[c],
-            log_time: t,
-            publish_time: t,
-        };
-        sequence[c] = sequence[c].wrapping_add(1);
-        writer
-            .write_to_known_channel(&header, &channels[c].messages[k].1)
-            .map_err(mcap)?;
+        raw[c].log_with_meta(
+            &channels[c].messages[k].1,
+            PartialMetadata::with_log_time(t),
+        );
     }
-    writer.finish().map_err(mcap)?;
-    let mut inner = writer.into_inner();
+    let mut inner = writer.close().map_err(sdk)?;
     inner.flush().map_err(io)?;
     drop(inner);
     std::fs::rename(tmp, out).map_err(io)?;
