@@ -26,6 +26,7 @@ use serde::Serialize;
 use serde_json::Value;
 use sim_bridge::command_latency::{self, CommandTaken};
 
+use crate::foxglove_client::{self, ClientCounts};
 use crate::histogram::{self, HgrmSet, Summary};
 
 /// What to run.
@@ -41,6 +42,11 @@ pub struct E2eOptions {
     pub warm_up_s: f64,
     /// The run directory (created by `swivel run`).
     pub run_dir: PathBuf,
+    /// Serve the run to Foxglove (`--foxglove 127.0.0.1:0`) and watch it with a client
+    /// subscribed to every channel ([`crate::foxglove_client`]).
+    pub foxglove_client: bool,
+    /// Prefix of this run's `.hgrm` files (two runs in one bench must not share names).
+    pub hgrm_prefix: &'static str,
 }
 
 /// rt-core's view of the same run, from its `latency.json` (µs; `.hgrm` files in the run
@@ -79,6 +85,8 @@ pub struct E2eSection {
     pub sensor_to_tick: Summary,
     pub tick_to_sim: Summary,
     pub rt_core: RtCoreParts,
+    /// With a Foxglove client: what it received.
+    pub foxglove_client: Option<ClientCounts>,
 }
 
 /// The per-command histograms of a run's command log.
@@ -137,8 +145,9 @@ pub fn run(options: &E2eOptions, hgrm: &mut HgrmSet) -> Result<E2eSection, Strin
         std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
     }
     let log = dir.with_extension("log");
-    let stderr = std::fs::File::create(&log).map_err(|e| format!("{}: {e}", log.display()))?;
-    let output = Command::new(&options.swivel)
+    let mut stderr = std::fs::File::create(&log).map_err(|e| format!("{}: {e}", log.display()))?;
+    let mut command = Command::new(&options.swivel);
+    command
         .args(["run", "--realtime", "--json"])
         .arg("--route")
         .arg(&options.route)
@@ -148,9 +157,55 @@ pub fn run(options: &E2eOptions, hgrm: &mut HgrmSet) -> Result<E2eSection, Strin
         // The bench's own run directory, written over at every bench.
         .arg("--force")
         .stdin(Stdio::null())
-        .stderr(stderr)
-        .output()
+        .stdout(Stdio::piped());
+    if options.foxglove_client {
+        command
+            .args(["--foxglove", "127.0.0.1:0"])
+            .stderr(Stdio::piped());
+    } else {
+        command.stderr(
+            stderr
+                .try_clone()
+                .map_err(|e| format!("{}: {e}", log.display()))?,
+        );
+    }
+    let mut child = command
+        .spawn()
         .map_err(|e| format!("cannot start {}: {e}", options.swivel.display()))?;
+    // With a client: swivel's stderr goes to the log through this thread, which starts the
+    // client once swivel says where the view listens.
+    let client = child.stderr.take().map(|pipe| {
+        std::thread::spawn(move || -> Option<Result<ClientCounts, String>> {
+            use std::io::{BufRead, Write};
+            let mut watcher = None;
+            for line in std::io::BufReader::new(pipe).lines().map_while(Result::ok) {
+                let _ = writeln!(stderr, "{line}");
+                if let Some(addr) = line.split("Foxglove live view on ws://").nth(1) {
+                    let addr = addr.trim().to_owned();
+                    watcher = Some(std::thread::spawn(move || foxglove_client::watch(&addr)));
+                }
+            }
+            watcher.map(|w| {
+                w.join()
+                    .unwrap_or_else(|_| Err("the client panicked".into()))
+            })
+        })
+    });
+    let output = child
+        .wait_with_output()
+        .map_err(|e| format!("cannot wait for {}: {e}", options.swivel.display()))?;
+    let foxglove_client = match client.map(|t| t.join()) {
+        None => None,
+        Some(Ok(Some(Ok(counts)))) => Some(counts),
+        Some(Ok(Some(Err(e)))) => return Err(format!("the Foxglove client: {e}")),
+        Some(Ok(None)) => {
+            return Err(format!(
+                "swivel run --foxglove never said where it listens; see {}",
+                log.display()
+            ));
+        }
+        Some(Err(_)) => return Err("the stderr reader panicked".to_owned()),
+    };
     if !output.status.success() {
         return Err(format!(
             "swivel run --realtime exited with {}; see {}",
@@ -179,10 +234,17 @@ pub fn run(options: &E2eOptions, hgrm: &mut HgrmSet) -> Result<E2eSection, Strin
         commands: c.commands,
         commands_without_sample: c.without_sample,
         commands_not_taken: c.not_taken,
-        e2e: hgrm.add("e2e", c.e2e),
-        sensor_to_tick: hgrm.add("e2e-sensor-to-tick", c.sensor_to_tick),
-        tick_to_sim: hgrm.add("e2e-tick-to-sim", c.tick_to_sim),
+        e2e: hgrm.add(&format!("{}e2e", options.hgrm_prefix), c.e2e),
+        sensor_to_tick: hgrm.add(
+            &format!("{}e2e-sensor-to-tick", options.hgrm_prefix),
+            c.sensor_to_tick,
+        ),
+        tick_to_sim: hgrm.add(
+            &format!("{}e2e-tick-to-sim", options.hgrm_prefix),
+            c.tick_to_sim,
+        ),
         rt_core: rt_core_parts(dir)?,
+        foxglove_client,
     })
 }
 

@@ -11,9 +11,11 @@
 //!   the run of it all
 
 pub mod e2e;
+pub mod foxglove_client;
 pub mod histogram;
 pub mod hog;
 pub mod ipc;
+pub mod live;
 pub mod loop_bench;
 pub mod machine;
 pub mod nmpc;

@@ -8,6 +8,7 @@ use serde::Serialize;
 use crate::e2e::E2eSection;
 use crate::histogram::{Ratio, Summary};
 use crate::ipc::IpcSection;
+use crate::live::LiveSection;
 use crate::loop_bench::LoopSection;
 use crate::machine::Machine;
 use crate::nmpc::NmpcSection;
@@ -29,6 +30,7 @@ pub struct BenchReport {
     pub loop_: Option<LoopSection>,
     pub nmpc: Option<NmpcSection>,
     pub e2e: Option<E2eSection>,
+    pub live: Option<LiveSection>,
 }
 
 fn us(v: Option<f64>) -> String {
@@ -207,6 +209,33 @@ impl BenchReport {
             ];
             for (name, c) in rows {
                 let _ = writeln!(md, "| {name} | {c} |");
+            }
+            let _ = writeln!(md);
+        }
+        if let Some(l) = &self.live {
+            let received: u64 = l
+                .with_client
+                .foxglove_client
+                .as_ref()
+                .map_or(0, |c| c.messages.values().sum());
+            let _ = writeln!(
+                md,
+                "## rt-core with and without a Foxglove client ({} s each, real time; the client \
+                 received {received} messages on {} channels; p99 ratio wake-up {}, tick {})\n\n\
+                 | rt-core | p50 | p90 | p99 | p99.9 | max |\n|---|---|---|---|---|---|",
+                l.with_client.duration_s,
+                l.with_client
+                    .foxglove_client
+                    .as_ref()
+                    .map_or(0, |c| c.messages.len()),
+                l.wake_p99_ratio
+                    .map_or("–".to_owned(), |r| format!("{r:.2}")),
+                l.tick_p99_ratio
+                    .map_or("–".to_owned(), |r| format!("{r:.2}"))
+            );
+            for (name, e) in [("without", &l.without_client), ("with", &l.with_client)] {
+                let _ = writeln!(md, "| wake-up, {name} | {} |", json_cells(&e.rt_core.wake));
+                let _ = writeln!(md, "| tick, {name} | {} |", json_cells(&e.rt_core.tick));
             }
             let _ = writeln!(md);
         }

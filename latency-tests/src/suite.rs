@@ -11,6 +11,7 @@ use model::config::{Config, Scenario};
 use crate::e2e::{self, E2eOptions};
 use crate::histogram::{self, HgrmSet};
 use crate::ipc::{self, IpcOptions, TransportKind, probe};
+use crate::live;
 use crate::loop_bench::{self, LoopOptions};
 use crate::machine::{Machine, online_cpus};
 use crate::nmpc::{self, NmpcOptions};
@@ -29,6 +30,8 @@ pub enum Part {
     Loop,
     Nmpc,
     E2e,
+    /// The e2e run without and with a Foxglove client ([`crate::live`]); not part of `all`.
+    Live,
 }
 
 impl Part {
@@ -191,8 +194,27 @@ pub fn run(
             duration_s: e2e_s,
             warm_up_s: (e2e_s / 10.0).min(2.0),
             run_dir: options.out.join("e2e-run"),
+            foxglove_client: false,
+            hgrm_prefix: "",
         };
         Some(e2e::run(&o, &mut hgrm)?)
+    } else {
+        None
+    };
+    let live = if wants(Part::Live) {
+        progress(&format!(
+            "live: swivel run --realtime, {e2e_s} s without and {e2e_s} s with a Foxglove client"
+        ));
+        let o = E2eOptions {
+            swivel: options.swivel.clone(),
+            route: options.route.clone(),
+            duration_s: e2e_s,
+            warm_up_s: (e2e_s / 10.0).min(2.0),
+            run_dir: options.out.join("live-run"),
+            foxglove_client: true,
+            hgrm_prefix: "live-",
+        };
+        Some(live::run(&o, &mut hgrm)?)
     } else {
         None
     };
@@ -205,6 +227,7 @@ pub fn run(
         loop_,
         nmpc,
         e2e,
+        live,
     };
     write_files(&options.out, &report, &hgrm)?;
     Ok(report)

@@ -1,4 +1,4 @@
-//! `swivel bench [ipc|loop|nmpc|e2e|all]`: measures this machine with the `latency-tests`
+//! `swivel bench [ipc|loop|nmpc|e2e|live|all]`: measures this machine with the `latency-tests`
 //! benchmarks and prints a Markdown table (or `bench.json` with `--json`); the report, the
 //! Markdown and one HdrHistogram `.hgrm` percentile file per histogram go into `--out` (default
 //! `runs/bench-<id>`). The ipc benchmark's far end is `bench-peer`, found next to this binary;
@@ -26,6 +26,8 @@ enum Which {
     Loop,
     Nmpc,
     E2e,
+    /// The e2e run without and then with a Foxglove client watching (`--foxglove`); not in all
+    Live,
     All,
 }
 
@@ -125,6 +127,7 @@ fn prepare(args: &Args) -> Result<BenchOptions, String> {
         Which::Loop => vec![Part::Loop],
         Which::Nmpc => vec![Part::Nmpc],
         Which::E2e => vec![Part::E2e],
+        Which::Live => vec![Part::Live],
         Which::All => Part::ALL.to_vec(),
     };
     let out = match &args.out {
@@ -141,7 +144,7 @@ fn prepare(args: &Args) -> Result<BenchOptions, String> {
     };
     let swivel = std::env::current_exe().map_err(|e| format!("cannot locate swivel: {e}"))?;
     let route = out.join("e2e-route.toml");
-    if parts.contains(&Part::E2e) {
+    if parts.contains(&Part::E2e) || parts.contains(&Part::Live) {
         for name in ["sim-bridge", "rt-core", "planner"] {
             sibling(name)?;
         }
