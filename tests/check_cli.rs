@@ -340,7 +340,7 @@ fn help_lists_the_subcommands_in_design_order() {
         commands,
         [
             "explore", "run", "replay", "export", "sweep", "report", "bench", "check", "fuzz",
-            "drill", "help"
+            "drill", "view", "help"
         ],
         "{help}"
     );

@@ -69,21 +69,7 @@ impl SceneArgs {
                 self.duration
             ));
         }
-        let mut sources = ConfigSources::default();
-        for path in &self.configs {
-            sources = match ConfigFileKind::of(path).map_err(|e| e.to_string())? {
-                ConfigFileKind::Section(section) => sources.with_section_file(section, path),
-                ConfigFileKind::Scenario => {
-                    sources.with_scenario(ScenarioSource::File(path.clone()))
-                }
-            };
-        }
-        let scenario = Scenario::from_name(&self.scenario)
-            .ok_or_else(|| format!("unknown scenario {:?}", self.scenario))?;
-        if !matches!(sources.scenario, Some(ScenarioSource::File(_))) {
-            sources = sources.with_scenario(ScenarioSource::Named(scenario));
-        }
-        let config = Config::load(&sources).map_err(|e| e.to_string())?;
+        let config = load_config(&self.configs, &self.scenario)?;
         let world = World::load(&self.world).map_err(|e| e.to_string())?;
         let start = match &self.start {
             Some(s) => Some(parse_start(s).map_err(|e| format!("--start: {e}"))?),
@@ -116,4 +102,22 @@ impl SceneArgs {
             route,
         })
     }
+}
+
+/// The configuration of `--config` files over the scenario `scenario` (a scenario file among the
+/// `--config` files wins over the name).
+pub(super) fn load_config(configs: &[PathBuf], scenario: &str) -> Result<Config, String> {
+    let mut sources = ConfigSources::default();
+    for path in configs {
+        sources = match ConfigFileKind::of(path).map_err(|e| e.to_string())? {
+            ConfigFileKind::Section(section) => sources.with_section_file(section, path),
+            ConfigFileKind::Scenario => sources.with_scenario(ScenarioSource::File(path.clone())),
+        };
+    }
+    let named =
+        Scenario::from_name(scenario).ok_or_else(|| format!("unknown scenario {scenario:?}"))?;
+    if !matches!(sources.scenario, Some(ScenarioSource::File(_))) {
+        sources = sources.with_scenario(ScenarioSource::Named(named));
+    }
+    Config::load(&sources).map_err(|e| e.to_string())
 }

@@ -1,15 +1,18 @@
 //! `swivel view --run-id ID`: the live view of `swivel run --foxglove` on its own, for a run
 //! whose processes were started some other way: on the robot, beside rt-core and the planner
 //! (docs/robot.md). It subscribes to the run's topics over iceoryx2 and serves them to Foxglove
-//! until SIGINT or SIGTERM, or for `--duration` seconds; the scene flags (`--config`,
-//! `--scenario`, `--world`, `--start`) are the run's, and size its growing map as the planner's.
+//! until SIGINT or SIGTERM, or for `--duration` seconds. `--config`, `--scenario` and `--start`
+//! are the planner's, so the growing map has the planner's size and parameters; no world is
+//! needed.
 
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use publishers::transport::RunId;
 
-use super::scene::SceneArgs;
+use model::world::parse_start;
+
+use super::scene::load_config;
 use super::{EXIT_BAD_INPUT, EXIT_RUNTIME, say};
 use crate::foxglove::live::{DEFAULT_ADDR, LiveView};
 
@@ -22,15 +25,33 @@ pub struct Args {
     /// Where to serve, host:port (loopback unless told otherwise; port 0 takes any free port)
     #[arg(long, value_name = "ADDR", default_value = DEFAULT_ADDR)]
     foxglove: std::net::SocketAddr,
-    #[command(flatten)]
-    scene: SceneArgs,
+    /// The planner's start pose, x,y,yaw (the growing map is centred on it)
+    #[arg(
+        long,
+        value_name = "X,Y,YAW",
+        allow_hyphen_values = true,
+        default_value = "0,0,0"
+    )]
+    start: String,
+    /// The planner's scenario
+    #[arg(long, value_name = "NAME", default_value = "hh")]
+    scenario: String,
+    /// The planner's configuration files (repeatable)
+    #[arg(long = "config", value_name = "FILE")]
+    configs: Vec<std::path::PathBuf>,
+    /// Stop after this many seconds (default: at SIGINT or SIGTERM)
+    #[arg(long, value_name = "S", value_parser = publishers::process::parse_duration_seconds)]
+    duration: Option<f64>,
 }
 
 pub fn run(args: &Args) -> ExitCode {
-    let prepared = RunId::new(&args.run_id)
-        .map_err(|e| format!("--run-id: {e}"))
-        .and_then(|run| args.scene.resolve().map(|scene| (run, scene)));
-    let (run, scene) = match prepared {
+    let prepared = (|| {
+        let run = RunId::new(&args.run_id).map_err(|e| format!("--run-id: {e}"))?;
+        let config = load_config(&args.configs, &args.scenario)?;
+        let start = parse_start(&args.start).map_err(|e| format!("--start: {e}"))?;
+        Ok::<_, String>((run, config, [start.x, start.y, start.yaw]))
+    })();
+    let (run, config, start) = match prepared {
         Ok(p) => p,
         Err(message) => {
             say(&format!("swivel view: {message}"));
@@ -41,8 +62,7 @@ pub fn run(args: &Args) -> ExitCode {
         say(&format!("swivel view: {message}"));
         return ExitCode::from(EXIT_RUNTIME);
     }
-    let start = [scene.start.x, scene.start.y, scene.start.yaw];
-    let view = match LiveView::start(&run, args.foxglove, &scene.config, start) {
+    let view = match LiveView::start(&run, args.foxglove, &config, start) {
         Ok(v) => v,
         Err(e) => {
             say(&format!("swivel view: {e}"));
@@ -54,8 +74,10 @@ pub fn run(args: &Args) -> ExitCode {
         run.as_str(),
         view.addr()
     ));
-    let until = Instant::now() + Duration::from_secs_f64(scene.duration_s);
-    while !publishers::process::stop_requested() && Instant::now() < until {
+    let until = args
+        .duration
+        .map(|s| Instant::now() + Duration::from_secs_f64(s));
+    while !publishers::process::stop_requested() && until.is_none_or(|u| Instant::now() < u) {
         std::thread::sleep(Duration::from_millis(50));
     }
     let report = view.stop();
