@@ -1,40 +1,14 @@
 //! `RecorderProducer::push`, which runs on the real-time thread, never allocates: not when it
 //! queues, not when the ring is full, not when it refuses a push.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::io::Cursor;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use publishers::recorder::{Recorder, RecordingWriter};
+use test_support::alloc::{CountingAllocator, on_this_thread};
 
-/// Counts the allocations made by threads that opted in.
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-thread_local! {
-    static COUNTED: Cell<bool> = const { Cell::new(false) };
-}
-
-// SAFETY: forwards every call to the system allocator unchanged.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if COUNTED.try_with(Cell::get).unwrap_or(false) {
-            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        }
-        // SAFETY: the caller upholds `alloc`'s contract.
-        unsafe { System.alloc(layout) }
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: the caller upholds `dealloc`'s contract.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
+/// Counts the allocations made by each thread (the recorder's writer thread allocates as it likes).
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 // Named `recorder::…`, so that `cargo test recorder` selects these tests.
 mod recorder {
@@ -50,18 +24,18 @@ mod recorder {
         let imu_payload = [7u8; 48];
         let scan_payload = [9u8; 2880];
 
-        COUNTED.with(|c| c.set(true));
-        let mut queued = 0;
-        for seq in 0..2000u64 {
-            queued += u64::from(producer.push(imu, seq, seq, &imu_payload));
-            if seq % 10 == 0 {
-                queued += u64::from(producer.push(scan, seq, seq, &scan_payload));
+        let ((queued, refused), counts) = on_this_thread(|| {
+            let mut queued = 0;
+            for seq in 0..2000u64 {
+                queued += u64::from(producer.push(imu, seq, seq, &imu_payload));
+                if seq % 10 == 0 {
+                    queued += u64::from(producer.push(scan, seq, seq, &scan_payload));
+                }
             }
-        }
-        let refused = producer.push(scan, 0, 0, &imu_payload);
-        COUNTED.with(|c| c.set(false));
+            (queued, producer.push(scan, 0, 0, &imu_payload))
+        });
 
-        assert_eq!(ALLOCATIONS.load(Ordering::Relaxed), 0);
+        assert_eq!(counts.allocations, 0);
         assert!(!refused);
         let stats = handle.finish().unwrap();
         assert_eq!(stats.written, queued);

@@ -3,40 +3,14 @@
 //! times per QP solve (its `solve()` builds small internal vectors), and that is the only
 //! allocation allowed.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-
 use model::config::{Config, Scenario};
 use rt_core::harness::{ClosedLoop, Course};
 use rt_core::nmpc::SolveBudget;
+use test_support::alloc::{CountingAllocator, in_process};
 
-struct Counting;
-
-static COUNTING: AtomicBool = AtomicBool::new(false);
-static ALLOCS: AtomicU64 = AtomicU64::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if COUNTING.load(Ordering::Relaxed) {
-            ALLOCS.fetch_add(1, Ordering::Relaxed);
-        }
-        unsafe { System.alloc(layout) }
-    }
-
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if COUNTING.load(Ordering::Relaxed) {
-            ALLOCS.fetch_add(1, Ordering::Relaxed);
-        }
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
+// Every thread's allocations while a tick runs (this binary holds one test).
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 #[test]
 fn a_control_step_allocates_only_inside_clarabel() {
@@ -55,11 +29,8 @@ fn a_control_step_allocates_only_inside_clarabel() {
         let mut worst_tick = 0u64;
         let mut total = 0u64;
         for _ in 0..500 {
-            ALLOCS.store(0, Ordering::Relaxed);
-            COUNTING.store(true, Ordering::Relaxed);
-            let r = lp.tick(&budget);
-            COUNTING.store(false, Ordering::Relaxed);
-            let n = ALLOCS.load(Ordering::Relaxed);
+            let (r, counts) = in_process(|| lp.tick(&budget));
+            let n = counts.allocations;
             total += n;
             worst_tick = worst_tick.max(n);
             if let Some(s) = r.outputs.solve {

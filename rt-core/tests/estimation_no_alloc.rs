@@ -3,9 +3,6 @@
 
 mod estimation_support;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
 use estimation_support::{MS, config, imu};
 use model::kinematics::OmniKinematics;
 use publishers::Header;
@@ -13,42 +10,14 @@ use publishers::msg::encoders::{CameraEncoder, WheelEncoders};
 use publishers::msg::state::SlamSource;
 use rt_core::estimation::merged::state_message;
 use rt_core::estimation::{CameraEkf, CameraEncoderRate, DifferentialImu, RobotEkf, WheelOdometry};
+use test_support::alloc::{CountingAllocator, on_this_thread};
 
-/// Counts allocations made by this thread while armed (other test threads are not counted).
-struct Counting;
-
-thread_local! {
-    static ARMED: Cell<bool> = const { Cell::new(false) };
-    static COUNT: Cell<u64> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if ARMED.with(Cell::get) {
-            COUNT.with(|c| c.set(c.get() + 1));
-        }
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if ARMED.with(Cell::get) {
-            COUNT.with(|c| c.set(c.get() + 1));
-        }
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
+/// Counts allocations made by this thread (other test threads are not counted).
 #[global_allocator]
-static ALLOCATOR: Counting = Counting;
+static ALLOCATOR: CountingAllocator = CountingAllocator;
 
 fn allocations_in(f: impl FnOnce()) -> u64 {
-    COUNT.with(|c| c.set(0));
-    ARMED.with(|a| a.set(true));
-    f();
-    ARMED.with(|a| a.set(false));
-    COUNT.with(Cell::get)
+    on_this_thread(f).1.allocations
 }
 
 #[test]

@@ -23,8 +23,6 @@
 //! On the loop thread nothing else does, except failure paths (a transport error carries a
 //! `String`), which these runs do not take (their error counters are checked to be zero).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::sync::atomic::AtomicBool;
 
 mod executive_support;
@@ -41,48 +39,13 @@ use rt_core::executive::{
 };
 use rt_core::nmpc::CLARABEL_ALLOCATIONS_PER_SOLVE;
 use rt_core::node::ControlNode;
+use test_support::alloc::{CountingAllocator, this_thread, uncounted};
 
-/// The system allocator, counting the calls made into it on a counting thread.
-struct CountingSystem;
-
-thread_local! {
-    /// Set on a loop thread while it runs, outside its hook: only its calls count, in its own
-    /// counter (the tests run side by side, and the recorder's writer thread allocates as it
-    /// likes).
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-    static SYSTEM_CALLS: Cell<u64> = const { Cell::new(0) };
-}
-
-fn count() {
-    if COUNTING.try_with(Cell::get).unwrap_or(false) {
-        let _ = SYSTEM_CALLS.try_with(|a| a.set(a.get() + 1));
-    }
-}
-
-unsafe impl GlobalAlloc for CountingSystem {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count();
-        unsafe { System.alloc(layout) }
-    }
-
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        count();
-        unsafe { System.alloc_zeroed(layout) }
-    }
-
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        count();
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        count();
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
+/// The system allocator under `RtAllocator` counts the calls made into it per thread: the tests
+/// run side by side, and the recorder's writer thread allocates as it likes. A loop thread's hook
+/// runs uncounted.
 #[global_allocator]
-static GLOBAL: RtAllocator<CountingSystem> = RtAllocator::new(CountingSystem);
+static GLOBAL: RtAllocator<CountingAllocator> = RtAllocator::new(CountingAllocator);
 
 /// Heap allocations iceoryx2 0.10 makes per message sent (see the module comment).
 const IOX2_ALLOCATIONS_PER_SEND: u64 = 1;
@@ -118,11 +81,11 @@ fn arena() -> RtAllocCounts {
 impl<Tr: Transport> Counted<Tr> {
     /// Runs `call` uncounted.
     fn aside(&mut self, call: impl FnOnce(&mut Driver<Tr>)) {
-        COUNTING.with(|c| c.set(false));
-        let before = arena();
-        call(&mut self.driver);
-        self.in_hook = self.in_hook.plus(&arena().since(&before));
-        COUNTING.with(|c| c.set(true));
+        uncounted(|| {
+            let before = arena();
+            call(&mut self.driver);
+            self.in_hook = self.in_hook.plus(&arena().since(&before));
+        });
     }
 }
 
@@ -132,17 +95,18 @@ impl<Tr: Transport> TickHook for Counted<Tr> {
     }
 
     fn after_tick(&mut self, record: &TickRecord) {
-        COUNTING.with(|c| c.set(false));
-        let calls = SYSTEM_CALLS.with(Cell::get);
-        let pool = arena().since(&self.in_hook);
-        self.per_tick.push(Tick {
-            system_calls: calls - self.last_calls,
-            pool: pool.since(&self.last_pool),
-            qps: record.sqp_iterations,
-            sent: record.sent,
+        uncounted(|| {
+            let calls = this_thread().calls();
+            let pool = arena().since(&self.in_hook);
+            self.per_tick.push(Tick {
+                system_calls: calls - self.last_calls,
+                pool: pool.since(&self.last_pool),
+                qps: record.sqp_iterations,
+                sent: record.sent,
+            });
+            (self.last_calls, self.last_pool) = (calls, pool);
+            self.aside(|d| d.after_tick(record));
         });
-        (self.last_calls, self.last_pool) = (calls, pool);
-        self.aside(|d| d.after_tick(record));
     }
 }
 
@@ -165,12 +129,11 @@ fn assert_no_system_allocator_call_after_warm_up<Tr: Transport>(
     let feed = PlantFeed::new(&config, transport);
     let mut hook = Counted {
         driver: Driver::new(Some(feed), TICKS),
-        last_calls: 0,
+        last_calls: this_thread().calls(),
         last_pool: RtAllocCounts::default(),
         in_hook: RtAllocCounts::default(),
         per_tick: Vec::with_capacity(TICKS),
     };
-    COUNTING.with(|c| c.set(true));
     let report = control.run(
         RunLimit {
             duration_ns: None,
@@ -179,7 +142,6 @@ fn assert_no_system_allocator_call_after_warm_up<Tr: Transport>(
         &AtomicBool::new(false),
         &mut hook,
     );
-    COUNTING.with(|c| c.set(false));
     let stats = handle.finish().unwrap();
     let recording = publishers::recorder::Recording::open(dir.join("control.mcap")).unwrap();
     std::fs::remove_dir_all(&dir).ok();

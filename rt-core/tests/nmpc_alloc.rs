@@ -5,7 +5,6 @@
 //! timer tree: clearing the "solve" timer drops the nested timers, whose maps are rebuilt), none in
 //! `update_*`. The NMPC's own code adds none, on successful, failed and stopped solves alike.
 
-use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 mod nmpc_common;
@@ -19,35 +18,18 @@ use rt_core::nmpc::qp::QpSolver;
 use rt_core::nmpc::{
     FailureKind, NmpcInput, NmpcSettings, ObstaclePoint, SolveBudget, SolveStatus, WallDeadline,
 };
-
-struct Counting;
+use test_support::alloc::{CountingAllocator, on_this_thread};
 
 thread_local! {
-    static COUNT: Cell<u64> = const { Cell::new(0) };
     static NOW: Cell<u64> = const { Cell::new(0) };
 }
 
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        COUNT.with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        COUNT.with(|c| c.set(c.get() + 1));
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 fn allocations<R>(f: impl FnOnce() -> R) -> (R, u64) {
-    let before = COUNT.with(|c| c.get());
-    let r = f();
-    (r, COUNT.with(|c| c.get()) - before)
+    let (r, counts) = on_this_thread(f);
+    (r, counts.allocations)
 }
 
 fn fake_now() -> u64 {

@@ -12,32 +12,15 @@ use publishers::msg::scan::{SCAN_BEAMS, Scan};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
+use test_support::alloc::{CountingAllocator, this_thread};
 
 /// Counts heap allocations per thread, so a test can show that a step makes none.
-struct CountingAlloc;
-
-thread_local! {
-    static ALLOCATIONS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
-}
-
-// SAFETY: forwards to the system allocator; the counter is a const-initialised thread local,
-// which does not allocate.
-unsafe impl std::alloc::GlobalAlloc for CountingAlloc {
-    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-        unsafe { std::alloc::System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
-        unsafe { std::alloc::System.dealloc(ptr, layout) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: CountingAlloc = CountingAlloc;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 /// Heap allocations made by this thread so far.
 pub fn allocations() -> usize {
-    ALLOCATIONS.with(|c| c.get())
+    this_thread().allocations as usize
 }
 
 /// The simulator's lidar (configs/sensors.toml `[lidar]`).
