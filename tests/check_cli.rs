@@ -440,7 +440,6 @@ fn a_good_map_reports_its_areas_and_configs_still_check_beside_it() {
 
 #[test]
 fn the_papers_maps_check_with_the_references_counts() {
-    let shared = Path::new(REPO).join("../shared/worlds");
     for (name, counts) in [
         (
             "small_house",
@@ -451,20 +450,9 @@ fn the_papers_maps_check_with_the_references_counts() {
             "(66328 cells), occupied 42.4 m² (16943 cells), unknown 755.9 m² (302370 cells)",
         ),
     ] {
-        let path = shared.join(format!("{name}.yaml"));
-        if !path.exists() {
-            // CI (`CI` set, as `.ci/run` runs) has the paper's maps: there, absent is a failure.
-            assert!(
-                std::env::var_os("CI").is_none(),
-                "{} is absent under CI",
-                path.display()
-            );
-            println!(
-                "note: {} is absent; skipping the paper's map {name}",
-                path.display()
-            );
+        let Some(path) = test_support::paper_maps::yaml(name) else {
             continue;
-        }
+        };
         let output = swivel(&[Path::new("check"), &path]);
         let err = stderr(&output);
         assert!(output.status.success(), "{err}");

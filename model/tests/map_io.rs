@@ -283,25 +283,9 @@ fn damaged_images_name_the_problem() {
     ));
 }
 
-/// The paper's ground-truth map `name` from `../shared/worlds/`, if that folder is there. CI
-/// (`CI` set, as `.ci/run` runs) has it, so there its absence fails the test instead of
-/// skipping it; a fresh machine with only the toolchain skips.
+/// The paper's ground-truth map `name`, if it is there ([`test_support::paper_maps`]).
 fn paper_map(name: &str) -> Option<MapFile> {
-    let path =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../shared/worlds/{name}.yaml"));
-    if !path.exists() {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "{} is absent under CI",
-            path.display()
-        );
-        println!(
-            "note: {} is absent; skipping the paper's map {name}",
-            path.display()
-        );
-        return None;
-    }
-    Some(map_io::load(&path).unwrap())
+    test_support::paper_maps::yaml(name).map(|path| map_io::load(&path).unwrap())
 }
 
 #[test]
