@@ -10,7 +10,7 @@ use model::world::{StartPose, World};
 use planner::active::{ActivePlanner, ActivePlannerError, ActiveProcess};
 use planner::obstacles::ObstacleError;
 use planner::process::{PlannerProcess, RouteProcess};
-use planner::recording::{PlannerRecording, Published};
+use planner::recording::PlannerRecording;
 use planner::route::Route;
 use planner::route_mode::RoutePlanner;
 use publishers::lockstep::{MemberId, PHYSICS_STEP_NS, StepSchedule};
@@ -143,7 +143,7 @@ impl LockstepRun {
         if self.schedule.due(MemberId::Planner, now_ns) {
             self.planner.step(now_ns)?;
             if let Some(r) = &mut self.planner_recording {
-                r.record(&Published::of(&self.planner))?;
+                r.record(self.planner.outputs())?;
             }
         }
         Ok(StepOutput {

@@ -5,7 +5,7 @@
 //! ([`slam`]), iRotate's exploration ([`explore`]) and the NMPC's obstacles ([`obstacles`]) joined
 //! into one node and put on a transport. [`route`] and [`route_mode`] are the route mode: a pure
 //! planner that follows a user-given list of waypoints for repeatable runs. [`process`] puts either
-//! on a transport, [`recording`] writes what it publishes to `planner.mcap`, [`resume`] finds where a restarted route-mode planner continues, and [`node`]
+//! on a transport (with the ports both share), [`recording`] writes what it publishes to `planner.mcap`, [`resume`] finds where a restarted route-mode planner continues, and [`node`]
 //! holds what both nodes share (input admission, schedules).
 //!
 //! The parts: [`icp`] is the scan matcher; [`graph`] is the SE(2) pose graph with loop-closure
@@ -25,6 +25,7 @@ pub mod loops;
 pub mod mapping;
 pub mod node;
 pub mod obstacles;
+mod ports;
 pub mod process;
 pub mod recording;
 pub mod resume;

@@ -4,28 +4,19 @@
 //! real-time loop of the `planner` binary (iceoryx2); and [`PlannerProcess`], either mode behind
 //! one step for the executives.
 
-use publishers::msg::control::ControlStatus;
-use publishers::msg::diagnostics::Diagnostics;
-use publishers::msg::plan::{Headings, Obstacles, Plan};
-use publishers::msg::scan::Scan;
-use publishers::msg::state::State;
-use publishers::topic;
-use publishers::transport::{Publisher, Subscriber, Transport, TransportError};
+use publishers::transport::{Transport, TransportError};
 
 use crate::active::ActiveProcess;
-use crate::route_mode::{ResumePoint, RouteInputs, RouteOutputs, RoutePlanner};
+use crate::node::PlannerOutputs;
+use crate::ports::{InputPorts, OutputPorts};
+use crate::route_mode::{ResumePoint, RoutePlanner};
 
 /// The route-mode planner with its subscribers (`scan`, `state`, `control/status`) and publishers
 /// (`plan`, `obstacles`, `headings`, `diagnostics`).
 pub struct RouteProcess<Tr: Transport> {
     planner: RoutePlanner,
-    scan: Tr::Subscriber<Scan>,
-    state: Tr::Subscriber<State>,
-    status: Tr::Subscriber<ControlStatus>,
-    plan: Tr::Publisher<Plan>,
-    obstacles: Tr::Publisher<Obstacles>,
-    headings: Tr::Publisher<Headings>,
-    diagnostics: Tr::Publisher<Diagnostics>,
+    inputs: InputPorts<Tr>,
+    outputs: OutputPorts<Tr>,
 }
 
 impl<Tr: Transport> RouteProcess<Tr> {
@@ -33,13 +24,8 @@ impl<Tr: Transport> RouteProcess<Tr> {
     pub fn new(planner: RoutePlanner, transport: &Tr) -> Result<Self, TransportError> {
         Ok(Self {
             planner,
-            scan: transport.subscriber(topic::SCAN)?,
-            state: transport.subscriber(topic::STATE)?,
-            status: transport.subscriber(topic::CONTROL_STATUS)?,
-            plan: transport.publisher(topic::PLAN)?,
-            obstacles: transport.publisher(topic::OBSTACLES)?,
-            headings: transport.publisher(topic::HEADINGS)?,
-            diagnostics: transport.publisher(topic::DIAGNOSTICS)?,
+            inputs: InputPorts::new(transport, false)?,
+            outputs: OutputPorts::new(transport)?,
         })
     }
 
@@ -54,38 +40,14 @@ impl<Tr: Transport> RouteProcess<Tr> {
     /// `plan` (sent only on change) reaches a subscriber that appeared since (a restarted
     /// rt-core). Reads no clock; allocates nothing after the first step.
     pub fn step(&mut self, now_ns: u64) -> Result<(), TransportError> {
-        let scan = self.scan.latest()?;
-        let state = self.state.latest()?;
-        let status = self.status.latest()?;
-        let out = self.planner.step(
-            now_ns,
-            RouteInputs {
-                scan: scan.as_ref(),
-                state: state.as_ref(),
-                status: status.as_ref(),
-            },
-        );
-        if let Some(m) = &out.plan {
-            self.plan.send(m)?;
-        }
-        if let Some(m) = &out.obstacles {
-            self.obstacles.send(m)?;
-        }
-        if let Some(m) = &out.headings {
-            self.headings.send(m)?;
-        }
-        if let Some(m) = &out.diagnostics {
-            self.diagnostics.send(m)?;
-        }
-        self.plan.update_connections()?;
-        self.obstacles.update_connections()?;
-        self.headings.update_connections()?;
-        self.diagnostics.update_connections()?;
-        Ok(())
+        let latest = self.inputs.latest()?;
+        let out = self.planner.step(now_ns, latest.inputs());
+        self.outputs.send(out)?;
+        self.outputs.update_connections()
     }
 
     /// What the last step published (for recording).
-    pub fn outputs(&self) -> &RouteOutputs {
+    pub fn outputs(&self) -> &PlannerOutputs {
         self.planner.outputs()
     }
 
@@ -110,6 +72,14 @@ impl<Tr: Transport> PlannerProcess<Tr> {
         match self {
             Self::Route(p) => p.step(now_ns),
             Self::Explore(p) => p.step(now_ns),
+        }
+    }
+
+    /// What the last step published (for recording).
+    pub fn outputs(&self) -> &PlannerOutputs {
+        match self {
+            Self::Route(p) => p.outputs(),
+            Self::Explore(p) => p.outputs(),
         }
     }
 

@@ -7,15 +7,11 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::Path;
 
-use publishers::msg::diagnostics::Diagnostics;
-use publishers::msg::localization::{IcpOdometry, LocFix};
-use publishers::msg::plan::{Headings, Obstacles, Plan};
 use publishers::recorder::{RecordingError, RecordingOptions, RecordingWriter, TopicId};
 use publishers::topic;
-use publishers::transport::Transport;
 use thiserror::Error;
 
-use crate::process::PlannerProcess;
+use crate::node::PlannerOutputs;
 
 /// A topic the planner publishes and records.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -112,46 +108,6 @@ impl PlannerTopics {
 /// on; without plans, the 10 Hz obstacles close a chunk about every second.
 pub const CHUNK_BYTES: u64 = 4 * 1024;
 
-/// One step's published messages, whichever the mode.
-#[derive(Debug, Default, Clone, Copy)]
-pub struct Published<'a> {
-    pub plan: Option<&'a Plan>,
-    pub obstacles: Option<&'a Obstacles>,
-    pub headings: Option<&'a Headings>,
-    pub diagnostics: Option<&'a Diagnostics>,
-    pub icp: Option<&'a IcpOdometry>,
-    pub fix: Option<&'a LocFix>,
-}
-
-impl<'a> Published<'a> {
-    /// What `process` published at its last step.
-    pub fn of<Tr: Transport>(process: &'a PlannerProcess<Tr>) -> Self {
-        match process {
-            PlannerProcess::Route(r) => {
-                let o = r.outputs();
-                Published {
-                    plan: o.plan.as_ref(),
-                    obstacles: o.obstacles.as_ref(),
-                    headings: o.headings.as_ref(),
-                    diagnostics: o.diagnostics.as_ref(),
-                    ..Published::default()
-                }
-            }
-            PlannerProcess::Explore(a) => {
-                let o = a.outputs();
-                Published {
-                    plan: o.plan.as_ref(),
-                    obstacles: o.obstacles.as_ref(),
-                    headings: o.headings.as_ref(),
-                    diagnostics: o.diagnostics.as_ref(),
-                    icp: o.icp.as_ref(),
-                    fix: o.fix.as_ref(),
-                }
-            }
-        }
-    }
-}
-
 /// The planner's recording.
 pub struct PlannerRecording {
     writer: RecordingWriter<BufWriter<File>>,
@@ -216,17 +172,17 @@ impl PlannerRecording {
     }
 
     /// Records what one step published, in the order of [`PlannerTopic::ALL`].
-    pub fn record(&mut self, out: &Published<'_>) -> Result<(), RecordingError> {
-        let plan = self.write(PlannerTopic::Plan, out.plan)?;
+    pub fn record(&mut self, out: &PlannerOutputs) -> Result<(), RecordingError> {
+        let plan = self.write(PlannerTopic::Plan, out.plan.as_ref())?;
         if plan {
             self.plans += 1;
         }
         let mut wrote = plan;
-        wrote |= self.write(PlannerTopic::Obstacles, out.obstacles)?;
-        wrote |= self.write(PlannerTopic::Headings, out.headings)?;
-        wrote |= self.write(PlannerTopic::Diagnostics, out.diagnostics)?;
-        wrote |= self.write(PlannerTopic::OdomIcp, out.icp)?;
-        wrote |= self.write(PlannerTopic::LocFix, out.fix)?;
+        wrote |= self.write(PlannerTopic::Obstacles, out.obstacles.as_ref())?;
+        wrote |= self.write(PlannerTopic::Headings, out.headings.as_ref())?;
+        wrote |= self.write(PlannerTopic::Diagnostics, out.diagnostics.as_ref())?;
+        wrote |= self.write(PlannerTopic::OdomIcp, out.icp.as_ref())?;
+        wrote |= self.write(PlannerTopic::LocFix, out.fix.as_ref())?;
         if wrote && self.flush_each_step {
             self.writer.flush()?;
         }

@@ -1,7 +1,7 @@
 //! The planner's route mode: a pure node that hands the control node a fixed [`Route`].
 //!
 //! Each [`RoutePlanner::step`] takes the latest `scan`, `state` and `control/status` (each
-//! optional) and returns what to publish:
+//! optional; route mode has no `camera` input) and returns what to publish:
 //!
 //! * `plan` (latched, on change): plan 1 (the whole route) on the first step. When the control
 //!   status reports INVALID or OSCILLATING for the current plan, a new plan (next id) goes out that
@@ -32,11 +32,11 @@
 use model::config::Config;
 use publishers::msg::control::{ControlState, ControlStatus};
 use publishers::msg::diagnostics::{Diagnostics, NodeId};
-use publishers::msg::plan::{Headings, Obstacles, Plan};
-use publishers::msg::scan::Scan;
-use publishers::msg::state::State;
+use publishers::msg::plan::Headings;
 
-use crate::node::{Admit, InputCounters, InputGate, Schedule, next_header};
+use crate::node::{
+    Admit, InputCounters, InputGate, PlannerInputs, PlannerOutputs, Schedule, next_header,
+};
 use crate::obstacles::{ObstacleError, ObstacleTracker};
 use crate::route::Route;
 
@@ -44,23 +44,6 @@ use crate::route::Route;
 pub const REPLAN_MIN_INTERVAL_NS: u64 = 1_000_000_000;
 /// Period of the diagnostics, ns.
 pub const DIAGNOSTICS_PERIOD_NS: u64 = 1_000_000_000;
-
-/// The latest message on each input this step (`None`: nothing new).
-#[derive(Debug, Clone, Copy, Default)]
-pub struct RouteInputs<'a> {
-    pub scan: Option<&'a Scan>,
-    pub state: Option<&'a State>,
-    pub status: Option<&'a ControlStatus>,
-}
-
-/// What to publish after a step (`None`: nothing on that topic this step).
-#[derive(Debug, Clone, Default)]
-pub struct RouteOutputs {
-    pub plan: Option<Plan>,
-    pub obstacles: Option<Obstacles>,
-    pub headings: Option<Headings>,
-    pub diagnostics: Option<Diagnostics>,
-}
 
 /// Where a restarted planner picks up: the last plan its previous incarnations sent, and the route
 /// index of that plan's first waypoint.
@@ -107,7 +90,7 @@ pub struct RoutePlanner {
     counters: InputCounters,
     plans_sent: u64,
     last_stamp_ns: Option<u64>,
-    outputs: RouteOutputs,
+    outputs: PlannerOutputs,
 }
 
 impl RoutePlanner {
@@ -139,7 +122,7 @@ impl RoutePlanner {
             counters: InputCounters::default(),
             plans_sent: 0,
             last_stamp_ns: None,
-            outputs: RouteOutputs::default(),
+            outputs: PlannerOutputs::default(),
         })
     }
 
@@ -160,7 +143,7 @@ impl RoutePlanner {
     }
 
     /// What the last [`step`](Self::step) returned.
-    pub fn outputs(&self) -> &RouteOutputs {
+    pub fn outputs(&self) -> &PlannerOutputs {
         &self.outputs
     }
 
@@ -196,10 +179,10 @@ impl RoutePlanner {
 
     /// One step at `now_ns` (the executive's clock; a `now_ns` smaller than the last is treated
     /// as the last).
-    pub fn step(&mut self, now_ns: u64, inputs: RouteInputs<'_>) -> &RouteOutputs {
+    pub fn step(&mut self, now_ns: u64, inputs: PlannerInputs<'_>) -> &PlannerOutputs {
         let now = self.last_stamp_ns.map_or(now_ns, |last| now_ns.max(last));
         self.last_stamp_ns = Some(now);
-        self.outputs = RouteOutputs::default();
+        self.outputs = PlannerOutputs::default();
 
         if let Some(state) = inputs.state
             && let Admit::Accepted = self.state_in.admit(state, &mut self.counters)

@@ -2,9 +2,10 @@
 //! determinism.
 
 use model::config::{Config, Scenario};
+use planner::node::{PlannerInputs, PlannerOutputs};
 use planner::obstacles::ObstacleTracker;
 use planner::route::Route;
-use planner::route_mode::{RouteInputs, RouteOutputs, RoutePlanner};
+use planner::route_mode::RoutePlanner;
 use publishers::Message;
 use publishers::msg::control::{ControlState, ControlStatus};
 use publishers::msg::diagnostics::NodeId;
@@ -61,7 +62,7 @@ fn empty_scan(stamp: u64) -> Scan {
     s
 }
 
-fn check_valid(out: &RouteOutputs) {
+fn check_valid(out: &PlannerOutputs) {
     if let Some(m) = &out.plan {
         m.validate().unwrap();
     }
@@ -80,7 +81,7 @@ fn check_valid(out: &RouteOutputs) {
 fn the_first_step_publishes_plan_1_with_the_routes_waypoints() {
     let route = route();
     let mut node = RoutePlanner::new(&config(), route.clone()).unwrap();
-    let out = node.step(5 * MS, RouteInputs::default()).clone();
+    let out = node.step(5 * MS, PlannerInputs::default()).clone();
     check_valid(&out);
     let plan = out.plan.expect("plan on the first step");
     assert_eq!(plan.plan_id, 1);
@@ -93,7 +94,7 @@ fn the_first_step_publishes_plan_1_with_the_routes_waypoints() {
     // Latched: not again without a reason.
     for k in 1..50 {
         assert!(
-            node.step(5 * MS + k * 20 * MS, RouteInputs::default())
+            node.step(5 * MS + k * 20 * MS, PlannerInputs::default())
                 .plan
                 .is_none()
         );
@@ -105,7 +106,7 @@ fn the_first_step_publishes_plan_1_with_the_routes_waypoints() {
 fn obstacles_are_the_trackers_list_of_the_scan_in_the_odometry_frame() {
     let mut node = RoutePlanner::new(&config(), route()).unwrap();
     // Before a scan and a state: an empty list still goes out.
-    let out = node.step(0, RouteInputs::default());
+    let out = node.step(0, PlannerInputs::default());
     let obstacles = out.obstacles.expect("obstacles on the first step");
     assert_eq!(obstacles.count, 0);
     obstacles.validate().unwrap();
@@ -120,10 +121,11 @@ fn obstacles_are_the_trackers_list_of_the_scan_in_the_odometry_frame() {
     }
     let pose = [2.0, -1.0, 0.5];
     let state = state_at(95 * MS, pose);
-    let inputs = RouteInputs {
+    let inputs = PlannerInputs {
         scan: Some(&scan),
         state: Some(&state),
         status: None,
+        camera: None,
     };
     let out = node.step(100 * MS, inputs).clone();
     check_valid(&out);
@@ -148,10 +150,11 @@ fn obstacles_are_the_trackers_list_of_the_scan_in_the_odometry_frame() {
     want.header = obstacles.header;
     assert_eq!(obstacles.as_bytes(), want.as_bytes());
     // Once the control node reports heading to waypoint 4, the look-ahead starts there.
-    let later = RouteInputs {
+    let later = PlannerInputs {
         scan: None,
         state: None,
         status: Some(&status(150 * MS, 1, 1, 4, ControlState::Operating)),
+        camera: None,
     };
     let from_4 = node
         .step(200 * MS, later)
@@ -190,14 +193,14 @@ fn obstacles_are_the_trackers_list_of_the_scan_in_the_odometry_frame() {
 fn invalid_at_waypoint_3_triggers_plan_2_from_waypoint_3_at_most_once_a_second() {
     let route = route();
     let mut node = RoutePlanner::new(&config(), route.clone()).unwrap();
-    let first = node.step(0, RouteInputs::default()).plan.unwrap();
+    let first = node.step(0, PlannerInputs::default()).plan.unwrap();
     assert_eq!(first.plan_id, 1);
     // The control node follows plan 1 and fails at waypoint 3, 1.5 s later.
     let bad = status(1500 * MS, 0, 1, 3, ControlState::Invalid);
     let out = node
         .step(
             1500 * MS,
-            RouteInputs {
+            PlannerInputs {
                 status: Some(&bad),
                 ..Default::default()
             },
@@ -223,7 +226,7 @@ fn invalid_at_waypoint_3_triggers_plan_2_from_waypoint_3_at_most_once_a_second()
         if let Some(p) = node
             .step(
                 t,
-                RouteInputs {
+                PlannerInputs {
                     status: Some(&st),
                     ..Default::default()
                 },
@@ -249,7 +252,7 @@ fn invalid_at_waypoint_3_triggers_plan_2_from_waypoint_3_at_most_once_a_second()
     assert!(
         node.step(
             4000 * MS,
-            RouteInputs {
+            PlannerInputs {
                 status: Some(&old),
                 ..Default::default()
             }
@@ -262,12 +265,12 @@ fn invalid_at_waypoint_3_triggers_plan_2_from_waypoint_3_at_most_once_a_second()
 #[test]
 fn a_request_inside_the_second_is_dropped_if_the_control_node_recovers() {
     let mut node = RoutePlanner::new(&config(), route()).unwrap();
-    node.step(0, RouteInputs::default());
+    node.step(0, PlannerInputs::default());
     let bad = status(200 * MS, 0, 1, 2, ControlState::Invalid);
     assert!(
         node.step(
             200 * MS,
-            RouteInputs {
+            PlannerInputs {
                 status: Some(&bad),
                 ..Default::default()
             }
@@ -278,14 +281,14 @@ fn a_request_inside_the_second_is_dropped_if_the_control_node_recovers() {
     let ok = status(300 * MS, 1, 1, 2, ControlState::Operating);
     node.step(
         300 * MS,
-        RouteInputs {
+        PlannerInputs {
             status: Some(&ok),
             ..Default::default()
         },
     );
     for k in 0..30 {
         assert!(
-            node.step(1000 * MS + k * 100 * MS, RouteInputs::default())
+            node.step(1000 * MS + k * 100 * MS, PlannerInputs::default())
                 .plan
                 .is_none()
         );
@@ -296,12 +299,12 @@ fn a_request_inside_the_second_is_dropped_if_the_control_node_recovers() {
 #[test]
 fn reached_at_the_last_waypoint_ends_the_route() {
     let mut node = RoutePlanner::new(&config(), route()).unwrap();
-    node.step(0, RouteInputs::default());
+    node.step(0, PlannerInputs::default());
     // REACHED at an intermediate waypoint is not the end.
     let mid = status(S, 0, 1, 2, ControlState::Reached);
     node.step(
         S,
-        RouteInputs {
+        PlannerInputs {
             status: Some(&mid),
             ..Default::default()
         },
@@ -310,7 +313,7 @@ fn reached_at_the_last_waypoint_ends_the_route() {
     let end = status(2 * S, 1, 1, 5, ControlState::Reached);
     node.step(
         2 * S,
-        RouteInputs {
+        PlannerInputs {
             status: Some(&end),
             ..Default::default()
         },
@@ -322,7 +325,7 @@ fn reached_at_the_last_waypoint_ends_the_route() {
         let bad = status(t, 2 + k, 1, 5, ControlState::Invalid);
         let out = node.step(
             t,
-            RouteInputs {
+            PlannerInputs {
                 status: Some(&bad),
                 ..Default::default()
             },
@@ -340,7 +343,7 @@ fn messages_go_out_at_their_rates_with_increasing_seq() {
     // 5 s of 1 kHz steps.
     for k in 0..5000u64 {
         let t = 7 * MS + k * MS;
-        let out = node.step(t, RouteInputs::default()).clone();
+        let out = node.step(t, PlannerInputs::default()).clone();
         check_valid(&out);
         if let Some(m) = out.obstacles {
             obstacles.push(m.header);
@@ -381,7 +384,7 @@ fn messages_go_out_at_their_rates_with_increasing_seq() {
 #[test]
 fn diagnostics_count_received_and_rejected_inputs() {
     let mut node = RoutePlanner::new(&config(), route()).unwrap();
-    node.step(0, RouteInputs::default());
+    node.step(0, PlannerInputs::default());
     let good = state_at(10 * MS, [1.0, 1.0, 0.0]);
     let mut nan = state_at(20 * MS, [1.0, 1.0, 0.0]);
     nan.header.seq = 1;
@@ -390,21 +393,21 @@ fn diagnostics_count_received_and_rejected_inputs() {
     back.header.seq = 2;
     node.step(
         10 * MS,
-        RouteInputs {
+        PlannerInputs {
             state: Some(&good),
             ..Default::default()
         },
     );
     node.step(
         20 * MS,
-        RouteInputs {
+        PlannerInputs {
             state: Some(&nan),
             ..Default::default()
         },
     );
     node.step(
         30 * MS,
-        RouteInputs {
+        PlannerInputs {
             state: Some(&back),
             ..Default::default()
         },
@@ -412,13 +415,13 @@ fn diagnostics_count_received_and_rejected_inputs() {
     // The same sample again is neither counted nor rejected.
     node.step(
         40 * MS,
-        RouteInputs {
+        PlannerInputs {
             state: Some(&good),
             ..Default::default()
         },
     );
     let d = node
-        .step(S, RouteInputs::default())
+        .step(S, PlannerInputs::default())
         .diagnostics
         .expect("diagnostics at 1 s");
     assert_eq!((d.received, d.rejected), (1, 2));
@@ -455,10 +458,11 @@ fn same_inputs_give_byte_identical_outputs() {
             state_m.header.seq = k;
             let out = node.step(
                 t,
-                RouteInputs {
+                PlannerInputs {
                     scan: (k % 100 == 0).then_some(&scan),
                     state: (k % 4 == 0).then_some(&state_m),
                     status: Some(&st),
+                    camera: None,
                 },
             );
             for m in [

@@ -10,5 +10,5 @@ pub mod odometry_frame;
 pub mod outputs;
 pub mod process;
 
-pub use node::{ActiveInputs, ActiveOutputs, ActivePlanner, ActivePlannerError, MapSample};
+pub use node::{ActivePlanner, ActivePlannerError, MapSample};
 pub use process::ActiveProcess;

@@ -30,10 +30,8 @@ use publishers::msg::camera::CameraFrame;
 use publishers::msg::control::ControlStatus;
 use publishers::msg::diagnostics::{Diagnostics, NodeId};
 use publishers::msg::ground_truth::MAX_COORD;
-use publishers::msg::localization::{IcpOdometry, LocFix};
-use publishers::msg::plan::{
-    Headings, MAX_HEADINGS, Obstacles, PLAN_MAX_WAYPOINTS, Plan, Waypoint,
-};
+use publishers::msg::localization::LocFix;
+use publishers::msg::plan::{Headings, MAX_HEADINGS, PLAN_MAX_WAYPOINTS, Plan, Waypoint};
 use publishers::msg::scan::Scan;
 use publishers::msg::state::State;
 
@@ -43,7 +41,9 @@ use crate::explore::{
 };
 use crate::graph::Pose2;
 use crate::icp::ScanPoints;
-use crate::node::{Admit, InputCounters, InputGate, Schedule, next_header};
+use crate::node::{
+    Admit, InputCounters, InputGate, PlannerInputs, PlannerOutputs, Schedule, next_header,
+};
 use crate::obstacles::ObstacleTracker;
 use crate::scan_odometry::ScanOdometry;
 use crate::slam::{FrameInput, SlamBackend};
@@ -59,26 +59,6 @@ pub const STATS_PERIOD_NS: u64 = 1_000_000_000;
 pub const NO_PROGRESS_TIMEOUT_NS: u64 = 20_000_000_000;
 /// Getting this much closer to the current waypoint counts as progress, m.
 pub const PROGRESS_DISTANCE: f64 = 0.1;
-
-/// The latest message on each input this step (`None`: nothing new).
-#[derive(Debug, Clone, Copy, Default)]
-pub struct ActiveInputs<'a> {
-    pub scan: Option<&'a Scan>,
-    pub state: Option<&'a State>,
-    pub status: Option<&'a ControlStatus>,
-    pub camera: Option<&'a CameraFrame>,
-}
-
-/// What to publish after a step (`None`: nothing on that topic this step).
-#[derive(Debug, Clone, Default)]
-pub struct ActiveOutputs {
-    pub plan: Option<Plan>,
-    pub obstacles: Option<Obstacles>,
-    pub headings: Option<Headings>,
-    pub diagnostics: Option<Diagnostics>,
-    pub icp: Option<IcpOdometry>,
-    pub fix: Option<LocFix>,
-}
 
 /// The map statistics of one second (`map_samples.csv`, bucketed into DESIGN §7's `series.csv`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -168,7 +148,7 @@ pub struct ActivePlanner {
     stats_schedule: Schedule,
     seq: Sequences,
     last_stamp_ns: Option<u64>,
-    outputs: ActiveOutputs,
+    outputs: PlannerOutputs,
 }
 
 #[derive(Debug, Clone, Copy, Default)]
@@ -234,16 +214,16 @@ impl ActivePlanner {
             stats_schedule: Schedule::every(STATS_PERIOD_NS),
             seq: Sequences::default(),
             last_stamp_ns: None,
-            outputs: ActiveOutputs::default(),
+            outputs: PlannerOutputs::default(),
         })
     }
 
     /// One step at `now_ns` (the executive's clock; a `now_ns` smaller than the last is treated
     /// as the last).
-    pub fn step(&mut self, now_ns: u64, inputs: ActiveInputs<'_>) -> &ActiveOutputs {
+    pub fn step(&mut self, now_ns: u64, inputs: PlannerInputs<'_>) -> &PlannerOutputs {
         let now = self.last_stamp_ns.map_or(now_ns, |last| now_ns.max(last));
         self.last_stamp_ns = Some(now);
-        self.outputs = ActiveOutputs::default();
+        self.outputs = PlannerOutputs::default();
 
         let mut latest_state = None;
         if let Some(state) = inputs.state
@@ -596,7 +576,7 @@ impl ActivePlanner {
     }
 
     /// What the last [`step`](Self::step) returned.
-    pub fn outputs(&self) -> &ActiveOutputs {
+    pub fn outputs(&self) -> &PlannerOutputs {
         &self.outputs
     }
 

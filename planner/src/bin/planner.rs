@@ -18,7 +18,7 @@ use model::config::{Config, ConfigSources};
 use planner::active::outputs::write_run_outputs;
 use planner::active::{ActivePlanner, ActiveProcess};
 use planner::process::{PlannerProcess, RouteProcess};
-use planner::recording::{PlannerRecording, PlannerTopics, Published};
+use planner::recording::{PlannerRecording, PlannerTopics};
 use planner::resume::{last_recorded_ns, recording_path, resume_point};
 use planner::route::Route;
 use planner::route_mode::RoutePlanner;
@@ -227,7 +227,7 @@ fn run(args: Args) -> Result<String, Failure> {
         process.step(now_ns).map_err(runtime)?;
         last_now_ns = now_ns;
         recording
-            .record(&Published::of(&process))
+            .record(process.outputs())
             .map_err(|e| runtime(format!("{}: {e}", path.display())))
     };
     let steps = match args.clock {
