@@ -31,7 +31,6 @@
 
 use model::config::Config;
 use publishers::msg::control::{ControlState, ControlStatus};
-use publishers::msg::diagnostics::{Diagnostics, NodeId};
 use publishers::msg::plan::Headings;
 
 use crate::node::{
@@ -225,13 +224,8 @@ impl RoutePlanner {
             self.outputs.headings = Some(msg);
         }
         if self.diagnostics_schedule.due(now) {
-            let mut msg: Diagnostics = bytemuck::Zeroable::zeroed();
-            msg.header = next_header(now, &mut self.diagnostics_seq);
-            msg.node = NodeId::Planner as u32;
-            msg.received = self.counters.received;
-            msg.rejected = self.counters.rejected;
-            msg.dropped = self.counters.dropped;
-            self.outputs.diagnostics = Some(msg);
+            let header = next_header(now, &mut self.diagnostics_seq);
+            self.outputs.diagnostics = Some(self.counters.diagnostics(header));
         }
         &self.outputs
     }

@@ -28,7 +28,6 @@ use model::config::Config;
 use publishers::Message;
 use publishers::msg::camera::CameraFrame;
 use publishers::msg::control::ControlStatus;
-use publishers::msg::diagnostics::{Diagnostics, NodeId};
 use publishers::msg::ground_truth::MAX_COORD;
 use publishers::msg::localization::LocFix;
 use publishers::msg::plan::{Headings, MAX_HEADINGS, PLAN_MAX_WAYPOINTS, Plan, Waypoint};
@@ -299,13 +298,8 @@ impl ActivePlanner {
             self.sample_map(now);
         }
         if self.diagnostics_schedule.due(now) {
-            let mut msg: Diagnostics = bytemuck::Zeroable::zeroed();
-            msg.header = next_header(now, &mut self.seq.diagnostics);
-            msg.node = NodeId::Planner as u32;
-            msg.received = self.counters.received;
-            msg.rejected = self.counters.rejected;
-            msg.dropped = self.counters.dropped;
-            self.outputs.diagnostics = Some(msg);
+            let header = next_header(now, &mut self.seq.diagnostics);
+            self.outputs.diagnostics = Some(self.counters.diagnostics(header));
         }
         &self.outputs
     }

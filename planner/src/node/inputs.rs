@@ -3,6 +3,7 @@
 
 use publishers::Message;
 use publishers::header::Header;
+use publishers::msg::diagnostics::{Diagnostics, NodeId};
 
 /// Counts over every input of a node, as its diagnostics report them.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -10,6 +11,19 @@ pub struct InputCounters {
     pub received: u64,
     pub rejected: u64,
     pub dropped: u64,
+}
+
+impl InputCounters {
+    /// The planner's `diagnostics` message reporting these counts, with `header`.
+    pub fn diagnostics(&self, header: Header) -> Diagnostics {
+        let mut msg: Diagnostics = bytemuck::Zeroable::zeroed();
+        msg.header = header;
+        msg.node = NodeId::Planner as u32;
+        msg.received = self.received;
+        msg.rejected = self.rejected;
+        msg.dropped = self.dropped;
+        msg
+    }
 }
 
 /// Outcome of offering a message to an input.
