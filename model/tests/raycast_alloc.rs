@@ -10,10 +10,6 @@ use test_support::alloc::{CountingAllocator, this_thread};
 #[global_allocator]
 static GLOBAL: CountingAllocator = CountingAllocator;
 
-fn allocations() -> u64 {
-    this_thread().allocations
-}
-
 #[test]
 fn casting_and_visiting_allocate_nothing() {
     let world = World::load("apartment").unwrap();
@@ -23,7 +19,7 @@ fn casting_and_visiting_allocate_nothing() {
     let rays: Vec<Ray> = (0..3600)
         .map(|k| Ray::from_angle([start.x, start.y], f64::from(k) * TAU / 3600.0).unwrap())
         .collect();
-    let before = allocations();
+    let before = this_thread().allocations;
     let mut hits = 0usize;
     let mut cells = 0usize;
     for ray in &rays {
@@ -37,10 +33,10 @@ fn casting_and_visiting_allocate_nothing() {
             ControlFlow::Continue(())
         });
     }
-    assert_eq!(allocations() - before, 0);
+    assert_eq!(this_thread().allocations - before, 0);
     // The counter does count: one small allocation shows.
     let boxed = std::hint::black_box(Box::new(hits));
-    assert_eq!(allocations() - before, 1, "{boxed}");
+    assert_eq!(this_thread().allocations - before, 1, "{boxed}");
     assert_eq!(hits, 3600, "a closed world returns every ray");
     assert!(cells > 3600 * 10);
 }

@@ -11,10 +11,6 @@ use test_support::alloc::{CountingAllocator, this_thread};
 #[global_allocator]
 static GLOBAL: CountingAllocator = CountingAllocator;
 
-fn allocations() -> u64 {
-    this_thread().allocations
-}
-
 #[test]
 fn stepping_allocates_nothing_after_warm_up() {
     for name in ["apartment", "bistro_people"] {
@@ -52,14 +48,14 @@ fn stepping_allocates_nothing_after_warm_up() {
             features
         };
         run(&mut node, 1, 2001);
-        let before = allocations();
+        let before = this_thread().allocations;
         let features = run(&mut node, 2001, 32_001);
-        assert_eq!(allocations() - before, 0, "{name}");
+        assert_eq!(this_thread().allocations - before, 0, "{name}");
         assert!(features > 0, "{name}");
         assert!(node.counters().commands_invalid > 0);
         // The counter counts.
-        let before = allocations();
+        let before = this_thread().allocations;
         drop(std::hint::black_box(vec![1u8; 16]));
-        assert_eq!(allocations() - before, 1);
+        assert_eq!(this_thread().allocations - before, 1);
     }
 }
