@@ -29,6 +29,7 @@ use rt_core::executive::{DEFAULT_RING_BYTES, RecordedClock, RecordingInfo, TickR
 use serde::Serialize;
 use sim_bridge::recording::SimRecorder;
 
+use super::out_dir::OutArgs;
 use super::record_topics::RecordTopics;
 use super::scene::{Scene, SceneArgs};
 use super::{EXIT_BAD_INPUT, EXIT_RUNTIME, say};
@@ -39,12 +40,8 @@ use crate::lockstep::{LockstepRun, PlannerMode};
 pub struct Args {
     #[command(flatten)]
     scene: SceneArgs,
-    /// Run directory; default runs/<run-id>. One that already holds a run's files is refused
-    #[arg(long, value_name = "DIR")]
-    out: Option<PathBuf>,
-    /// Clear the run's files out of an existing --out first (other files stay)
-    #[arg(long, requires = "out")]
-    force: bool,
+    #[command(flatten)]
+    dir: OutArgs,
     /// Print the summary as one JSON object on stdout
     #[arg(long)]
     json: bool,
@@ -125,13 +122,13 @@ pub fn run(args: &Args) -> ExitCode {
         }
     };
     let record = (!args.no_record).then_some(&topics);
-    if let Some(out) = &args.out
-        && let Err(message) = super::out_dir::ready(out, args.force)
+    if let Some(out) = &args.dir.out
+        && let Err(message) = super::out_dir::ready(out, args.dir.force)
     {
         say(&format!("swivel explore: {message}"));
         return ExitCode::from(EXIT_BAD_INPUT);
     }
-    match explore(&scene, &args.scene.world, args.out.as_deref(), record) {
+    match explore(&scene, &args.scene.world, args.dir.out.as_deref(), record) {
         Ok(summary) => {
             say(&closing_line(&summary));
             if args.json {

@@ -1,9 +1,20 @@
 //! The `--out` of `explore` and `run`: created owner-only, and refused if it already holds a
 //! run's files unless `--force` clears them ([`eval::out_dir`]; issue 18 item 6).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use super::say;
+
+/// `--out` and `--force`, as `explore` and `run` take them.
+#[derive(clap::Args)]
+pub struct OutArgs {
+    /// Run directory; default runs/<run-id>. One that already holds a run's files is refused
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Clear the run's files out of an existing --out first (other files stay)
+    #[arg(long, requires = "out")]
+    pub force: bool,
+}
 
 /// Creates `dir` if need be and makes it ready for a new run; an error is the one line to print
 /// (bad input: exit 2).

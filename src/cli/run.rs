@@ -25,6 +25,7 @@ use std::process::ExitCode;
 use publishers::transport::RunId;
 use serde::Serialize;
 
+use super::out_dir::OutArgs;
 use super::record_topics::RecordTopics;
 use super::scene::{Scene, SceneArgs};
 use super::sensors_from::SensorReplay;
@@ -36,12 +37,8 @@ use crate::supervisor::{ChildSpec, supervise};
 pub struct Args {
     #[command(flatten)]
     scene: SceneArgs,
-    /// Run directory; default runs/<run-id>. One that already holds a run's files is refused
-    #[arg(long, value_name = "DIR")]
-    out: Option<PathBuf>,
-    /// Clear the run's files out of an existing --out first (other files stay)
-    #[arg(long, requires = "out")]
-    force: bool,
+    #[command(flatten)]
+    dir: OutArgs,
     /// Print the outcome as one JSON object on stdout
     #[arg(long)]
     json: bool,
@@ -268,11 +265,12 @@ fn prepare(args: &Args) -> Result<Prepared, String> {
     ];
     let run = RunId::unique("run").map_err(|e| e.to_string())?;
     let dir = args
+        .dir
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("runs").join(run.as_str()));
-    if args.out.is_some() {
-        super::out_dir::ready(&dir, args.force)?;
+    if args.dir.out.is_some() {
+        super::out_dir::ready(&dir, args.dir.force)?;
     } else {
         create_private_dir(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     }
