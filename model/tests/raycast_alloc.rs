@@ -1,37 +1,14 @@
 //! Ray casting allocates nothing per ray (DESIGN §10: a test asserts no allocation on the hot path).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell as StdCell;
 use std::f64::consts::TAU;
 use std::ops::ControlFlow;
 
 use model::raycast::{RangeLimits, Ray, UnknownCells};
 use model::world::World;
-
-/// Counts allocations made by the current thread.
-struct Counting;
-
-thread_local! {
-    static ALLOCATIONS: StdCell<u64> = const { StdCell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.with(|n| n.set(n.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
+use test_support::alloc::{CountingAllocator, this_thread};
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations() -> u64 {
-    ALLOCATIONS.with(StdCell::get)
-}
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 #[test]
 fn casting_and_visiting_allocate_nothing() {
@@ -42,7 +19,7 @@ fn casting_and_visiting_allocate_nothing() {
     let rays: Vec<Ray> = (0..3600)
         .map(|k| Ray::from_angle([start.x, start.y], f64::from(k) * TAU / 3600.0).unwrap())
         .collect();
-    let before = allocations();
+    let before = this_thread().allocations;
     let mut hits = 0usize;
     let mut cells = 0usize;
     for ray in &rays {
@@ -56,10 +33,10 @@ fn casting_and_visiting_allocate_nothing() {
             ControlFlow::Continue(())
         });
     }
-    assert_eq!(allocations() - before, 0);
+    assert_eq!(this_thread().allocations - before, 0);
     // The counter does count: one small allocation shows.
     let boxed = std::hint::black_box(Box::new(hits));
-    assert_eq!(allocations() - before, 1, "{boxed}");
+    assert_eq!(this_thread().allocations - before, 1, "{boxed}");
     assert_eq!(hits, 3600, "a closed world returns every ray");
     assert!(cells > 3600 * 10);
 }

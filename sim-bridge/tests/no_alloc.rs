@@ -1,44 +1,15 @@
 //! `SimNode::step` allocates nothing after warm-up (DESIGN §10), whatever the sensors produce.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
 use model::config::Config;
 use model::world::World;
 use nalgebra::Vector3;
 use publishers::Header;
 use publishers::msg::control::MotorCommand;
 use sim_bridge::{STEP_NS, SimNode};
-
-/// Counts the current thread's allocations.
-struct Counting;
-
-thread_local! {
-    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.with(|n| n.set(n.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.with(|n| n.set(n.get() + 1));
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
+use test_support::alloc::{CountingAllocator, this_thread};
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations() -> u64 {
-    ALLOCATIONS.with(Cell::get)
-}
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 #[test]
 fn stepping_allocates_nothing_after_warm_up() {
@@ -77,14 +48,14 @@ fn stepping_allocates_nothing_after_warm_up() {
             features
         };
         run(&mut node, 1, 2001);
-        let before = allocations();
+        let before = this_thread().allocations;
         let features = run(&mut node, 2001, 32_001);
-        assert_eq!(allocations() - before, 0, "{name}");
+        assert_eq!(this_thread().allocations - before, 0, "{name}");
         assert!(features > 0, "{name}");
         assert!(node.counters().commands_invalid > 0);
         // The counter counts.
-        let before = allocations();
+        let before = this_thread().allocations;
         drop(std::hint::black_box(vec![1u8; 16]));
-        assert_eq!(allocations() - before, 1);
+        assert_eq!(this_thread().allocations - before, 1);
     }
 }
