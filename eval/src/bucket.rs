@@ -162,23 +162,23 @@ pub fn bucket(
 pub const SERIES_HEADER: &str =
     "bin,time_s,path_length_m,known_area_m2,entropy_bits,normalized_entropy,padded";
 
-/// Writes buckets as `series.csv`, fixed formatting.
+/// Writes buckets as `series.csv` through the `csv` crate, fixed formatting: time with three
+/// decimals, the normalised entropy with nine, the other numbers with six, `padded` as 0 or 1.
 pub fn write_series_csv(buckets: &[Bucket], out: &mut impl Write) -> std::io::Result<()> {
-    writeln!(out, "{SERIES_HEADER}")?;
+    let mut w = csv::Writer::from_writer(out);
+    w.write_record(SERIES_HEADER.split(','))?;
     for b in buckets {
-        writeln!(
-            out,
-            "{},{:.3},{:.6},{:.6},{:.6},{:.9},{}",
-            b.bin,
-            b.time_s,
-            b.path_length_m,
-            b.known_area_m2,
-            b.entropy_bits,
-            b.normalized_entropy,
-            u8::from(b.padded)
-        )?;
+        w.write_record([
+            b.bin.to_string(),
+            format!("{:.3}", b.time_s),
+            format!("{:.6}", b.path_length_m),
+            format!("{:.6}", b.known_area_m2),
+            format!("{:.6}", b.entropy_bits),
+            format!("{:.9}", b.normalized_entropy),
+            u8::from(b.padded).to_string(),
+        ])?;
     }
-    Ok(())
+    w.flush()
 }
 
 /// Reads `series.csv` as [`write_series_csv`] wrote it.

@@ -34,13 +34,13 @@ impl From<csv::Error> for CsvError {
 }
 
 /// A header and its rows.
-pub(crate) struct Table {
+pub struct Table {
     columns: Vec<String>,
     pub rows: Vec<Row>,
 }
 
 /// One data record: its 1-based line number and its fields.
-pub(crate) struct Row {
+pub struct Row {
     line: usize,
     fields: Vec<String>,
 }
@@ -48,7 +48,16 @@ pub(crate) struct Row {
 impl Table {
     /// Reads the header and every record that is not blank. Rows may have fewer or more fields
     /// than the header (a field beyond the row is an error when asked for).
-    pub fn read(mut input: impl std::io::Read) -> Result<Self, CsvError> {
+    pub fn read(input: impl std::io::Read) -> Result<Self, CsvError> {
+        Self::read_with_comments(input, None)
+    }
+
+    /// [`Table::read`], skipping every line that starts with `comment` (a shipped data file's
+    /// notes; no file a run or a report writes has any).
+    pub fn read_with_comments(
+        mut input: impl std::io::Read,
+        comment: Option<u8>,
+    ) -> Result<Self, CsvError> {
         // Whole, to number rows by the file's lines (the csv crate's own count skips blank ones);
         // these files are a few MB at most.
         let mut bytes = Vec::new();
@@ -68,6 +77,7 @@ impl Table {
             .has_headers(true)
             .flexible(true)
             .trim(csv::Trim::All)
+            .comment(comment)
             .from_reader(bytes.as_slice());
         let header = reader.headers()?;
         if header.is_empty() {
@@ -86,6 +96,11 @@ impl Table {
             });
         }
         Ok(Self { columns, rows })
+    }
+
+    /// The column names, in order.
+    pub fn header(&self) -> &[String] {
+        &self.columns
     }
 
     /// The index of column `name`.
@@ -107,6 +122,16 @@ impl Table {
 }
 
 impl Row {
+    /// The 1-based line of the file the record starts on.
+    pub fn line(&self) -> usize {
+        self.line
+    }
+
+    /// Number of fields.
+    pub fn field_count(&self) -> usize {
+        self.fields.len()
+    }
+
     pub fn error(&self, message: String) -> CsvError {
         CsvError::Parse {
             line: self.line,

@@ -133,29 +133,34 @@ wheel2_rotation_rad,collisions";
 /// Why `truth.csv` could not be read.
 pub use crate::csv_table::CsvError as TruthError;
 
-/// Writes rows as `truth.csv`, fixed formatting.
+/// Writes rows as `truth.csv` through the `csv` crate, fixed formatting: time with three
+/// decimals, the other numbers with six, collisions as an integer.
 pub fn write_truth_csv(rows: &[TruthRow], out: &mut impl Write) -> std::io::Result<()> {
-    writeln!(out, "{TRUTH_HEADER}")?;
+    let mut w = csv::Writer::from_writer(out);
+    w.write_record(TRUTH_HEADER.split(','))?;
     for r in rows {
-        writeln!(
-            out,
-            "{:.3},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{}",
-            r.time_s,
-            r.x,
-            r.y,
-            r.yaw,
-            r.camera_angle,
-            r.path_length_m,
-            r.robot_rotation_rad,
-            r.camera_heading_rotation_rad,
-            r.joint_rotation_rad,
-            r.wheel_rotation_rad[0],
-            r.wheel_rotation_rad[1],
-            r.wheel_rotation_rad[2],
-            r.collisions
-        )?;
+        let [w0, w1, w2] = r.wheel_rotation_rad;
+        let mut fields = vec![format!("{:.3}", r.time_s)];
+        fields.extend(
+            [
+                r.x,
+                r.y,
+                r.yaw,
+                r.camera_angle,
+                r.path_length_m,
+                r.robot_rotation_rad,
+                r.camera_heading_rotation_rad,
+                r.joint_rotation_rad,
+                w0,
+                w1,
+                w2,
+            ]
+            .map(|v| format!("{v:.6}")),
+        );
+        fields.push(r.collisions.to_string());
+        w.write_record(&fields)?;
     }
-    Ok(())
+    w.flush()
 }
 
 /// Reads `truth.csv` as [`write_truth_csv`] wrote it.

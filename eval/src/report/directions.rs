@@ -365,22 +365,22 @@ ours_reproduced,paper_baseline,paper,paper_reproduced,stated";
 /// `directions.csv`: one line per [`DirectionRow`]; differences as fractions, verdicts `yes`,
 /// `no` or `n/a`.
 pub fn directions_csv(rows: &[DirectionRow]) -> String {
-    let mut out = format!("{DIRECTIONS_HEADER}\n");
+    let mut out = csv::Document::new(DIRECTIONS_HEADER.split(','));
     for r in rows {
-        out.push_str(&csv::line(&[
-            csv::text(&r.world),
+        out.record([
+            r.world.clone(),
             r.claim.id(),
             r.claim.scenario.to_owned(),
-            csv::text(&r.baseline),
+            r.baseline.clone(),
             r.claim.metric.key().to_owned(),
-            csv::text(&r.claim.expect.describe()),
+            r.claim.expect.describe(),
             csv::number(r.ours),
             r.ours_verdict.as_str().to_owned(),
-            csv::text(r.paper_baseline.as_deref().unwrap_or("")),
+            r.paper_baseline.clone().unwrap_or_default(),
             csv::number(r.paper),
             r.paper_verdict.as_str().to_owned(),
-            csv::text(r.claim.stated),
-        ]));
+            r.claim.stated.to_owned(),
+        ]);
     }
-    out
+    out.finish()
 }

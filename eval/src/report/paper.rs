@@ -7,6 +7,7 @@ use super::csv;
 use super::metric::Metric;
 use super::stats::{Stat, relative_difference};
 use super::tables::WorldTable;
+use crate::csv_table::{CsvError, Table};
 
 /// `eval/data/paper_results.csv`: `#` comment lines, a header, one line per (world, scenario).
 pub const PAPER_RESULTS_CSV: &str = include_str!("../../data/paper_results.csv");
@@ -47,36 +48,42 @@ impl PaperRow {
     }
 }
 
-/// Parses the paper's CSV as [`PAPER_RESULTS_CSV`] spells it.
+/// Parses the paper's CSV as [`PAPER_RESULTS_CSV`] spells it, with the project's CSV reader
+/// ([`crate::csv_table`], `#` lines skipped).
 pub fn parse_paper_results(text: &str) -> Result<Vec<PaperRow>, ReportError> {
+    let bad = |line: usize, message: String| ReportError::PaperCsv { line, message };
+    let table = match Table::read_with_comments(text.as_bytes(), Some(b'#')) {
+        Ok(t) => t,
+        Err(CsvError::Empty) => return Err(bad(0, "no header".to_owned())),
+        Err(CsvError::Parse { line, message }) => return Err(bad(line, message)),
+        Err(e) => return Err(bad(0, e.to_string())),
+    };
+    if !table
+        .header()
+        .iter()
+        .map(String::as_str)
+        .eq(PAPER_HEADER.split(','))
+    {
+        return Err(bad(
+            header_line(text),
+            format!("expected the header `{PAPER_HEADER}`"),
+        ));
+    }
     let mut rows = Vec::new();
-    let mut header_seen = false;
-    for (i, raw) in text.lines().enumerate() {
-        let line = i + 1;
-        let l = raw.trim();
-        if l.is_empty() || l.starts_with('#') {
-            continue;
-        }
-        let bad = |message: String| ReportError::PaperCsv { line, message };
-        if !header_seen {
-            if l != PAPER_HEADER {
-                return Err(bad(format!("expected the header `{PAPER_HEADER}`")));
-            }
-            header_seen = true;
-            continue;
-        }
-        let f: Vec<&str> = l.split(',').map(str::trim).collect();
-        if f.len() != 10 {
-            return Err(bad(format!("expected 10 fields, got {}", f.len())));
+    for row in &table.rows {
+        let line = row.line();
+        if row.field_count() != 10 {
+            return Err(bad(
+                line,
+                format!("expected 10 fields, got {}", row.field_count()),
+            ));
         }
         let mut v = [0.0; 8];
         for (k, slot) in v.iter_mut().enumerate() {
-            let field = f[k + 2];
-            *slot = field
-                .parse::<f64>()
-                .ok()
-                .filter(|x| x.is_finite())
-                .ok_or_else(|| bad(format!("field {}: `{field}` is not a number", k + 3)))?;
+            *slot = row.number(k + 2).map_err(|_| {
+                let field = row.text(k + 2).unwrap_or_default();
+                bad(line, format!("field {}: `{field}` is not a number", k + 3))
+            })?;
         }
         let stat = |k: usize| Stat {
             mean: v[2 * k],
@@ -84,21 +91,21 @@ pub fn parse_paper_results(text: &str) -> Result<Vec<PaperRow>, ReportError> {
             n: PAPER_RUNS,
         };
         rows.push(PaperRow {
-            world: f[0].to_owned(),
-            scenario: f[1].to_owned(),
+            world: row.text(0).unwrap_or_default().to_owned(),
+            scenario: row.text(1).unwrap_or_default().to_owned(),
             stats: [stat(0), stat(1), stat(2), stat(3)],
-        });
-    }
-    if !header_seen {
-        return Err(ReportError::PaperCsv {
-            line: 0,
-            message: "no header".to_owned(),
         });
     }
     Ok(rows)
 }
 
-/// The embedded paper results.
+/// The 1-based line of the header: the first that is neither blank nor a `#` comment.
+fn header_line(text: &str) -> usize {
+    text.lines()
+        .position(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
+        .map_or(0, |i| i + 1)
+}
+
 pub fn paper_results() -> Result<Vec<PaperRow>, ReportError> {
     parse_paper_results(PAPER_RESULTS_CSV)
 }
@@ -158,11 +165,11 @@ paper_std,relative_difference";
 
 /// `comparison.csv`: one line per [`ComparisonRow`]; `n` is our trial count for the value.
 pub fn comparison_csv(rows: &[ComparisonRow]) -> String {
-    let mut out = format!("{COMPARISON_HEADER}\n");
+    let mut out = csv::Document::new(COMPARISON_HEADER.split(','));
     for r in rows {
-        out.push_str(&csv::line(&[
-            csv::text(&r.world),
-            csv::text(&r.scenario),
+        out.record([
+            r.world.clone(),
+            r.scenario.clone(),
             r.metric.key().to_owned(),
             r.ours.map_or(0, |s| s.n).to_string(),
             csv::number(r.ours.map(|s| s.mean)),
@@ -170,7 +177,7 @@ pub fn comparison_csv(rows: &[ComparisonRow]) -> String {
             csv::number(Some(r.paper.mean)),
             csv::number(Some(r.paper.std)),
             csv::number(r.relative_difference),
-        ]));
+        ]);
     }
-    out
+    out.finish()
 }

@@ -64,9 +64,9 @@ pub fn world_tables(collected: &Collected) -> Vec<WorldTable> {
         .collect()
 }
 
-/// The header of `table_<world>.csv`: `scenario,n`, then `<key>_mean,<key>_std` for every
+/// The header fields of `table_<world>.csv`: `scenario,n`, then `<key>_mean,<key>_std` for every
 /// [`Metric::ALL`], then `<key>_n` (trials that have the value) for the optional ones.
-pub fn table_csv_header() -> String {
+pub fn table_csv_header() -> Vec<String> {
     let mut fields = vec!["scenario".to_owned(), "n".to_owned()];
     for m in Metric::ALL {
         fields.push(format!("{}_mean", m.key()));
@@ -75,15 +75,15 @@ pub fn table_csv_header() -> String {
     for m in Metric::ALL.into_iter().filter(|m| m.optional()) {
         fields.push(format!("{}_n", m.key()));
     }
-    csv::line(&fields)
+    fields
 }
 
 /// `table_<world>.csv`: [`table_csv_header`] and a line per scenario; a statistic no trial has
 /// is empty.
 pub fn table_csv(table: &WorldTable) -> String {
-    let mut out = table_csv_header();
+    let mut out = csv::Document::new(table_csv_header());
     for row in &table.rows {
-        let mut fields = vec![csv::text(&row.scenario), row.n.to_string()];
+        let mut fields = vec![row.scenario.clone(), row.n.to_string()];
         for m in Metric::ALL {
             let s = row.stat(m);
             fields.push(csv::number(s.map(|s| s.mean)));
@@ -92,7 +92,7 @@ pub fn table_csv(table: &WorldTable) -> String {
         for m in Metric::ALL.into_iter().filter(|m| m.optional()) {
             fields.push(row.stat(m).map_or(0, |s| s.n).to_string());
         }
-        out.push_str(&csv::line(&fields));
+        out.record(fields);
     }
-    out
+    out.finish()
 }
