@@ -57,46 +57,46 @@ pub fn write_run_outputs(
     })
 }
 
-/// `plans.csv`: one row per plan sent (map frame), fixed formatting.
+/// The header of `plans.csv`.
+pub const PLANS_HEADER: &str =
+    "stamp_s,plan_id,reason,goal_x,goal_y,robot_x,robot_y,robot_yaw,waypoints";
+
+/// `plans.csv` through the `csv` crate: one row per plan sent (map frame), fixed formatting
+/// (stamp and positions with three decimals, yaw with four).
 pub fn write_plans(plans: &[PlanLogEntry], out: &mut impl Write) -> std::io::Result<()> {
-    writeln!(
-        out,
-        "stamp_s,plan_id,reason,goal_x,goal_y,robot_x,robot_y,robot_yaw,waypoints"
-    )?;
+    let mut w = csv::Writer::from_writer(out);
+    w.write_record(PLANS_HEADER.split(','))?;
     for p in plans {
-        writeln!(
-            out,
-            "{:.3},{},{},{:.3},{:.3},{:.3},{:.3},{:.4},{}",
-            p.stamp_ns as f64 * 1e-9,
-            p.plan_id,
-            p.reason.as_str(),
-            p.goal[0],
-            p.goal[1],
-            p.robot[0],
-            p.robot[1],
-            p.robot[2],
-            p.waypoints
-        )?;
+        w.write_record([
+            format!("{:.3}", p.stamp_ns as f64 * 1e-9),
+            p.plan_id.to_string(),
+            p.reason.as_str().to_owned(),
+            format!("{:.3}", p.goal[0]),
+            format!("{:.3}", p.goal[1]),
+            format!("{:.3}", p.robot[0]),
+            format!("{:.3}", p.robot[1]),
+            format!("{:.4}", p.robot[2]),
+            p.waypoints.to_string(),
+        ])?;
     }
-    Ok(())
+    w.flush()
 }
 
-/// `map_samples.csv`: one row per [`MapSample`], fixed formatting.
+/// `map_samples.csv` through the `csv` crate: one row per [`MapSample`], fixed formatting.
 pub fn write_map_samples(samples: &[MapSample], out: &mut impl Write) -> std::io::Result<()> {
-    writeln!(out, "{MAP_SAMPLES_HEADER}")?;
+    let mut w = csv::Writer::from_writer(out);
+    w.write_record(MAP_SAMPLES_HEADER.split(','))?;
     for s in samples {
-        writeln!(
-            out,
-            "{:.3},{:.4},{:.3},{:.6},{},{}",
-            s.stamp_ns as f64 * 1e-9,
-            s.known_area_m2,
-            s.entropy_bits,
-            s.normalized_entropy,
-            s.keyframes,
-            s.closures
-        )?;
+        w.write_record([
+            format!("{:.3}", s.stamp_ns as f64 * 1e-9),
+            format!("{:.4}", s.known_area_m2),
+            format!("{:.3}", s.entropy_bits),
+            format!("{:.6}", s.normalized_entropy),
+            s.keyframes.to_string(),
+            s.closures.to_string(),
+        ])?;
     }
-    Ok(())
+    w.flush()
 }
 
 fn write_file(

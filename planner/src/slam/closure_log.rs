@@ -124,26 +124,28 @@ impl ClosureRecord {
 /// Header of `loops.csv`.
 pub const LOOPS_CSV_HEADER: &str = "stamp_s,kind,from,to,accepted,reason,score,inliers,error_sigma";
 
-/// Writes `loops.csv`: the header, then one row per record in order. Stamps are seconds with
-/// nanosecond digits (exact, from the integer), score and σ with six decimals (`NaN` when not
-/// applicable), `accepted` as `true`/`false`.
+/// Writes `loops.csv` through the `csv` crate: the header, then one row per record in order.
+/// Stamps are seconds with nanosecond digits (exact, from the integer), score and σ with six
+/// decimals (`NaN` when not applicable), `accepted` as `true`/`false`.
 pub fn write_loops_csv(records: &[ClosureRecord], out: &mut impl Write) -> io::Result<()> {
-    writeln!(out, "{LOOPS_CSV_HEADER}")?;
+    let mut w = csv::Writer::from_writer(out);
+    w.write_record(LOOPS_CSV_HEADER.split(','))?;
     for r in records {
-        writeln!(
-            out,
-            "{}.{:09},{},{},{},{},{},{:.6},{},{:.6}",
-            r.stamp_ns / 1_000_000_000,
-            r.stamp_ns % 1_000_000_000,
-            r.kind.as_str(),
-            r.from,
-            r.to,
-            r.accepted,
-            r.reason.as_str(),
-            r.score,
-            r.inliers,
-            r.error_sigma
-        )?;
+        w.write_record([
+            format!(
+                "{}.{:09}",
+                r.stamp_ns / 1_000_000_000,
+                r.stamp_ns % 1_000_000_000
+            ),
+            r.kind.as_str().to_owned(),
+            r.from.to_string(),
+            r.to.to_string(),
+            r.accepted.to_string(),
+            r.reason.as_str().to_owned(),
+            format!("{:.6}", r.score),
+            r.inliers.to_string(),
+            format!("{:.6}", r.error_sigma),
+        ])?;
     }
-    Ok(())
+    w.flush()
 }
