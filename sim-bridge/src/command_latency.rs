@@ -1,7 +1,8 @@
 //! The real-time sim's log of the motor commands it takes, for end-to-end latency: per new command,
 //! when the sim took it, the command's stamp and the stamp of the sensor sample it answers
 //! (`MotorCommand::source_stamp_ns`), all on `CLOCK_MONOTONIC`; written as CSV after the run
-//! (`command_latency.csv`) and read back by the latency benchmarks.
+//! (`command_latency.csv`, by the `csv` crate with serde rows) and read back by the latency
+//! benchmarks.
 //!
 //! The log is preallocated and never grows during the run: commands beyond its capacity are
 //! counted, not logged.
@@ -10,6 +11,8 @@ use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
 use publishers::msg::control::MotorCommand;
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
 
 /// The CSV header line.
 pub const CSV_HEADER: &str = "received_ns,command_stamp_ns,source_stamp_ns,seq";
@@ -17,8 +20,8 @@ pub const CSV_HEADER: &str = "received_ns,command_stamp_ns,source_stamp_ns,seq";
 /// Most rows a log holds (32 MiB), whatever the run's length.
 pub const MAX_ROWS: usize = 1 << 20;
 
-/// One command as the sim took it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// One command as the sim took it: a row of the CSV, its fields in [`CSV_HEADER`]'s order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct CommandTaken {
     /// When the sim took it off the wire, ns.
     pub received_ns: u64,
@@ -70,17 +73,15 @@ impl CommandLatencyLog {
         self.overflow
     }
 
-    /// The CSV: [`CSV_HEADER`], then one row per command in the order taken.
+    /// The CSV: [`CSV_HEADER`], then one row per command in the order taken. The header is
+    /// written by hand so that an empty log still has one (serde's comes with the first row).
     pub fn write_csv(&self, w: &mut impl Write) -> io::Result<()> {
-        writeln!(w, "{CSV_HEADER}")?;
+        let mut w = csv::WriterBuilder::new().has_headers(false).from_writer(w);
+        w.write_record(CSV_HEADER.split(','))?;
         for r in &self.rows {
-            writeln!(
-                w,
-                "{},{},{},{}",
-                r.received_ns, r.command_stamp_ns, r.source_stamp_ns, r.seq
-            )?;
+            w.serialize(r)?;
         }
-        Ok(())
+        w.flush()
     }
 
     /// Writes the CSV to `path`.
@@ -100,36 +101,37 @@ pub fn file_path(dir: &Path, incarnation: u32) -> PathBuf {
     }
 }
 
-/// Reads the CSV [`CommandLatencyLog::write_csv`] writes; the error names the line.
-pub fn parse_csv(text: &str) -> Result<Vec<CommandTaken>, String> {
-    let mut lines = text.lines().enumerate();
-    match lines.next() {
-        Some((_, h)) if h == CSV_HEADER => {}
-        _ => return Err(format!("line 1: expected the header {CSV_HEADER:?}")),
+/// Why a command-latency CSV could not be read.
+#[derive(Debug, Error)]
+#[error("line {line}: {message}")]
+pub struct ParseError {
+    /// 1-based line of the file.
+    pub line: u64,
+    pub message: String,
+}
+
+/// Reads the CSV [`CommandLatencyLog::write_csv`] writes, with the `csv` crate; the error names
+/// the line.
+pub fn parse_csv(text: &str) -> Result<Vec<CommandTaken>, ParseError> {
+    let at = |e: csv::Error| ParseError {
+        line: e.position().map_or(0, csv::Position::line),
+        message: match e.kind() {
+            csv::ErrorKind::UnequalLengths {
+                expected_len, len, ..
+            } => format!("expected {expected_len} fields, got {len}"),
+            csv::ErrorKind::Deserialize { err, .. } => err.to_string(),
+            other => format!("{other:?}"),
+        },
+    };
+    let mut reader = csv::Reader::from_reader(text.as_bytes());
+    let header = reader.headers().map_err(at)?;
+    if !header.iter().eq(CSV_HEADER.split(',')) {
+        return Err(ParseError {
+            line: 1,
+            message: format!("expected the header {CSV_HEADER:?}"),
+        });
     }
-    lines
-        .filter(|(_, l)| !l.is_empty())
-        .map(|(i, line)| {
-            let v: Vec<u64> = line
-                .split(',')
-                .map(str::parse)
-                .collect::<Result<_, _>>()
-                .map_err(|e| format!("line {}: {e}", i + 1))?;
-            match v[..] {
-                [received_ns, command_stamp_ns, source_stamp_ns, seq] => Ok(CommandTaken {
-                    received_ns,
-                    command_stamp_ns,
-                    source_stamp_ns,
-                    seq,
-                }),
-                _ => Err(format!(
-                    "line {}: expected 4 fields, got {}",
-                    i + 1,
-                    v.len()
-                )),
-            }
-        })
-        .collect()
+    reader.deserialize().map(|row| row.map_err(at)).collect()
 }
 
 #[cfg(test)]
@@ -169,7 +171,9 @@ mod tests {
         );
         assert!(parse_csv("x\n1,2,3,4\n").is_err());
         let err = parse_csv(&format!("{CSV_HEADER}\n1,2,3\n")).unwrap_err();
-        assert!(err.starts_with("line 2:"), "{err}");
+        assert_eq!(err.to_string(), "line 2: expected 4 fields, got 3");
+        let err = parse_csv(&format!("{CSV_HEADER}\n1,2,3,4\n1,x,3,4\n")).unwrap_err();
+        assert_eq!(err.line, 3, "{err}");
         assert_eq!(
             file_path(Path::new("d"), 2),
             Path::new("d").join("command_latency.2.csv")
