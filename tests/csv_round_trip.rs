@@ -47,7 +47,7 @@ fn truth_csv_reads_back_with_unchanged_bytes() {
         time_s: 1.25,
         x: -0.5,
         y: 2.0,
-        yaw: 3.141_592_653_6,
+        yaw: 1.234_567_89,
         camera_angle: -1e-7,
         path_length_m: 10.0,
         robot_rotation_rad: 0.1,
@@ -61,7 +61,7 @@ fn truth_csv_reads_back_with_unchanged_bytes() {
         text,
         "time_s,x,y,yaw,camera_angle,path_length_m,robot_rotation_rad,camera_heading_rotation_rad,\
          joint_rotation_rad,wheel0_rotation_rad,wheel1_rotation_rad,wheel2_rotation_rad,collisions\n\
-         1.250,-0.500000,2.000000,3.141593,-0.000000,10.000000,0.100000,0.200000,0.300000,\
+         1.250,-0.500000,2.000000,1.234568,-0.000000,10.000000,0.100000,0.200000,0.300000,\
          1.000000,2.000000,3.000000,4\n"
     );
     let back = read_truth_csv(text.as_bytes()).unwrap();
