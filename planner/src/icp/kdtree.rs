@@ -4,12 +4,28 @@
 //! has its splitting node at the middle, the smaller keys before it and the larger after. No
 //! allocation, and the order is total (ties broken by index), so the tree and every answer are
 //! the same on every run and machine.
+//!
+//! # Why not `kiddo`
+//! Measured against `kiddo` 6.3 (`ImmutableKdTree<f64, 2>`, `nearest_one`, default features
+//! off) by `benches/kdtree.rs` on the 300 scans of a 30 s `small_house` run (360 points per
+//! tree, every pair of consecutive scans matched as the ICP matches them; a 2-core shared VM,
+//! medians of 10 rounds, two runs within 2 %): `kiddo` is faster, building in 6.7 µs against
+//! 17.2 µs and answering a query in 77 ns against 132 ns. A scan match builds one tree and asks
+//! a few thousand queries, so that is about 0.4 ms of the planner's time per match. We keep ours
+//! all the same, because it is the ICP's two other requirements that `kiddo` does not meet:
+//! - **No allocation.** Every `kiddo` build allocated (8 allocations, 10 kB per 360-point
+//!   tree); ours allocates nothing, as the whole ICP must not (DESIGN §2).
+//! - **The same neighbour on a tie.** Over 107,640 queries the two agreed on all but one, where
+//!   `kiddo` returned a different point at exactly the same distance: its tie order is an
+//!   implementation detail, ours is the lowest index by contract. A different neighbour is a
+//!   different line residual, so the ICP's output, and with it `control.mcap` and the replay
+//!   check, would no longer be bit-identical to what the runs so far recorded.
 
 use super::points::MAX_POINTS;
 
 /// Nearest-neighbour index over up to [`MAX_POINTS`] points.
 #[derive(Debug, Clone)]
-pub(crate) struct KdTree {
+pub struct KdTree {
     /// Point indices in tree order.
     perm: [u16; MAX_POINTS],
     /// Splitting axis (0 = x, 1 = y) of the node at each tree position.
@@ -19,7 +35,7 @@ pub(crate) struct KdTree {
 
 impl KdTree {
     /// A tree over `points` (at most [`MAX_POINTS`]; any beyond are ignored).
-    pub(crate) fn build(points: &[[f64; 2]]) -> Self {
+    pub fn build(points: &[[f64; 2]]) -> Self {
         let len = points.len().min(MAX_POINTS);
         let mut tree = Self {
             perm: [0; MAX_POINTS],
@@ -61,12 +77,7 @@ impl KdTree {
 
     /// Index and squared distance of the point nearest to `q` among those closer than
     /// `sqrt(max_d2)`; the lowest index wins a tie. `points` must be the slice the tree was built on.
-    pub(crate) fn nearest(
-        &self,
-        points: &[[f64; 2]],
-        q: [f64; 2],
-        max_d2: f64,
-    ) -> Option<(usize, f64)> {
+    pub fn nearest(&self, points: &[[f64; 2]], q: [f64; 2], max_d2: f64) -> Option<(usize, f64)> {
         let mut best = None;
         let mut best_d2 = max_d2;
         self.search(points, q, 0, self.len, &mut best, &mut best_d2);

@@ -9,7 +9,7 @@
 //! nalgebra types only, so the same inputs give bit-identical outputs and a call allocates nothing.
 
 mod align;
-mod kdtree;
+pub mod kdtree;
 mod lines;
 mod odometry;
 mod points;
