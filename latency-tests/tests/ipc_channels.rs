@@ -59,3 +59,64 @@ fn a_bad_peer_command_line_is_exit_2_with_one_line() {
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(err.contains("unknown transport \"pigeon\""), "{err}");
 }
+
+#[test]
+fn a_negative_rate_is_read_as_a_value_and_refused() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_bench-peer"))
+        .args([
+            "--transport",
+            "udp",
+            "--bytes",
+            "64",
+            "--run-id",
+            "peer-neg",
+            "--socket-dir",
+            "/tmp",
+            "--sender",
+            "127.0.0.1:9",
+            "--cpu",
+            "0",
+            "--rate",
+            "-1",
+            "--warm-up",
+            "0",
+            "--fifo",
+            "0",
+            "--histogram",
+            "/tmp/peer-neg.hgrm",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("--rate") && err.contains("positive number of Hz"),
+        "{err}"
+    );
+}
+
+#[test]
+fn the_peer_help_comes_from_clap_and_lists_every_flag() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_bench-peer"))
+        .arg("--help")
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let help = String::from_utf8_lossy(&out.stdout);
+    for flag in [
+        "--transport",
+        "--bytes",
+        "--run-id",
+        "--socket-dir",
+        "--sender",
+        "--cpu",
+        "--rate",
+        "--warm-up",
+        "--fifo",
+        "--histogram",
+        "--version",
+    ] {
+        assert!(help.contains(flag), "{flag}: {help}");
+    }
+}
