@@ -114,6 +114,21 @@ pub fn parse_duration_seconds(v: &str) -> Result<f64, String> {
         .ok_or_else(|| format!("expects seconds in (0, 1e7], got {v:?}"))
 }
 
+/// `--incarnation K` as every process of a run takes it (flattened into each binary's command
+/// line): the launcher's restart count.
+#[derive(clap::Args, Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct IncarnationArg {
+    /// The launcher's restart count: K > 0 resumes from what the earlier incarnations recorded in
+    /// --out, and names this incarnation's files NAME.K.* so the earlier ones are kept
+    #[arg(
+        long = "incarnation",
+        value_name = "K",
+        default_value_t = 0,
+        allow_hyphen_values = true
+    )]
+    pub incarnation: u32,
+}
+
 /// The command line of process `name`, parsed by clap into `T`, with swivel's conventions: `--help`
 /// and `--version` print and exit 0 (`Err(ExitCode::SUCCESS)`); any other error is one line,
 /// `name: <what is wrong>`, on stderr and exit 2.

@@ -42,9 +42,6 @@ pub struct Args {
     scene: SceneArgs,
     #[command(flatten)]
     dir: OutArgs,
-    /// Print the summary as one JSON object on stdout
-    #[arg(long)]
-    json: bool,
     /// Write no recording (`control.mcap`, `sim.mcap`, `planner.mcap`: about 10, 18 and 1 MB per
     /// simulated minute); a sweep's trials run this way
     #[arg(long)]
@@ -131,7 +128,7 @@ pub fn run(args: &Args) -> ExitCode {
     match explore(&scene, &args.scene.world, args.dir.out.as_deref(), record) {
         Ok(summary) => {
             say(&closing_line(&summary));
-            if args.json {
+            if args.dir.json {
                 let line = serde_json::to_string(&summary).unwrap_or_default();
                 let _ = writeln!(std::io::stdout().lock(), "{line}");
             }

@@ -1,11 +1,11 @@
-//! The `--out` of `explore` and `run`: created owner-only, and refused if it already holds a
+//! The `--out` of `explore` and `run` (with `--force` and `--json`): created owner-only, and refused if it already holds a
 //! run's files unless `--force` clears them ([`eval::out_dir`]; issue 18 item 6).
 
 use std::path::{Path, PathBuf};
 
 use super::say;
 
-/// `--out` and `--force`, as `explore` and `run` take them.
+/// `--out`, `--force` and `--json`, as `explore` and `run` take them.
 #[derive(clap::Args)]
 pub struct OutArgs {
     /// Run directory; default runs/<run-id>. One that already holds a run's files is refused
@@ -14,6 +14,9 @@ pub struct OutArgs {
     /// Clear the run's files out of an existing --out first (other files stay)
     #[arg(long, requires = "out")]
     pub force: bool,
+    /// Print the outcome as one JSON object on stdout
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Creates `dir` if need be and makes it ready for a new run; an error is the one line to print

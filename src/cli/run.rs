@@ -40,9 +40,6 @@ pub struct Args {
     scene: SceneArgs,
     #[command(flatten)]
     dir: OutArgs,
-    /// Print the outcome as one JSON object on stdout
-    #[arg(long)]
-    json: bool,
     /// Wall clock (CLOCK_MONOTONIC) instead of the simulation's lockstep barrier
     #[arg(long)]
     realtime: bool,
@@ -220,7 +217,7 @@ pub fn run(args: &Args) -> ExitCode {
             }
         }
     }
-    if args.json {
+    if args.dir.json {
         let report = Report {
             run_dir: dir.display().to_string(),
             run_id: run.as_str().to_owned(),

@@ -85,14 +85,8 @@ struct Cli {
     /// Follow this route file instead of exploring
     #[arg(long, value_name = "FILE")]
     route: Option<PathBuf>,
-    /// The K-th restart: continue from the plans recorded in DIR
-    #[arg(
-        long,
-        value_name = "K",
-        default_value_t = 0,
-        allow_hyphen_values = true
-    )]
-    incarnation: u32,
+    #[command(flatten)]
+    restart: publishers::process::IncarnationArg,
     /// Step every 10 ms on CLOCK_MONOTONIC (the default)
     #[arg(long, conflicts_with = "lockstep")]
     realtime: bool,
@@ -130,7 +124,7 @@ impl From<Cli> for Args {
                 (None, Some(route)) => ModeArg::Route(route),
                 (None, None) => unreachable!("clap requires --start or --route"),
             },
-            incarnation: c.incarnation,
+            incarnation: c.restart.incarnation,
             clock: if c.lockstep {
                 Clock::Lockstep
             } else {

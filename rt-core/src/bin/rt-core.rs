@@ -74,16 +74,8 @@ struct Args {
     /// fingerprint of every output) instead of the latency reports
     #[arg(long)]
     lockstep: bool,
-    /// The launcher's restart count: K > 0 resumes from the last state and waypoint recorded by
-    /// the earlier incarnations in --out (a fresh estimate there), and names this incarnation's
-    /// files control.K.* so the earlier ones are kept
-    #[arg(
-        long,
-        value_name = "K",
-        default_value_t = 0,
-        allow_hyphen_values = true
-    )]
-    incarnation: u32,
+    #[command(flatten)]
+    restart: publishers::process::IncarnationArg,
 }
 
 fn parse_start(v: &str) -> Result<[f64; 3], String> {
@@ -111,7 +103,7 @@ fn run(args: Args) -> Result<String, Failure> {
     std::fs::create_dir_all(&out)
         .map_err(|e| runtime(format!("cannot create {}: {e}", out.display())))?;
     // A restart starts a fresh estimate where the last recorded one was.
-    let earlier = earlier_incarnations(&out, RECORDING_STEM, args.incarnation);
+    let earlier = earlier_incarnations(&out, RECORDING_STEM, args.restart.incarnation);
     let resumed: Option<State> = last_recorded(&earlier, topic::STATE.name);
     let (pose, camera_angle) =
         resumed.map_or((args.start, 0.0), |s| (s.robot_pose, s.camera_angle));
@@ -127,7 +119,7 @@ fn run(args: Args) -> Result<String, Failure> {
     if let Some(r) = resumed_plan {
         node.resume_plan(r);
     }
-    let recording = incarnation_file(&out, RECORDING_STEM, args.incarnation);
+    let recording = incarnation_file(&out, RECORDING_STEM, args.restart.incarnation);
 
     // The recorder's thread starts before the loop thread turns SCHED_FIFO, so it stays normal.
     let (recorder, recorder_handle) = if args.record {
@@ -136,7 +128,7 @@ fn run(args: Args) -> Result<String, Failure> {
         } else {
             RecordedClock::Wall
         };
-        let info = RecordingInfo::new(&config, clock, pose, camera_angle, args.incarnation);
+        let info = RecordingInfo::new(&config, clock, pose, camera_angle, args.restart.incarnation);
         let (r, h) = TickRecorder::start(&recording, DEFAULT_RING_BYTES, &info).map_err(runtime)?;
         (Some(r), Some(h))
     } else {
@@ -147,13 +139,13 @@ fn run(args: Args) -> Result<String, Failure> {
     if let Some(s) = &resumed {
         eprintln!(
             "rt-core: incarnation {}: fresh estimate at the last recorded pose ({:.3}, {:.3}, {:.3})",
-            args.incarnation, s.robot_pose[0], s.robot_pose[1], s.robot_pose[2]
+            args.restart.incarnation, s.robot_pose[0], s.robot_pose[1], s.robot_pose[2]
         );
     }
     if let Some(r) = resumed_plan {
         eprintln!(
             "rt-core: incarnation {}: plan {} resumes at waypoint {}{}",
-            args.incarnation,
+            args.restart.incarnation,
             r.plan_id,
             r.waypoint_index,
             if r.reached { " (reached)" } else { "" }
@@ -181,7 +173,7 @@ fn run(args: Args) -> Result<String, Failure> {
         h.finish()
             .map_err(|e| runtime(format!("{}: {e}", recording.display())))?;
     }
-    write_control_counters(&out, args.incarnation, &control.node().totals())?;
+    write_control_counters(&out, args.restart.incarnation, &control.node().totals())?;
     let latency = LatencyReport::new(control.settings(), &report, control.latency());
     write_reports(&out, &latency, control.latency()).map_err(|e| {
         runtime(format!(
@@ -209,7 +201,7 @@ fn run_lockstep(
 ) -> Result<String, Failure> {
     control.set_lossless_recording(true);
     let mut member =
-        Member::new(transport, MemberId::Control, args.incarnation, 0).map_err(runtime)?;
+        Member::new(transport, MemberId::Control, args.restart.incarnation, 0).map_err(runtime)?;
     let (mut first_ns, mut last_ns) = (None, 0);
     // Barrier::End or Barrier::Interrupted end the run.
     while let Barrier::Step(now_ns) = member
@@ -225,22 +217,22 @@ fn run_lockstep(
         h.finish()
             .map_err(|e| runtime(format!("{}: {e}", recording.display())))?;
     }
-    write_control_counters(out, args.incarnation, &control.node().totals())?;
+    write_control_counters(out, args.restart.incarnation, &control.node().totals())?;
     let hash = control.output_hash();
     let report = serde_json::json!({
         "executive": "multi-process lockstep",
         "run_id": run.as_str(),
-        "incarnation": args.incarnation,
+        "incarnation": args.restart.incarnation,
         "ticks": hash.ticks(),
         "output_hash": hash.hex(),
         "first_tick_ns": first_ns.unwrap_or(0),
         "last_tick_ns": last_ns,
         "recorder_dropped": control.recorder_dropped(),
     });
-    let name = if args.incarnation == 0 {
+    let name = if args.restart.incarnation == 0 {
         "control.json".to_owned()
     } else {
-        format!("control.{}.json", args.incarnation)
+        format!("control.{}.json", args.restart.incarnation)
     };
     let path = out.join(name);
     model::regular_file::write_regular(&path, format!("{report:#}\n"))

@@ -66,14 +66,8 @@ struct Args {
     /// Where this player's own recording goes (not the played directory)
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
-    /// The launcher's restart count: K > 0 resumes where the earlier incarnations stopped playing
-    #[arg(
-        long,
-        value_name = "K",
-        default_value_t = 0,
-        allow_hyphen_values = true
-    )]
-    incarnation: u32,
+    #[command(flatten)]
+    restart: publishers::process::IncarnationArg,
     /// Stop after S seconds, in (0, 1e7] (default: when the recording is played out)
     #[arg(long = "duration", value_name = "S", value_parser = publishers::process::parse_duration_seconds, allow_hyphen_values = true)]
     duration_s: Option<f64>,
@@ -123,9 +117,10 @@ fn run(args: &Args) -> Result<String, Failure> {
         );
     }
     let from = match &args.out {
-        Some(dir) if args.incarnation > 0 => {
-            resume_position(schedule, &earlier_incarnations(dir, STEM, args.incarnation))
-        }
+        Some(dir) if args.restart.incarnation > 0 => resume_position(
+            schedule,
+            &earlier_incarnations(dir, STEM, args.restart.incarnation),
+        ),
         _ => 0,
     };
     let first_ns = schedule.entries().first().map_or(0, |e| e.stamp_ns);
@@ -135,7 +130,7 @@ fn run(args: &Args) -> Result<String, Failure> {
         Some(dir) => {
             std::fs::create_dir_all(dir)
                 .map_err(|e| runtime(format!("cannot create {}: {e}", dir.display())))?;
-            let path = incarnation_file(dir, STEM, args.incarnation);
+            let path = incarnation_file(dir, STEM, args.restart.incarnation);
             Some(
                 SimRecorder::create(&path, args.record, false)
                     .map_err(|e| runtime(format!("{}: {e}", path.display())))?,

@@ -135,14 +135,8 @@ struct Cli {
     /// recorded without it
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
-    /// The launcher's restart count: K > 0 resumes from the earlier incarnations' recordings
-    #[arg(
-        long,
-        value_name = "K",
-        default_value_t = 0,
-        allow_hyphen_values = true
-    )]
-    incarnation: u32,
+    #[command(flatten)]
+    restart: publishers::process::IncarnationArg,
     /// Step rt-core and the planner through the clock barrier (simulated time)
     #[arg(long, conflicts_with = "realtime")]
     lockstep: bool,
@@ -195,7 +189,7 @@ impl From<Cli> for Options {
                 _ => Clock::Free,
             },
             out: c.out,
-            incarnation: c.incarnation,
+            incarnation: c.restart.incarnation,
             configs: c.configs,
             scenario: c.scenario,
             tum: c.tum,
