@@ -1,5 +1,5 @@
-//! `swivel run --realtime --foxglove` with a real WebSocket client (tungstenite, speaking
-//! Foxglove's WebSocket protocol as the Foxglove app does): the server advertises every channel
+//! `swivel run --realtime --foxglove` with a real WebSocket client (`swivel bench live`'s,
+//! tungstenite speaking Foxglove's WebSocket protocol as the Foxglove app does): the server advertises every channel
 //! of the export under the SDK's schemas, the client subscribes to all of them, and each one
 //! delivers messages that decode under the schema it was advertised with, at stamps of the run's
 //! clock. A bad address is one line and exit 2.
@@ -11,17 +11,11 @@ mod protobuf_json;
 
 use std::collections::BTreeMap;
 use std::io::{BufRead, BufReader};
-use std::net::TcpStream;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use base64::Engine as _;
-use base64::engine::general_purpose::STANDARD as BASE64;
-use serde_json::{Value, json};
-use tungstenite::client::IntoClientRequest;
-use tungstenite::http::HeaderValue;
-use tungstenite::stream::MaybeTlsStream;
-use tungstenite::{Message, WebSocket};
+use latency_tests::foxglove_client::{Client, Event};
+use serde_json::Value;
 
 /// The channels the view must serve, with their schema names.
 const CHANNELS: [(&str, &str); 12] = [
@@ -39,118 +33,67 @@ const CHANNELS: [(&str, &str); 12] = [
     ("/diagnostics", "diagnostics.Diagnostics"),
 ];
 
-type Socket = WebSocket<MaybeTlsStream<TcpStream>>;
-
-fn connect(addr: &str) -> Socket {
-    let mut request = format!("ws://{addr}").into_client_request().unwrap();
-    request.headers_mut().insert(
-        "Sec-WebSocket-Protocol",
-        HeaderValue::from_static("foxglove.sdk.v1"),
-    );
-    let (mut socket, response) = tungstenite::connect(request).expect("the view accepts a client");
-    assert_eq!(
-        response.headers()["sec-websocket-protocol"],
-        "foxglove.sdk.v1"
-    );
-    if let MaybeTlsStream::Plain(s) = socket.get_mut() {
-        s.set_read_timeout(Some(Duration::from_millis(200)))
-            .unwrap();
-    }
-    socket
-}
-
 /// One advertised channel.
 struct Advertised {
     topic: String,
     schema_name: String,
-    schema: protobuf_json::Schema,
 }
 
-/// Connects to `addr`, subscribes to every channel advertised, and reads until each topic of
-/// `want` has delivered a message (or a minute passed, or the server closed); the channels advertised
+/// Connects to `addr` with the `live` bench's client (it subscribes to every channel advertised)
+/// and reads until each topic of `want` has delivered a message (or a minute passed, or the
+/// server closed). Every channel must be protobuf; every message must decode under its
+/// channel's schema, and carry as its timestamp the time it was logged at. Returns the channels
 /// and, per topic, the messages received and the last log time.
 fn watch(addr: &str, want: &[&str]) -> (Vec<Advertised>, BTreeMap<String, (usize, u64)>) {
-    let mut socket = connect(addr);
-
-    let mut channels: BTreeMap<u64, Advertised> = BTreeMap::new();
-    let mut subscriptions: BTreeMap<u32, u64> = BTreeMap::new();
+    let mut client = Client::connect(addr).expect("the view accepts a client");
+    let mut schemas: BTreeMap<u64, protobuf_json::Schema> = BTreeMap::new();
     let mut received: BTreeMap<String, (usize, u64)> = BTreeMap::new();
     let deadline = Instant::now() + Duration::from_secs(60);
     while !want.iter().all(|t| received.contains_key(*t)) && Instant::now() < deadline {
-        let message = match socket.read() {
-            Ok(m) => m,
-            Err(tungstenite::Error::Io(e))
-                if matches!(
-                    e.kind(),
-                    std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
-                ) =>
-            {
-                continue;
-            }
-            Err(_) => break,
+        let Some(event) = client.read() else {
+            break;
         };
-        match message {
-            Message::Text(text) => {
-                let v: Value = serde_json::from_str(&text).unwrap();
-                if v["op"] != "advertise" {
-                    continue;
-                }
-                let mut subscribe = Vec::new();
-                for c in v["channels"].as_array().unwrap() {
-                    let id = c["id"].as_u64().unwrap();
-                    // A channel made while the client connected can be advertised twice; a
-                    // second subscription to it would be refused.
-                    if channels.contains_key(&id) {
-                        continue;
-                    }
-                    assert_eq!(c["encoding"], "protobuf", "{c}");
-                    assert_eq!(c["schemaEncoding"], "protobuf", "{c}");
-                    let name = c["schemaName"].as_str().unwrap().to_owned();
-                    let data = BASE64.decode(c["schema"].as_str().unwrap()).unwrap();
-                    let schema = protobuf_json::Schema::parse(&name, &data).unwrap();
-                    let sub = subscriptions.len() as u32 + 1;
-                    subscriptions.insert(sub, id);
-                    subscribe.push(json!({"id": sub, "channelId": id}));
-                    channels.insert(
-                        id,
-                        Advertised {
-                            topic: c["topic"].as_str().unwrap().to_owned(),
-                            schema_name: name,
-                            schema,
-                        },
-                    );
-                }
-                let op = json!({"op": "subscribe", "subscriptions": subscribe});
-                socket.send(Message::text(op.to_string())).unwrap();
-            }
-            Message::Binary(bytes) => {
-                // opcode 1 (message data), subscription id u32, log time u64, payload.
-                if bytes.first() != Some(&1) {
-                    continue;
-                }
-                let sub = u32::from_le_bytes(bytes[1..5].try_into().unwrap());
-                let log_time = u64::from_le_bytes(bytes[5..13].try_into().unwrap());
-                let c = &channels[&subscriptions[&sub]];
-                let value = c.schema.decode(&bytes[13..]).unwrap_or_else(|e| {
-                    panic!(
-                        "{}: a message does not decode under its schema: {e}",
-                        c.topic
-                    )
-                });
-                // Logged at the message's own stamp (the run's clock).
-                if let Some(t) = value.get("timestamp").filter(|t| t.is_object()) {
-                    let ns = t["seconds"].as_u64().unwrap() * 1_000_000_000
-                        + t["nanos"].as_u64().unwrap();
-                    assert_eq!(ns, log_time, "{}", c.topic);
-                }
-                let e = received.entry(c.topic.clone()).or_default();
-                e.0 += 1;
-                e.1 = log_time;
-            }
-            _ => {}
+        let Event::Message {
+            channel: c,
+            log_time,
+            payload,
+        } = event
+        else {
+            continue;
+        };
+        assert_eq!(
+            (c.encoding.as_str(), c.schema_encoding.as_str()),
+            ("protobuf", "protobuf"),
+            "{}",
+            c.topic
+        );
+        let schema = schemas.entry(c.id).or_insert_with(|| {
+            protobuf_json::Schema::parse(&c.schema_name, &c.schema)
+                .unwrap_or_else(|e| panic!("{}: {e}", c.topic))
+        });
+        let value = schema.decode(payload).unwrap_or_else(|e| {
+            panic!(
+                "{}: a message does not decode under its schema: {e}",
+                c.topic
+            )
+        });
+        // Logged at the message's own stamp (the run's clock).
+        if let Some(t) = value.get("timestamp").filter(|t| t.is_object()) {
+            let ns = t["seconds"].as_u64().unwrap() * 1_000_000_000 + t["nanos"].as_u64().unwrap();
+            assert_eq!(ns, log_time, "{}", c.topic);
         }
+        let e = received.entry(c.topic.clone()).or_default();
+        e.0 += 1;
+        e.1 = log_time;
     }
-    (channels.into_values().collect(), received)
+    let channels = client
+        .channels()
+        .map(|c| Advertised {
+            topic: c.topic.clone(),
+            schema_name: c.schema_name.clone(),
+        })
+        .collect();
+    (channels, received)
 }
 
 #[test]

@@ -45,13 +45,7 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> ExitCode {
-    let prepared = (|| {
-        let run = RunId::new(&args.run_id).map_err(|e| format!("--run-id: {e}"))?;
-        let config = load_config(&args.configs, &args.scenario)?;
-        let start = parse_start(&args.start).map_err(|e| format!("--start: {e}"))?;
-        Ok::<_, String>((run, config, [start.x, start.y, start.yaw]))
-    })();
-    let (run, config, start) = match prepared {
+    let (run, config, start) = match prepare(args) {
         Ok(p) => p,
         Err(message) => {
             say(&format!("swivel view: {message}"));
@@ -88,4 +82,12 @@ pub fn run(args: &Args) -> ExitCode {
         report.dropped.values().sum::<u64>()
     ));
     ExitCode::SUCCESS
+}
+
+/// The run id, the planner's configuration and its start pose, from the command line.
+fn prepare(args: &Args) -> Result<(RunId, model::config::Config, [f64; 3]), String> {
+    let run = RunId::new(&args.run_id).map_err(|e| format!("--run-id: {e}"))?;
+    let config = load_config(&args.configs, &args.scenario)?;
+    let start = parse_start(&args.start).map_err(|e| format!("--start: {e}"))?;
+    Ok((run, config, [start.x, start.y, start.yaw]))
 }

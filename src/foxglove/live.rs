@@ -122,12 +122,14 @@ impl LiveView {
 
     /// Stops the thread and the server; what the view logged.
     pub fn stop(mut self) -> LiveReport {
+        self.shut_down().unwrap_or_default()
+    }
+
+    /// Raises the stop flag, joins the thread and stops the server (once; later calls do
+    /// nothing and give `None`).
+    fn shut_down(&mut self) -> Option<LiveReport> {
         self.stop.store(true, Ordering::Relaxed);
-        let report = self
-            .thread
-            .take()
-            .and_then(|t| t.join().ok())
-            .unwrap_or_default();
+        let report = self.thread.take().and_then(|t| t.join().ok());
         if let Some(server) = self.server.take() {
             server.stop().wait_blocking();
         }
@@ -137,13 +139,7 @@ impl LiveView {
 
 impl Drop for LiveView {
     fn drop(&mut self) {
-        self.stop.store(true, Ordering::Relaxed);
-        if let Some(t) = self.thread.take() {
-            let _ = t.join();
-        }
-        if let Some(server) = self.server.take() {
-            server.stop().wait_blocking();
-        }
+        self.shut_down();
     }
 }
 
@@ -279,7 +275,9 @@ fn serve(run: &RunId, ctx: &Arc<Context>, world: MapSettings, stop: &AtomicBool)
         .map_err(|e| report.unavailable.push(format!("/map: {e}")))
         .ok();
     let mut last_state: Option<State> = None;
-    let mut newest_frame: Option<Box<CameraFrame>> = None;
+    // The newest camera frame of a poll (boxed: a frame is 12 kB), and whether it is unused.
+    let mut newest_frame: Box<CameraFrame> = Box::new(bytemuck::Zeroable::zeroed());
+    let mut frame_waiting = false;
     let mut last_stamp = 0u64;
     let mut map_due = Instant::now() + MAP_PERIOD;
     let mut map_changed = false;
@@ -313,13 +311,15 @@ fn serve(run: &RunId, ctx: &Arc<Context>, world: MapSettings, stop: &AtomicBool)
         });
         // Only the newest frame of a poll goes into the map: a lockstep run can outpace the
         // ray casting, and the map only needs to keep up with the eye.
-        camera_in.drain(|f: &CameraFrame| match &mut newest_frame {
-            Some(b) => **b = *f,
-            None => newest_frame = Some(Box::new(*f)),
+        camera_in.drain(|f: &CameraFrame| {
+            *newest_frame = *f;
+            frame_waiting = true;
         });
-        if let (Some(g), Some(frame), Some(s)) = (&mut grid, newest_frame.take(), &last_state) {
-            // The frame at the newest estimate: at most one state period (10 ms) apart.
-            let rays = map_rays(&frame, world.cell_size, world.range_max);
+        if let (Some(g), true, Some(s)) = (&mut grid, frame_waiting, &last_state) {
+            frame_waiting = false;
+            // The newest frame at the newest estimate of the same poll: close in time, not
+            // matched by stamp (a viewer's map, not the planner's).
+            let rays = map_rays(&newest_frame, world.cell_size, world.range_max);
             if g.insert_frame(s.merged_pose, &rays).is_ok() {
                 map_changed = true;
             }
