@@ -70,6 +70,8 @@ pub struct LockstepRun {
     planner_recording: Option<PlannerRecording>,
     schedule: StepSchedule,
     now_ns: u64,
+    /// The run's topics, for an observer's subscriber (the estimator check of `swivel explore`).
+    transport: LocalTransport,
 }
 
 impl LockstepRun {
@@ -108,6 +110,7 @@ impl LockstepRun {
             planner_recording: None,
             schedule: StepSchedule::new(config.rt.loop_rate_hz),
             now_ns: 0,
+            transport,
         })
     }
 
@@ -166,6 +169,11 @@ impl LockstepRun {
 
     pub fn planner_mut(&mut self) -> &mut PlannerProcess<LocalTransport> {
         &mut self.planner
+    }
+
+    /// The run's in-process topics: an observer subscribes here before the first step.
+    pub fn transport(&self) -> &LocalTransport {
+        &self.transport
     }
 
     /// Simulated time, ns.

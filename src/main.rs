@@ -3,6 +3,7 @@
 //! swivel is active visual SLAM for a ground robot whose RGB-D camera turns on its own joint.
 
 mod cli;
+mod consistency;
 mod drill;
 mod evaluation;
 mod foxglove;

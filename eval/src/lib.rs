@@ -7,11 +7,13 @@
 pub mod ate;
 pub mod bac;
 pub mod bucket;
+pub mod consistency;
 pub mod control;
 pub mod csv_table;
 pub mod entropy;
 pub mod explored;
 pub mod frame;
+pub mod heading;
 pub mod loops;
 pub mod metrics;
 pub mod out_dir;
@@ -26,8 +28,12 @@ pub mod tum;
 
 pub use ate::{Association, AteError, AteStats, associate, ate};
 pub use bac::{Bac, BacError, bac};
+pub use consistency::{
+    ConsistencyTrack, ESTIMATOR_CONSISTENCY_JSON, EstimateSample, EstimatorConsistency, NeesStats,
+};
 pub use control::{CONTROL_COUNTERS_JSON, ControlCounters, ControlMetrics};
 pub use explored::{Explored, ExploredError, explored};
+pub use heading::{HeadingStats, heading_error};
 pub use loops::{LoopsError, loops_per_metre, path_length_m};
 pub use metrics::RunMetrics;
 pub use run_dir::{RunEvalError, RunEvaluation, evaluate_run, write_evaluation};

@@ -6,8 +6,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::ate::AteStats;
 use crate::bac::Bac;
+use crate::consistency::EstimatorConsistency;
 use crate::control::ControlMetrics;
 use crate::explored::Explored;
+use crate::heading::HeadingStats;
 
 /// The metrics of one run.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -17,6 +19,10 @@ pub struct RunMetrics {
     pub simulated_s: f64,
     /// ATE of `slam.tum` against `ground_truth.tum`, m (the table reports `ate.rmse`).
     pub ate: AteStats,
+    /// The keyframes' camera-heading error after the ATE's rigid fit, degrees (`null` in
+    /// metrics written before issue 17).
+    #[serde(default)]
+    pub heading: Option<HeadingStats>,
     /// BAC of `map.pgm` against the world's ground-truth grid.
     pub bac: Bac,
     pub explored: Explored,
@@ -48,6 +54,10 @@ pub struct RunMetrics {
     /// `control_counters.json` (`null` when the run wrote none).
     #[serde(default)]
     pub control: Option<ControlMetrics>,
+    /// The robot and camera EKFs against the truth: errors and NEES, from
+    /// `estimator_consistency.json` (`null` when the run wrote none).
+    #[serde(default)]
+    pub estimators: Option<EstimatorConsistency>,
 }
 
 impl RunMetrics {

@@ -79,6 +79,8 @@ pub fn evaluate_run(
         .map_err(|e| err("ground_truth.tum", e.to_string()))?;
     let ate = crate::ate(&truth_tum, &slam, ATE_MAX_DIFFERENCE_S)
         .map_err(|e| err("slam.tum", format!("ATE: {e}")))?;
+    let heading = crate::heading_error(&truth_tum, &slam, ATE_MAX_DIFFERENCE_S, &ate)
+        .map_err(|e| err("slam.tum", format!("heading error: {e}")))?;
 
     let truth = read_truth_csv(open("truth.csv")?).map_err(|e| err("truth.csv", e.to_string()))?;
     let (Some(first), Some(last)) = (truth.first(), truth.last()) else {
@@ -127,6 +129,7 @@ pub fn evaluate_run(
     let metrics = RunMetrics {
         simulated_s: last.time_s - first.time_s,
         ate,
+        heading: Some(heading),
         bac,
         explored,
         loop_closures: closures.total(),
@@ -154,6 +157,8 @@ pub fn evaluate_run(
         control: crate::control::read_control_counters(dir)
             .map_err(|e| err(crate::control::CONTROL_COUNTERS_JSON, e))?
             .map(|c| crate::control::ControlMetrics::new(c, path_length_m)),
+        estimators: crate::consistency::read_estimator_consistency(dir)
+            .map_err(|e| err(crate::consistency::ESTIMATOR_CONSISTENCY_JSON, e))?,
     };
     Ok(RunEvaluation {
         metrics,

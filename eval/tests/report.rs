@@ -39,6 +39,7 @@ fn metrics(bac: f64, ate: f64, wheel: Option<f64>) -> RunMetrics {
             rotation: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
             translation: [0.0; 3],
         },
+        heading: None,
         bac: Bac {
             bac,
             recall_free: None,
@@ -66,6 +67,7 @@ fn metrics(bac: f64, ate: f64, wheel: Option<f64>) -> RunMetrics {
         final_known_area_m2: 100.0,
         collisions: 0,
         control: None,
+        estimators: None,
     }
 }
 

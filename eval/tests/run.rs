@@ -66,6 +66,12 @@ fn run_metrics_round_trip_through_json() {
             rotation: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
             translation: [0.1, -0.2, 0.0],
         },
+        heading: Some(eval::HeadingStats {
+            rmse_deg: 1.5,
+            max_deg: 4.25,
+            final_deg: -0.75,
+            matched: 200,
+        }),
         bac: Bac {
             bac: 0.774,
             recall_free: Some(0.7),
@@ -103,6 +109,21 @@ fn run_metrics_round_trip_through_json() {
             },
             50.0,
         )),
+        estimators: Some({
+            let mut track = eval::ConsistencyTrack::default();
+            track.push(
+                &eval::EstimateSample {
+                    robot_pose: [1.01, 2.0, 0.5],
+                    robot_pose_cov: [1e-4, 0.0, 0.0, 0.0, 1e-4, 0.0, 0.0, 0.0, 1e-3],
+                    camera_angle: 0.25,
+                    camera_angle_var: 1e-4,
+                    camera_heading_var: 1.1e-3,
+                },
+                [1.0, 2.0, 0.5],
+                0.24,
+            );
+            track.stats()
+        }),
     };
     let json = m.to_json().unwrap();
     for key in [

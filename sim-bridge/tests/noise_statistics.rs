@@ -1,4 +1,5 @@
-//! Sensor noise has the configured statistics: IMU white noise, gyro bias drift and stamp jitter,
+//! Sensor noise has the configured statistics: IMU white noise, the gyro bias's Gauss–Markov drift
+//! (stationary σ and correlation time) and stamp jitter,
 //! lidar range noise and quantisation, encoder rate noise; the camera IMU turns with the camera
 //! (yaw rate = base rate + joint rate) in its own, offset frame.
 
@@ -80,23 +81,79 @@ fn imu_white_noise_and_stamp_jitter_are_as_configured() {
     assert!(same_stamp < 10, "{same_stamp}");
 }
 
-#[test]
-fn gyro_bias_walks_at_the_configured_drift() {
-    let config = Config::default().sensors.imu;
-    let samples = 1500; // 10 s at 150 Hz
-    let mut biases = Vec::new();
+/// The gyro bias of `seeds` IMUs over `seconds` at the configured rate: per seed, the z bias at
+/// every sample (the reading carries it exactly, with no white noise).
+fn bias_series(config: &model::config::sensors::Imu, seeds: u64, seconds: f64) -> Vec<Vec<f64>> {
+    let samples = (seconds * config.rate_hz).round() as u64;
+    let period_ns = (1e9 / config.rate_hz).round() as u64;
     let mut out = bytemuck::Zeroable::zeroed();
-    for seed in 0..200 {
-        let mut imu = ImuModel::new(&config, 0.0, ChaCha8Rng::seed_from_u64(seed));
-        for k in 0..samples {
-            imu.sample(&mut out, k * 6_666_667, 0.0, 0.0, DVec2::ZERO);
+    (0..seeds)
+        .map(|seed| {
+            let mut imu = ImuModel::new(config, 0.0, ChaCha8Rng::seed_from_u64(seed));
+            let mut series = vec![imu.bias()[2]];
+            for k in 0..samples {
+                imu.sample(&mut out, k * period_ns, 0.0, 0.0, DVec2::ZERO);
+                assert_eq!(out.gyro[2], imu.bias()[2], "the reading carries the bias");
+                series.push(imu.bias()[2]);
+            }
+            series
+        })
+        .collect()
+}
+
+#[test]
+fn gyro_bias_is_stationary_at_the_configured_drift_over_a_run() {
+    // Hector's model (reference §4.3): stationary σ = rateDrift, correlation time 1 h. Over a
+    // 600 s run the bias keeps its σ and changes by only σ·√(2(1 − e^(−600/3600))) = 0.58σ; a
+    // random walk of density rateDrift would start at 0 and end at σ·√600 = 24σ.
+    let config = Config::default().sensors.imu;
+    let sigma = config.gyro_drift;
+    let series = bias_series(&config, 300, 600.0);
+    let first: Vec<f64> = series.iter().map(|s| s[0]).collect();
+    let last: Vec<f64> = series.iter().map(|s| s[s.len() - 1]).collect();
+    let change: Vec<f64> = series.iter().map(|s| s[s.len() - 1] - s[0]).collect();
+    check_noise("gyro bias at the start", &first, sigma, 0.15);
+    check_noise("gyro bias after 600 s", &last, sigma, 0.15);
+    let decay = (-600.0 / config.gyro_drift_time_constant).exp();
+    check_noise(
+        "gyro bias change over 600 s",
+        &change,
+        sigma * (2.0 * (1.0 - decay)).sqrt(),
+        0.15,
+    );
+}
+
+#[test]
+fn gyro_bias_correlation_time_and_stationary_sigma_match_the_config() {
+    // A short time constant, so that a long series holds many correlation times.
+    let mut config = Config::default().sensors.imu;
+    config.gyro_drift = 1e-3;
+    config.gyro_drift_time_constant = 2.0;
+    let series = bias_series(&config, 40, 200.0);
+    let pooled: Vec<f64> = series.iter().flatten().copied().collect();
+    let (_, std) = stats(&pooled);
+    assert!(
+        (std / config.gyro_drift - 1.0).abs() < 0.1,
+        "stationary σ {std}, configured {}",
+        config.gyro_drift
+    );
+    // Autocorrelation at lags of ½τ, τ and 2τ against e^(−lag/τ).
+    for lag_tau in [0.5, 1.0, 2.0] {
+        let lag = (lag_tau * config.gyro_drift_time_constant * config.rate_hz).round() as usize;
+        let (mut product, mut n) = (0.0, 0.0);
+        for s in &series {
+            for k in 0..s.len() - lag {
+                product += s[k] * s[k + lag];
+                n += 1.0;
+            }
         }
-        biases.extend(imu.bias());
-        // The reading carries the bias.
-        assert_eq!(out.gyro[2], imu.bias()[2]);
+        let rho = product / n / (config.gyro_drift * config.gyro_drift);
+        let expected = (-lag_tau).exp();
+        assert!(
+            (rho - expected).abs() < 0.08,
+            "autocorrelation at {lag_tau}τ: {rho}, expected {expected}"
+        );
     }
-    let expected = config.gyro_drift * (samples as f64 / config.rate_hz).sqrt();
-    check_noise("gyro bias after 10 s", &biases, expected, 0.2);
 }
 
 #[test]

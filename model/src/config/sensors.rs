@@ -34,8 +34,11 @@ pub struct Imu {
     pub gyro_noise_base: f64,
     /// σ of the white noise on each gyro axis of the camera IMU, rad/s.
     pub gyro_noise_camera: f64,
-    /// σ of the gyro bias random walk (hector rateDrift), rad/s.
+    /// Stationary σ of each gyro axis's bias, a first-order Gauss–Markov process (hector
+    /// rateDrift), rad/s.
     pub gyro_drift: f64,
+    /// Correlation time of the gyro bias (hector 1/rateDriftFrequency), s.
+    pub gyro_drift_time_constant: f64,
     /// Largest offset of a sample's stamp from its true time (uniform in ±this), s.
     pub timestamp_jitter: f64,
     /// Yaw of the camera IMU's frame relative to the camera's optical frame, rad (a mounting error
@@ -183,6 +186,13 @@ impl Imu {
         non_negative_at_most("gyro_noise_base", self.gyro_noise_base, MAX_YAW_RATE)?;
         non_negative_at_most("gyro_noise_camera", self.gyro_noise_camera, MAX_YAW_RATE)?;
         non_negative_at_most("gyro_drift", self.gyro_drift, MAX_YAW_RATE)?;
+        // From a second (a bias that is nearly white noise) to ten days (nearly constant).
+        within(
+            "gyro_drift_time_constant",
+            self.gyro_drift_time_constant,
+            1.0,
+            864_000.0,
+        )?;
         // Also below half the period of rate_hz (checked next).
         non_negative_at_most("timestamp_jitter", self.timestamp_jitter, 1.0)?;
         within(

@@ -1,10 +1,17 @@
-//! IMUs (hector-style, reference §4.3): gyro and accelerometer with white noise, a gyro bias
-//! random walk, timestamp jitter, and saturation at the message's full scale.
+//! IMUs (hector-style, reference §4.3): gyro and accelerometer with white noise, a drifting gyro
+//! bias, timestamp jitter, and saturation at the message's full scale.
 //!
 //! Readings are in the IMU's frame: the angular rate, plus noise and bias; the specific force with
 //! gravity removed, i.e. the acceleration of the mounting point (the base centre), plus noise.
-//! The bias walks by `gyro_drift`·√Δt per sample (Δt the sample period) on each axis. Stamps are
-//! the sample's step time plus a uniform offset in ±`timestamp_jitter`.
+//! Stamps are the sample's step time plus a uniform offset in ±`timestamp_jitter`.
+//!
+//! The bias of each gyro axis is a first-order Gauss–Markov process, as hector's sensor model
+//! drives it: correlation time τ = `gyro_drift_time_constant` (hector's 1/rateDriftFrequency,
+//! 3600 s by default) and **stationary** σ = `gyro_drift` (rateDrift). It is discretised exactly,
+//! b ← φ·b + σ·√(1 − φ²)·n with φ = e^(−Δt/τ), and starts from its stationary distribution (a
+//! turn-on bias), so over a 600 s run it stays near its initial value and integrates to about
+//! σ·600 s = 0.06 rad of heading. Until issue 17 it was a random walk of density `gyro_drift`
+//! (σ 2.4e-3 rad/s after 600 s), which made the heading drift ~14× the reference's.
 
 use glam::DVec2;
 use model::config::sensors::Imu as ImuConfig;
@@ -21,7 +28,9 @@ use crate::rng;
 pub struct ImuModel {
     gyro_noise: f64,
     accel_noise: f64,
-    /// Bias walk per sample, rad/s.
+    /// Bias decay per sample, φ = e^(−Δt/τ).
+    drift_decay: f64,
+    /// σ of the bias's innovation per sample, σ·√(1 − φ²), rad/s.
     drift_step: f64,
     jitter: f64,
     bias: [f64; 3],
@@ -31,13 +40,25 @@ pub struct ImuModel {
 
 impl ImuModel {
     /// An IMU with gyro noise σ `gyro_noise` (base or camera) and the shared settings of `config`.
-    pub fn new(config: &ImuConfig, gyro_noise: f64, rng: ChaCha8Rng) -> Self {
+    pub fn new(config: &ImuConfig, gyro_noise: f64, mut rng: ChaCha8Rng) -> Self {
+        let sigma = config.gyro_drift;
+        let drift_decay = (-1.0 / (config.rate_hz * config.gyro_drift_time_constant)).exp();
+        // 1 − φ² without the cancellation of 1 − φ·φ for φ near 1.
+        let drift_step =
+            sigma * (-(-2.0 / (config.rate_hz * config.gyro_drift_time_constant)).exp_m1()).sqrt();
+        let mut bias = [0.0; 3];
+        if sigma > 0.0 {
+            for b in &mut bias {
+                *b = sigma * rng::normal(&mut rng);
+            }
+        }
         Self {
             gyro_noise,
             accel_noise: config.accel_noise,
-            drift_step: config.gyro_drift * (1.0 / config.rate_hz).sqrt(),
+            drift_decay,
+            drift_step,
             jitter: config.timestamp_jitter,
-            bias: [0.0; 3],
+            bias,
             rng,
             seq: 0,
         }
@@ -61,7 +82,7 @@ impl ImuModel {
         let r = &mut self.rng;
         if self.drift_step > 0.0 {
             for b in &mut self.bias {
-                *b += self.drift_step * rng::normal(r);
+                *b = self.drift_decay * *b + self.drift_step * rng::normal(r);
             }
         }
         let mut noise = |sigma: f64| {
