@@ -1,84 +1,146 @@
-//! The estimator check of `swivel explore` (issue 17): every published `state` against the
+//! The estimator check of an exploring run (issue 17): every published `state` against the
 //! ground truth at its stamp, through `eval`'s NEES tracks, written as
-//! `estimator_consistency.json` for `metrics.json`.
+//! `estimator_consistency.json` for `metrics.json`. `swivel explore` collects the states from a
+//! subscriber as the run goes; `swivel run` reads them back from rt-core's recording. Both pair
+//! them with the truth here, so the two executives write the same file.
 //!
-//! It only subscribes: the nodes, their topics and the control hash are untouched.
+//! Observing only subscribes: the nodes, their topics and the control hash are untouched.
 
-use std::collections::VecDeque;
+use std::path::Path;
 
-use eval::{ConsistencyTrack, EstimateSample};
+use eval::{ConsistencyTrack, EstimateSample, EstimatorConsistency};
+use publishers::Message;
 use publishers::msg::ground_truth::GroundTruth;
 use publishers::msg::state::State;
+use publishers::recorder::{Recording, incarnation_file};
 use publishers::topic;
 use publishers::transport::local::LocalTransport;
 use publishers::transport::{Subscriber, Transport, TransportError};
-
-/// Truth samples kept for pairing: the state of a tick is published after the step's truth, so
-/// a few 10 ms samples suffice.
-const TRUTH_WINDOW: usize = 8;
 
 /// Largest |stamp difference| at which a state is compared with a truth sample, ns (half the
 /// 100 Hz truth period).
 const MAX_PAIRING_NS: u64 = 5_000_000;
 
-/// Subscribes to `state` and pairs it with the ground truth as the run goes.
-pub struct ConsistencyObserver {
-    state: <LocalTransport as Transport>::Subscriber<State>,
-    truth: VecDeque<GroundTruth>,
-    track: ConsistencyTrack,
-    unpaired: u64,
+/// A published estimate: its stamp and what the check compares.
+#[derive(Debug, Clone, Copy)]
+pub struct StampedEstimate {
+    pub stamp_ns: u64,
+    pub estimate: EstimateSample,
 }
 
-impl ConsistencyObserver {
+impl StampedEstimate {
+    pub fn from_state(s: &State) -> Self {
+        Self {
+            stamp_ns: s.header.stamp_ns,
+            estimate: EstimateSample {
+                robot_pose: s.robot_pose,
+                robot_pose_cov: s.robot_pose_cov,
+                camera_angle: s.camera_angle,
+                camera_angle_var: s.camera_angle_var,
+                camera_heading_var: s.merged_pose_cov[8],
+            },
+        }
+    }
+}
+
+/// Collects the states `swivel explore` publishes.
+pub struct StateObserver {
+    state: <LocalTransport as Transport>::Subscriber<State>,
+    seen: Vec<StampedEstimate>,
+}
+
+impl StateObserver {
     pub fn new(transport: &LocalTransport) -> Result<Self, TransportError> {
         Ok(Self {
             state: transport.subscriber(topic::STATE)?,
-            truth: VecDeque::with_capacity(TRUTH_WINDOW),
-            track: ConsistencyTrack::default(),
-            unpaired: 0,
+            seen: Vec::new(),
         })
     }
 
-    /// Takes a step's ground truth, if any, then every state published since the last call.
-    pub fn step(&mut self, truth: Option<&GroundTruth>) -> Result<(), TransportError> {
-        if let Some(g) = truth {
-            if self.truth.len() == TRUTH_WINDOW {
-                self.truth.pop_front();
-            }
-            self.truth.push_back(*g);
-        }
-        while let Some(s) = self.state.try_recv()? {
-            let stamp = s.header.stamp_ns;
-            let nearest = self
-                .truth
-                .iter()
-                .min_by_key(|g| g.header.stamp_ns.abs_diff(stamp));
-            match nearest {
-                Some(g) if g.header.stamp_ns.abs_diff(stamp) <= MAX_PAIRING_NS => {
-                    self.track.push(
-                        &EstimateSample {
-                            robot_pose: s.robot_pose,
-                            robot_pose_cov: s.robot_pose_cov,
-                            camera_angle: s.camera_angle,
-                            camera_angle_var: s.camera_angle_var,
-                            camera_heading_var: s.merged_pose_cov[8],
-                        },
-                        g.pose,
-                        g.camera_angle,
-                    );
-                }
-                _ => self.unpaired += 1,
-            }
+    /// Takes every state published since the last call.
+    pub fn step(&mut self) -> Result<(), TransportError> {
+        while let Some(s) = self.state.recv_with(StampedEstimate::from_state)? {
+            self.seen.push(s);
         }
         Ok(())
     }
 
-    /// States that found no truth sample within 5 ms (0 in a sound run).
-    pub fn unpaired(&self) -> u64 {
-        self.unpaired
+    pub fn into_estimates(self) -> Vec<StampedEstimate> {
+        self.seen
     }
+}
 
-    pub fn stats(&self) -> eval::EstimatorConsistency {
-        self.track.stats()
+/// The states rt-core recorded in `dir` (`control.mcap`, then each restart's `control.K.mcap`),
+/// in stamp order; `Ok(None)` when the run recorded none.
+pub fn recorded_estimates(dir: &Path) -> Result<Option<Vec<StampedEstimate>>, String> {
+    let mut out: Vec<StampedEstimate> = Vec::new();
+    for k in 0.. {
+        let path = incarnation_file(dir, "control", k);
+        if !path.is_file() {
+            if k == 0 {
+                return Ok(None);
+            }
+            break;
+        }
+        let recording = Recording::open(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        for m in &recording.messages {
+            if m.topic != topic::STATE.name {
+                continue;
+            }
+            let s = (m.type_name == State::TYPE_NAME)
+                .then(|| bytemuck::try_pod_read_unaligned::<State>(&m.payload).ok())
+                .flatten()
+                .ok_or_else(|| {
+                    format!(
+                        "{}: a state message at {} ns is no {}",
+                        path.display(),
+                        m.stamp_ns,
+                        State::TYPE_NAME
+                    )
+                })?;
+            if out.last().is_none_or(|l| s.header.stamp_ns > l.stamp_ns) {
+                out.push(StampedEstimate::from_state(&s));
+            }
+        }
     }
+    Ok(Some(out))
+}
+
+/// Each estimate against the truth sample nearest its stamp (`truth` in stamp order); an
+/// estimate with none within 5 ms is an error, as it means the run's files do not belong
+/// together.
+pub fn estimator_consistency(
+    truth: &[GroundTruth],
+    estimates: &[StampedEstimate],
+) -> Result<EstimatorConsistency, String> {
+    let mut track = ConsistencyTrack::default();
+    let mut unpaired = 0u64;
+    for e in estimates {
+        let k = truth.partition_point(|g| g.header.stamp_ns < e.stamp_ns);
+        let nearest = [k.checked_sub(1), Some(k)]
+            .into_iter()
+            .flatten()
+            .filter_map(|i| truth.get(i))
+            .min_by_key(|g| g.header.stamp_ns.abs_diff(e.stamp_ns));
+        match nearest {
+            Some(g) if g.header.stamp_ns.abs_diff(e.stamp_ns) <= MAX_PAIRING_NS => {
+                track.push(&e.estimate, g.pose, g.camera_angle);
+            }
+            _ => unpaired += 1,
+        }
+    }
+    if unpaired > 0 {
+        return Err(format!(
+            "{unpaired} of {} published states had no ground truth within 5 ms",
+            estimates.len()
+        ));
+    }
+    Ok(track.stats())
+}
+
+/// Writes `estimator_consistency.json` into `dir`.
+pub fn write_estimator_consistency(dir: &Path, c: &EstimatorConsistency) -> Result<(), String> {
+    let path = dir.join(eval::ESTIMATOR_CONSISTENCY_JSON);
+    let json = serde_json::to_string_pretty(c).map_err(|e| e.to_string())? + "\n";
+    model::regular_file::write_regular(&path, json).map_err(|e| format!("{}: {e}", path.display()))
 }

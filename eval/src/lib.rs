@@ -10,6 +10,7 @@ pub mod bucket;
 pub mod consistency;
 pub mod control;
 pub mod csv_table;
+pub mod edges;
 pub mod entropy;
 pub mod explored;
 pub mod frame;
@@ -32,6 +33,7 @@ pub use consistency::{
     ConsistencyTrack, ESTIMATOR_CONSISTENCY_JSON, EstimateSample, EstimatorConsistency, NeesStats,
 };
 pub use control::{CONTROL_COUNTERS_JSON, ControlCounters, ControlMetrics};
+pub use edges::{EdgeConsistency, edge_consistency, read_edges_csv};
 pub use explored::{Explored, ExploredError, explored};
 pub use heading::{HeadingStats, heading_error};
 pub use loops::{LoopsError, loops_per_metre, path_length_m};

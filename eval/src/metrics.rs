@@ -8,6 +8,7 @@ use crate::ate::AteStats;
 use crate::bac::Bac;
 use crate::consistency::EstimatorConsistency;
 use crate::control::ControlMetrics;
+use crate::edges::EdgeConsistency;
 use crate::explored::Explored;
 use crate::heading::HeadingStats;
 
@@ -58,6 +59,10 @@ pub struct RunMetrics {
     /// `estimator_consistency.json` (`null` when the run wrote none).
     #[serde(default)]
     pub estimators: Option<EstimatorConsistency>,
+    /// The pose graph's odometry edges and accepted closures against the truth, from
+    /// `edges.csv` (`null` for a run without it).
+    #[serde(default)]
+    pub edges: Option<EdgeConsistency>,
 }
 
 impl RunMetrics {

@@ -28,6 +28,8 @@ const NAMES: &[&str] = &[
     "truth.csv",
     "series.csv",
     "loops.csv",
+    "edges.csv",
+    "estimator_consistency.json",
     "plans.csv",
     "map_samples.csv",
     "map.pgm",

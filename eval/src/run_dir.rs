@@ -5,7 +5,8 @@
 //!
 //! Reads `map.yaml` + `map.pgm` (the final ternary map), `slam.tum` (optimised keyframes),
 //! `ground_truth.tum` (camera, 100 Hz), `truth.csv` (cumulative path and rotations),
-//! `loops.csv` and `map_samples.csv`; writes `metrics.json` and `series.csv` (2 s buckets).
+//! `loops.csv`, `map_samples.csv` and, when present, `edges.csv` and
+//! `estimator_consistency.json`; writes `metrics.json` and `series.csv` (2 s buckets).
 
 use std::fs::File;
 use std::io::{BufReader, BufWriter, Write};
@@ -81,6 +82,17 @@ pub fn evaluate_run(
         .map_err(|e| err("slam.tum", format!("ATE: {e}")))?;
     let heading = crate::heading_error(&truth_tum, &slam, ATE_MAX_DIFFERENCE_S, &ate)
         .map_err(|e| err("slam.tum", format!("heading error: {e}")))?;
+
+    // The graph's edges against the truth; a run from before `edges.csv` has none.
+    let edges = match File::open(dir.join("edges.csv")) {
+        Ok(f) => Some(crate::edge_consistency(
+            &crate::read_edges_csv(BufReader::new(f))
+                .map_err(|e| err("edges.csv", e.to_string()))?,
+            &truth_tum,
+        )),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
+        Err(e) => return Err(err("edges.csv", e.to_string())),
+    };
 
     let truth = read_truth_csv(open("truth.csv")?).map_err(|e| err("truth.csv", e.to_string()))?;
     let (Some(first), Some(last)) = (truth.first(), truth.last()) else {
@@ -159,6 +171,7 @@ pub fn evaluate_run(
             .map(|c| crate::control::ControlMetrics::new(c, path_length_m)),
         estimators: crate::consistency::read_estimator_consistency(dir)
             .map_err(|e| err(crate::consistency::ESTIMATOR_CONSISTENCY_JSON, e))?,
+        edges,
     };
     Ok(RunEvaluation {
         metrics,

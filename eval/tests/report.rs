@@ -68,6 +68,7 @@ fn metrics(bac: f64, ate: f64, wheel: Option<f64>) -> RunMetrics {
         collisions: 0,
         control: None,
         estimators: None,
+        edges: None,
     }
 }
 

@@ -124,6 +124,7 @@ fn run_metrics_round_trip_through_json() {
             );
             track.stats()
         }),
+        edges: None,
     };
     let json = m.to_json().unwrap();
     for key in [

@@ -119,23 +119,21 @@ fn camera_ekf_rejects_bad_encoder_samples_and_rates() {
     let bad = [
         EncoderSample { rate: NAN, ..good },
         EncoderSample { rate: INF, ..good },
+        EncoderSample { rate: -INF, ..good },
         EncoderSample {
-            rate_var: NAN,
-            ..good
-        },
-        // rate_var + encoder_variance < 0
-        EncoderSample {
-            rate_var: -1.0,
+            rate: f64::MAX,
             ..good
         },
     ];
     for sample in &bad {
         assert_eq!(ekf.fuse_encoder(sample), FuseOutcome::Invalid, "{sample:?}");
     }
-    // The angle is not fused by default, so whatever it holds is ignored.
+    // The angle is not fused by default, and the rate's quantisation variance never is (the
+    // rate is fused at `encoder_variance`), so whatever they hold is ignored.
     let odd_angle = EncoderSample {
         angle: NAN,
         angle_var: -1.0,
+        rate_var: NAN,
         ..good
     };
     assert_eq!(ekf.fuse_encoder(&odd_angle), FuseOutcome::Fused);

@@ -9,10 +9,13 @@
 //! to be consistent the IMUs' noise here sums to exactly that (σ_base = 0.002 as configured, the
 //! camera's the rest; the simulator's camera gyro is quieter, σ 0.01).
 //!
-//! Which states can be consistent: the rate is measured, so its NEES must lie in the band. The
-//! angle is the integral of the rates; the filter adds γ process noise the truth does not have,
-//! and the windowed encoder rates' errors cancel in their sum, so the angle's NEES must only stay
-//! below the band's upper end.
+//! What must hold: the angle is the integral of the rates; the filter adds γ process noise the
+//! truth does not have, and the windowed encoder rates' errors cancel in their sum, so the angle's
+//! NEES must stay below the band's upper end. The rate is fused at the sensor's own variance
+//! (1e-4, the reference's), not at the windowed rate's quantisation variance (4.1e-3), precisely
+//! because those errors cancel: so the rate alone is overconfident (its NEES is reported, not
+//! bounded), and in exchange a bias between the two IMUs barely moves γ̂, which the second test
+//! checks (issue 17).
 
 mod estimation_support;
 
@@ -47,6 +50,8 @@ fn base_rate(t: f64) -> f64 {
 struct Outcome {
     /// (rate NEES, angle NEES) at each evaluation second.
     nees: Vec<(f64, f64)>,
+    /// The angle's error at the end, rad.
+    final_angle_error: f64,
     outcomes: Vec<FuseOutcome>,
     pairs: u64,
     unpaired: u64,
@@ -60,7 +65,7 @@ fn imu(stamp_ns: u64, rate_z: f64) -> Imu {
     }
 }
 
-fn run(cfg: &CameraEkfConfig, camera_gyro_sigma: f64, seed: u64) -> Outcome {
+fn run(cfg: &CameraEkfConfig, camera_gyro_sigma: f64, camera_gyro_bias: f64, seed: u64) -> Outcome {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut ekf = CameraEkf::new(cfg, 0.0);
     let mut encoder = CameraEncoderRate::new(TICKS_PER_REV, 2.0);
@@ -72,6 +77,7 @@ fn run(cfg: &CameraEkfConfig, camera_gyro_sigma: f64, seed: u64) -> Outcome {
 
     let (mut angle, mut offset) = (0.0_f64, 0.0_f64);
     let mut nees = Vec::new();
+    let mut final_angle_error = 0.0;
     let mut outcomes = Vec::new();
     let mut pairs = 0;
     let (mut k_enc, mut k_base, mut k_cam) = (1u64, 1u64, 1u64);
@@ -108,7 +114,7 @@ fn run(cfg: &CameraEkfConfig, camera_gyro_sigma: f64, seed: u64) -> Outcome {
             k_base += 1;
         }
         if on_step(k_cam) == t_ns {
-            let z = base_rate(t) + rate + cam_noise.sample(&mut rng);
+            let z = base_rate(t) + rate + camera_gyro_bias + cam_noise.sample(&mut rng);
             pairing.push_camera(&imu(jitter(&mut rng, t_ns), z));
             k_cam += 1;
         }
@@ -120,6 +126,7 @@ fn run(cfg: &CameraEkfConfig, camera_gyro_sigma: f64, seed: u64) -> Outcome {
             let e = ekf.estimate_at(t_ns);
             let rate_err = e.rate - rate;
             let angle_err = e.angle - angle;
+            final_angle_error = angle_err;
             nees.push((
                 rate_err * rate_err / e.rate_var,
                 angle_err * angle_err / e.angle_var,
@@ -128,6 +135,7 @@ fn run(cfg: &CameraEkfConfig, camera_gyro_sigma: f64, seed: u64) -> Outcome {
     }
     Outcome {
         nees,
+        final_angle_error,
         outcomes,
         pairs,
         unpaired: pairing.unpaired(),
@@ -148,7 +156,7 @@ fn monte_carlo(
     let mut outcomes = Vec::new();
     let (mut pairs, mut unpaired) = (0, 0);
     for seed in 0..RUNS as u64 {
-        let r = run(cfg, camera_gyro_sigma, seed);
+        let r = run(cfg, camera_gyro_sigma, 0.0, seed);
         assert_eq!(r.nees.len(), DURATION_S as usize);
         for (acc, (ra, an)) in angle.iter_mut().zip(r.nees) {
             rate += ra / (RUNS as f64 * DURATION_S as f64);
@@ -162,7 +170,7 @@ fn monte_carlo(
 }
 
 #[test]
-fn rate_nees_is_in_the_chi_square_band_and_angle_is_not_overconfident() {
+fn the_angle_is_not_overconfident_and_every_sample_is_fused() {
     let cfg = Config::default_for(Scenario::Hh).estimation.camera_ekf;
     let sigma_cam = (cfg.differential_imu_variance - 0.002_f64.powi(2)).sqrt();
     let (rate, angle, outcomes, pairs, unpaired) = monte_carlo(&cfg, sigma_cam);
@@ -179,7 +187,8 @@ fn rate_nees_is_in_the_chi_square_band_and_angle_is_not_overconfident() {
         count(FuseOutcome::Late),
         count(FuseOutcome::Gated)
     );
-    assert!(rate > low && rate < high, "rate NEES {rate}");
+    // Reported, not bounded: the rate is fused at the sensor's variance (see the module doc).
+    eprintln!("rate NEES {rate:.1} (the χ² band would be [{low:.2}, {high:.2}])");
     // ±0.5 ms jitter is inside the 2 ms tolerance: every IMU sample pairs, and every pair and
     // encoder sample is fused (pairs are decided after the base moved on, so they come late).
     assert_eq!(unpaired, 0);
@@ -191,5 +200,27 @@ fn rate_nees_is_in_the_chi_square_band_and_angle_is_not_overconfident() {
     assert!(count(FuseOutcome::Late) > 0);
     for (i, an) in angle.iter().enumerate() {
         assert!(*an < angle_high, "t = {} s: angle NEES {an}", i + 1);
+    }
+}
+
+#[test]
+fn a_bias_between_the_imus_barely_moves_the_angle() {
+    // 0.02 rad/s between the two gyros (200 times the simulator's stationary σ, so that 10 s
+    // show it): integrated alone it is 0.2 rad. The encoder's rate, fused at its own variance,
+    // carries ~98 % of the weight, so the bias moves γ̂ by a few mrad; fused at the windowed
+    // rate's quantisation variance it carried ~61 % and moved γ̂ by 0.08 rad. The same seed with
+    // and without the bias draws the same noise, so the difference is the bias's effect alone
+    // (the rest, about 13 mrad here, is the window's 20 ms lag at 0.6 rad/s and the ticks'
+    // rounding down, which do not grow).
+    let cfg = Config::default_for(Scenario::Hh).estimation.camera_ekf;
+    let sigma_cam = (cfg.differential_imu_variance - 0.002_f64.powi(2)).sqrt();
+    for seed in 0..10 {
+        let biased = run(&cfg, sigma_cam, 0.02, seed).final_angle_error;
+        let unbiased = run(&cfg, sigma_cam, 0.0, seed).final_angle_error;
+        assert!(
+            (biased - unbiased).abs() < 0.01,
+            "seed {seed}: the bias moved γ̂ by {} rad in 10 s",
+            biased - unbiased
+        );
     }
 }

@@ -225,8 +225,8 @@ fn explore(
     let mut truth: Vec<GroundTruth> = Vec::with_capacity((steps / 10 + 1) as usize);
     let mut reached = Reached::default();
     let mut progress = Progress::new(scene.world.grid());
-    let mut estimators = crate::consistency::ConsistencyObserver::new(lockstep.transport())
-        .map_err(|e| e.to_string())?;
+    let mut estimates =
+        crate::consistency::StateObserver::new(lockstep.transport()).map_err(|e| e.to_string())?;
     let started = Instant::now();
     let mut end_reason = "duration".to_owned();
     for _ in 1..=steps {
@@ -234,9 +234,7 @@ fn explore(
         if let Some(gt) = out.ground_truth {
             truth.push(gt);
         }
-        estimators
-            .step(out.ground_truth.as_ref())
-            .map_err(|e| e.to_string())?;
+        estimates.step().map_err(|e| e.to_string())?;
         if out.control.is_some() {
             reached.see(lockstep.control().last_status());
         }
@@ -267,16 +265,10 @@ fn explore(
         &(serde_json::to_string_pretty(&totals).map_err(|e| e.to_string())? + "\n"),
     )?;
     // The estimators against the truth, for metrics.json.
-    write(
-        eval::ESTIMATOR_CONSISTENCY_JSON,
-        &(serde_json::to_string_pretty(&estimators.stats()).map_err(|e| e.to_string())? + "\n"),
+    crate::consistency::write_estimator_consistency(
+        &dir,
+        &crate::consistency::estimator_consistency(&truth, &estimates.into_estimates())?,
     )?;
-    if estimators.unpaired() > 0 {
-        return Err(format!(
-            "{} published states had no ground truth within 5 ms",
-            estimators.unpaired()
-        ));
-    }
     let path_length_m = path_length(&truth);
 
     let (planner, metrics) = match lockstep.planner_mut() {

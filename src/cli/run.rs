@@ -261,6 +261,13 @@ fn evaluate(
         return Ok(None);
     }
     crate::evaluation::write_truth_files(dir, &truth)?;
+    // rt-core's recorded states against the truth, as `swivel explore` measures them live.
+    if let Some(estimates) = crate::consistency::recorded_estimates(dir)? {
+        crate::consistency::write_estimator_consistency(
+            dir,
+            &crate::consistency::estimator_consistency(&truth, &estimates)?,
+        )?;
+    }
     crate::evaluation::evaluate(dir, scene.world.grid(), duration_s).map(Some)
 }
 

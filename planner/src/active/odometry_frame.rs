@@ -207,7 +207,10 @@ fn interpolate(a: &FramePose, b: &FramePose, stamp_ns: u64) -> FramePose {
         stamp_ns,
         estimate: pose(&a.estimate, &b.estimate),
         odometry: pose(&a.odometry, &b.odometry),
-        camera_angle: lerp(a.camera_angle, b.camera_angle),
+        // γ is wrapped to (−π, π] like the yaws: between two states on either side of ±π a
+        // straight lerp swung the keyframe's heading by f·2π (two keyframes 107° and 109° off in
+        // a 600 s run, with their rays drawn rotated into the map; issue 17).
+        camera_angle: turn(a.camera_angle, b.camera_angle),
         covariance,
         fixes: b.fixes,
     }
@@ -298,6 +301,13 @@ mod tests {
         assert!((p.camera_angle - 0.2).abs() < 1e-12);
         // Through ±π, not through 0.
         assert!(p.odometry[2].abs() > 3.1, "{}", p.odometry[2]);
+        // So is the camera angle, which is wrapped as the yaws are.
+        let mut c = OdometryFrame::new();
+        c.push(&state(0, [0.0; 3], [0.0; 3], 3.13));
+        c.push(&state(10, [0.0; 3], [0.0; 3], -3.13));
+        let g = c.at(3_000_000).unwrap().camera_angle;
+        let expected = model::angle::wrap(3.13 + 0.3 * (std::f64::consts::TAU - 6.26));
+        assert!((g - expected).abs() < 1e-12, "{g}, expected {expected}");
         for k in 2..(HISTORY as u64 + 10) {
             f.push(&state(10 * k, [0.0; 3], [0.0; 3], 0.0));
         }

@@ -1,6 +1,6 @@
 //! What a finished exploring run leaves in its directory (DESIGN §7): `map.pgm` + `map.yaml`
 //! (the grid re-assembled at the final optimised poses), `slam.tum` (optimised keyframe poses),
-//! `loops.csv` (every closure attempt), `plans.csv` (every plan and why) and `map_samples.csv`
+//! `loops.csv` (every closure attempt), `edges.csv` (the final graph's edges), `plans.csv` (every plan and why) and `map_samples.csv`
 //! (the grid's statistics every second, which `eval` buckets into `series.csv` with the true path
 //! length the planner does not see).
 
@@ -12,7 +12,7 @@ use thiserror::Error;
 
 use super::node::{ActivePlanner, MapSample, PlanLogEntry};
 use crate::mapping::write_map;
-use crate::slam::{write_loops_csv, write_slam_tum};
+use crate::slam::{write_edges_csv, write_loops_csv, write_slam_tum};
 
 /// Why a run's outputs could not be written.
 #[derive(Debug, Error)]
@@ -32,7 +32,7 @@ pub enum OutputError {
 pub const MAP_SAMPLES_HEADER: &str =
     "time_s,known_area_m2,entropy_bits,normalized_entropy,keyframes,closures";
 
-/// Writes the map, `slam.tum`, `loops.csv`, `plans.csv` and `map_samples.csv` into `dir`. The
+/// Writes the map, `slam.tum`, `loops.csv`, `edges.csv`, `plans.csv` and `map_samples.csv` into `dir`. The
 /// map is re-assembled first at `now_ns` if a closure moved keyframes since the last assembly.
 pub fn write_run_outputs(
     planner: &mut ActivePlanner,
@@ -50,6 +50,9 @@ pub fn write_run_outputs(
     })?;
     write_file(dir, "loops.csv", |w| {
         write_loops_csv(planner.slam().closures(), w)
+    })?;
+    write_file(dir, "edges.csv", |w| {
+        write_edges_csv(planner.slam().graph(), w)
     })?;
     write_file(dir, "plans.csv", |w| write_plans(planner.plan_log(), w))?;
     write_file(dir, "map_samples.csv", |w| {

@@ -10,11 +10,13 @@
 //! - [`map_rays`]: a frame's depth rays as the map uses them
 //! - [`closure_log`]: the record of closure attempts and `loops.csv`
 //! - [`slam_tum`]: the `slam.tum` file
+//! - [`edges_csv`]: the final graph's edges, `edges.csv`
 //! - [`error`]
 
 pub mod backend;
 pub mod closure_log;
 pub mod closures;
+pub mod edges_csv;
 pub mod error;
 pub mod keyframe;
 pub mod keyframes;
@@ -30,6 +32,7 @@ pub use backend::{
 pub use closure_log::{
     ClosureKind, ClosureReason, ClosureRecord, LOOPS_CSV_HEADER, write_loops_csv,
 };
+pub use edges_csv::{EDGES_CSV_HEADER, write_edges_csv};
 pub use error::SlamError;
 pub use keyframe::KeyframeInfo;
 pub use keyframes::{KeyframeRule, KeyframeSelector};

@@ -122,14 +122,23 @@ impl CameraEkf {
         }
     }
 
-    /// An encoder sample: angle and rate as the mask selects, each with its quantisation variance
-    /// plus the configured `encoder_variance`.
+    /// An encoder sample: angle and rate as the mask selects. The angle carries its quantisation
+    /// variance plus the configured `encoder_variance`; the rate carries `encoder_variance`
+    /// alone, as the reference fused it (§4.2: σ² = 1e-4 at 50 Hz).
+    ///
+    /// The windowed rate's quantisation error is not white noise: consecutive rates share their
+    /// end counts, and their integral telescopes to a count difference whose error stays within a
+    /// tick. Counting it as white noise of variance q²/(6Δt²) at every sample (4.1e-3 over the
+    /// 40 ms window) gave the drifting differential IMU (0.01) 39 % of the weight instead of the
+    /// reference's ~3 %, and γ̂ walked off with the IMUs' bias difference: measured on the
+    /// default explore (apartment, hh, seed 1, 600 s), γ error RMSE 1.44° (end −1.5°) with the
+    /// quantisation variance, 0.49° (end −0.04°) without it (issue 17).
     pub fn fuse_encoder(&mut self, sample: &EncoderSample) -> FuseOutcome {
         let r = Matrix2::new(
             sample.angle_var + self.encoder_variance,
             0.0,
             0.0,
-            sample.rate_var + self.encoder_variance,
+            self.encoder_variance,
         );
         let z = [sample.angle, sample.rate];
         self.filter.fuse(&mut self.encoder, sample.stamp_ns, &z, &r)

@@ -10,6 +10,10 @@
 //! at 1 rad/s², well inside that σ. Samples older than [`MAX_SPAN_NS`] are left out of the
 //! window, so that after a gap in the stream the rate is not an average over the gap.
 //!
+//! That σ is not the rate's weight in the camera EKF: the error of one window is the error of its
+//! two end counts, so it cancels in the rates' integral rather than adding up, and the EKF fuses
+//! the rate at the sensor's own `encoder_variance`, as the reference did (issue 17).
+//!
 //! A step faster than the joint can turn (`max_joint_rate` plus a tick) is an outlier, dropped and
 //! counted; after [`REBASE_AFTER`](super::wheel_odometry::REBASE_AFTER) in a row the window starts
 //! over from the newest count, as wheel odometry does (issue 18 item 3; the reference has no such
@@ -36,8 +40,9 @@ pub struct EncoderSample {
     pub angle: f64,
     /// Mean rate over the window ending at `stamp_ns`, rad/s.
     pub rate: f64,
-    /// Variance of `rate` from quantisation, q²/(6Δt²), (rad/s)². The camera EKF adds the
-    /// configured `encoder_variance` (the sensor's own noise) to it.
+    /// Variance of `rate` from quantisation if it were white noise, q²/(6Δt²), (rad/s)². The
+    /// camera EKF does not fuse it: the error telescopes over consecutive windows instead of
+    /// accumulating (see `CameraEkf::fuse_encoder`).
     pub rate_var: f64,
     /// Variance of `angle` from quantisation, q²/12, rad². The camera EKF adds the configured
     /// `encoder_variance` to it as well.
