@@ -18,6 +18,11 @@ const FREE_COVERAGE_FLOOR: f64 = 0.6;
 /// reach (an all-unknown map scores 1/3).
 const BAC_FLOOR: f64 = 0.5;
 
+/// Keyframes in the run's `slam.tum`.
+fn slam_keyframes(dir: &Path) -> usize {
+    eval::read_tum(&dir.join("slam.tum")).unwrap().len()
+}
+
 fn json_file(path: &Path) -> serde_json::Value {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     serde_json::from_str(&text).unwrap()
@@ -56,6 +61,28 @@ fn exploring_the_apartment_maps_most_of_it_without_a_collision() {
     let bac = metrics["bac"]["bac"].as_f64().unwrap();
     assert!(bac >= BAC_FLOOR, "BAC {bac}: {summary:#}");
     assert!(metrics["path_length_m"].as_f64().unwrap() > 10.0);
+    // The estimate SLAM builds the map on, against the truth (docs/estimation.md). Before
+    // issue 17 the keyframes' heading was up to 36° off (the gyro bias walked, the encoder was
+    // outweighed), and with γ interpolated straight across ±π single keyframes were 107° off.
+    let heading_max = metrics["heading"]["max_deg"].as_f64().unwrap();
+    assert!(
+        heading_max < 10.0,
+        "keyframe heading {heading_max}° off: {summary:#}"
+    );
+    let gamma_max = metrics["estimators"]["camera_angle"]["max"]
+        .as_f64()
+        .unwrap();
+    assert!(
+        gamma_max < 5.0,
+        "camera angle {gamma_max}° off: {summary:#}"
+    );
+    let edges = &metrics["edges"];
+    assert_eq!(edges["unmatched"], 0, "{summary:#}");
+    assert!(edges["odometry"]["samples"].as_u64().unwrap() as usize >= slam_keyframes(&dir) - 1);
+    assert!(
+        edges["closure_precision"].as_f64().unwrap() >= 0.95,
+        "closures off the truth: {summary:#}"
+    );
 
     // Every output of a run is there and in its tool's format.
     let map = model::map_io::load(&dir.join("map.yaml")).expect("map.yaml + map.pgm load");

@@ -111,16 +111,17 @@ fn run_metrics_round_trip_through_json() {
         )),
         estimators: Some({
             let mut track = eval::ConsistencyTrack::default();
+            // Binary fractions, so that every derived number prints and parses back exactly.
             track.push(
                 &eval::EstimateSample {
-                    robot_pose: [1.01, 2.0, 0.5],
-                    robot_pose_cov: [1e-4, 0.0, 0.0, 0.0, 1e-4, 0.0, 0.0, 0.0, 1e-3],
+                    robot_pose: [1.5, 2.0, 0.5],
+                    robot_pose_cov: [0.25, 0.0, 0.0, 0.0, 0.25, 0.0, 0.0, 0.0, 0.5],
                     camera_angle: 0.25,
-                    camera_angle_var: 1e-4,
-                    camera_heading_var: 1.1e-3,
+                    camera_angle_var: 0.015625,
+                    camera_heading_var: 0.0625,
                 },
                 [1.0, 2.0, 0.5],
-                0.24,
+                0.125,
             );
             track.stats()
         }),

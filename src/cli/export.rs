@@ -11,7 +11,7 @@ use std::process::ExitCode;
 use super::{EXIT_BAD_INPUT, EXIT_RUNTIME, say};
 use crate::foxglove::{self, ExportError};
 
-/// Write a Foxglove-ready MCAP (JSON, well-known schemas) of a run directory
+/// Write a Foxglove-ready MCAP (protobuf, the Foxglove SDK's well-known schemas) of a run directory
 #[derive(clap::Args)]
 pub struct Args {
     /// A run directory of `swivel explore` or `swivel run`
