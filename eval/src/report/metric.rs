@@ -28,6 +28,12 @@ pub enum Metric {
     RobotRotationPerMetre,
     /// `camera_rotation_per_metre`, rad/m.
     CameraRotationPerMetre,
+    /// `heading.rmse_deg`: the keyframes' camera-heading error after the ATE fit, degrees.
+    HeadingRmse,
+    /// `heading.max_deg`.
+    HeadingMax,
+    /// `edges.closure_precision`: accepted closures within 0.2 m of the truth.
+    ClosurePrecision,
 }
 
 impl Metric {
@@ -40,7 +46,7 @@ impl Metric {
     ];
 
     /// Every metric of a world table: the paper's four, then the further ones.
-    pub const ALL: [Metric; 11] = [
+    pub const ALL: [Metric; 14] = [
         Metric::Bac,
         Metric::WheelRotationPerMetre,
         Metric::AteRmse,
@@ -52,6 +58,9 @@ impl Metric {
         Metric::Collisions,
         Metric::RobotRotationPerMetre,
         Metric::CameraRotationPerMetre,
+        Metric::HeadingRmse,
+        Metric::HeadingMax,
+        Metric::ClosurePrecision,
     ];
 
     /// The column prefix in the CSVs (`bac` → `bac_mean`, `bac_std`), as in the paper's CSV.
@@ -68,6 +77,9 @@ impl Metric {
             Metric::Collisions => "collisions",
             Metric::RobotRotationPerMetre => "robot_rot_per_m",
             Metric::CameraRotationPerMetre => "camera_rot_per_m",
+            Metric::HeadingRmse => "heading_rmse_deg",
+            Metric::HeadingMax => "heading_max_deg",
+            Metric::ClosurePrecision => "closure_precision",
         }
     }
 
@@ -85,6 +97,9 @@ impl Metric {
             Metric::Collisions => "collisions",
             Metric::RobotRotationPerMetre => "robot rotation per m [rad/m]",
             Metric::CameraRotationPerMetre => "camera rotation per m [rad/m]",
+            Metric::HeadingRmse => "keyframe heading RMSE [°]",
+            Metric::HeadingMax => "keyframe heading max [°]",
+            Metric::ClosurePrecision => "closure precision",
         }
     }
 
@@ -97,6 +112,9 @@ impl Metric {
                 | Metric::FreeCoverage
                 | Metric::RobotRotationPerMetre
                 | Metric::CameraRotationPerMetre
+                | Metric::HeadingRmse
+                | Metric::HeadingMax
+                | Metric::ClosurePrecision
         )
     }
 
@@ -114,6 +132,9 @@ impl Metric {
             Metric::Collisions => Some(m.collisions as f64),
             Metric::RobotRotationPerMetre => m.robot_rotation_per_metre,
             Metric::CameraRotationPerMetre => m.camera_rotation_per_metre,
+            Metric::HeadingRmse => m.heading.map(|h| h.rmse_deg),
+            Metric::HeadingMax => m.heading.map(|h| h.max_deg),
+            Metric::ClosurePrecision => m.edges.and_then(|e| e.closure_precision),
         }
     }
 }
