@@ -106,13 +106,13 @@ pub fn recorded_estimates(dir: &Path) -> Result<Option<Vec<StampedEstimate>>, St
     Ok(Some(out))
 }
 
-/// Each estimate against the truth sample nearest its stamp (`truth` in stamp order); an
-/// estimate with none within 5 ms is an error, as it means the run's files do not belong
-/// together.
+/// Each estimate against the truth sample nearest its stamp (`truth` in stamp order). An
+/// estimate with none within 5 ms (a real-time run's states before the simulator's first or
+/// after its last sample) is counted in `unpaired` and left out.
 pub fn estimator_consistency(
     truth: &[GroundTruth],
     estimates: &[StampedEstimate],
-) -> Result<EstimatorConsistency, String> {
+) -> EstimatorConsistency {
     let mut track = ConsistencyTrack::default();
     let mut unpaired = 0u64;
     for e in estimates {
@@ -129,13 +129,10 @@ pub fn estimator_consistency(
             _ => unpaired += 1,
         }
     }
-    if unpaired > 0 {
-        return Err(format!(
-            "{unpaired} of {} published states had no ground truth within 5 ms",
-            estimates.len()
-        ));
+    EstimatorConsistency {
+        unpaired,
+        ..track.stats()
     }
-    Ok(track.stats())
 }
 
 /// Writes `estimator_consistency.json` into `dir`.

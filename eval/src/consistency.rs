@@ -147,6 +147,9 @@ pub struct EstimatorConsistency {
     pub robot_yaw: NeesStats,
     pub camera_angle: NeesStats,
     pub camera_heading: NeesStats,
+    /// Published states with no truth sample within 5 ms, left out (0 in lockstep).
+    #[serde(default)]
+    pub unpaired: u64,
 }
 
 /// The executive's side: feeds each state/truth pair into the four tracks.
@@ -210,6 +213,7 @@ impl ConsistencyTrack {
             robot_yaw: self.robot_yaw.stats(),
             camera_angle: self.camera_angle.stats(),
             camera_heading: self.camera_heading.stats(),
+            unpaired: 0,
         }
     }
 }

@@ -267,7 +267,7 @@ fn explore(
     // The estimators against the truth, for metrics.json.
     crate::consistency::write_estimator_consistency(
         &dir,
-        &crate::consistency::estimator_consistency(&truth, &estimates.into_estimates())?,
+        &crate::consistency::estimator_consistency(&truth, &estimates.into_estimates()),
     )?;
     let path_length_m = path_length(&truth);
 

@@ -265,7 +265,7 @@ fn evaluate(
     if let Some(estimates) = crate::consistency::recorded_estimates(dir)? {
         crate::consistency::write_estimator_consistency(
             dir,
-            &crate::consistency::estimator_consistency(&truth, &estimates)?,
+            &crate::consistency::estimator_consistency(&truth, &estimates),
         )?;
     }
     crate::evaluation::evaluate(dir, scene.world.grid(), duration_s).map(Some)
