@@ -64,10 +64,12 @@ fn exploring_the_apartment_maps_most_of_it_without_a_collision() {
     // The estimate SLAM builds the map on, against the truth (docs/estimation.md). Before
     // issue 17 the keyframes' heading was up to 36° off (the gyro bias walked, the encoder was
     // outweighed), and with γ interpolated straight across ±π single keyframes were 107° off.
+    // Issue 17's bounds for every trial: RMSE ≤ 2°, max ≤ 5° (this run: 0.7° and 2.9°).
+    let heading_rmse = metrics["heading"]["rmse_deg"].as_f64().unwrap();
     let heading_max = metrics["heading"]["max_deg"].as_f64().unwrap();
     assert!(
-        heading_max < 10.0,
-        "keyframe heading {heading_max}° off: {summary:#}"
+        heading_rmse <= 2.0 && heading_max <= 5.0,
+        "keyframe heading RMSE {heading_rmse}°, max {heading_max}°: {summary:#}"
     );
     let gamma_max = metrics["estimators"]["camera_angle"]["max"]
         .as_f64()

@@ -129,13 +129,12 @@ pub fn associate(
     Ok(matches)
 }
 
-/// ATE of `estimate` against `truth`: association within `max_difference` seconds, rigid fit
-/// without scale, statistics of the translational residuals.
-pub fn ate(
+/// [`associate`], with no match at all an error: every metric over the matches needs one.
+pub fn associate_some(
     truth: &[TumPose],
     estimate: &[TumPose],
     max_difference: f64,
-) -> Result<AteStats, AteError> {
+) -> Result<Vec<Association>, AteError> {
     let matches = associate(truth, estimate, max_difference)?;
     if matches.is_empty() {
         return Err(AteError::NoMatches {
@@ -144,6 +143,17 @@ pub fn ate(
             max_difference,
         });
     }
+    Ok(matches)
+}
+
+/// ATE of `estimate` against `truth`: association within `max_difference` seconds, rigid fit
+/// without scale, statistics of the translational residuals.
+pub fn ate(
+    truth: &[TumPose],
+    estimate: &[TumPose],
+    max_difference: f64,
+) -> Result<AteStats, AteError> {
+    let matches = associate_some(truth, estimate, max_difference)?;
     let q: Vec<Vector3<f64>> = matches
         .iter()
         .map(|m| Vector3::from(truth[m.truth].p))

@@ -221,12 +221,5 @@ impl ConsistencyTrack {
 /// Reads `estimator_consistency.json` from `dir`: `Ok(None)` when there is none (a run whose
 /// executive did not measure it, such as the multi-process `swivel run`).
 pub fn read_estimator_consistency(dir: &Path) -> Result<Option<EstimatorConsistency>, String> {
-    let path = dir.join(ESTIMATOR_CONSISTENCY_JSON);
-    match std::fs::read_to_string(&path) {
-        Ok(text) => serde_json::from_str(&text)
-            .map(Some)
-            .map_err(|e| format!("{}: {e}", path.display())),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
-        Err(e) => Err(format!("{}: {e}", path.display())),
-    }
+    crate::optional_json::read_optional_json(&dir.join(ESTIMATOR_CONSISTENCY_JSON))
 }

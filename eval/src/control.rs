@@ -62,14 +62,7 @@ impl ControlMetrics {
 /// Reads `control_counters.json` from `dir`: `Ok(None)` when there is none (a run from before the
 /// counters, or whose control node wrote none).
 pub fn read_control_counters(dir: &Path) -> Result<Option<ControlCounters>, String> {
-    let path = dir.join(CONTROL_COUNTERS_JSON);
-    match std::fs::read_to_string(&path) {
-        Ok(text) => serde_json::from_str(&text)
-            .map(Some)
-            .map_err(|e| format!("{}: {e}", path.display())),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
-        Err(e) => Err(format!("{}: {e}", path.display())),
-    }
+    crate::optional_json::read_optional_json(&dir.join(CONTROL_COUNTERS_JSON))
 }
 
 #[cfg(test)]

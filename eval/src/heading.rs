@@ -9,7 +9,9 @@
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion};
 use serde::{Deserialize, Serialize};
 
-use crate::ate::{AteError, AteStats, associate};
+use model::angle::wrap;
+
+use crate::ate::{AteError, AteStats, associate_some};
 use crate::tum::TumPose;
 
 /// Keyframe camera-heading error after the ATE's rigid fit, degrees.
@@ -31,15 +33,6 @@ fn fitted_yaw(fit: &Matrix3<f64>, q: [f64; 4]) -> f64 {
     r.euler_angles().2
 }
 
-fn wrap(a: f64) -> f64 {
-    let w = a.rem_euclid(std::f64::consts::TAU);
-    if w > std::f64::consts::PI {
-        w - std::f64::consts::TAU
-    } else {
-        w
-    }
-}
-
 /// Heading errors of `estimate` against `truth`, matched as the ATE matched them
 /// (`max_difference`), rotated by the ATE's fitted rotation `ate.rotation`.
 pub fn heading_error(
@@ -48,14 +41,7 @@ pub fn heading_error(
     max_difference: f64,
     ate: &AteStats,
 ) -> Result<HeadingStats, AteError> {
-    let matches = associate(truth, estimate, max_difference)?;
-    if matches.is_empty() {
-        return Err(AteError::NoMatches {
-            truth: truth.len(),
-            estimate: estimate.len(),
-            max_difference,
-        });
-    }
+    let matches = associate_some(truth, estimate, max_difference)?;
     let r = &ate.rotation;
     let fit = Matrix3::new(
         r[0][0], r[0][1], r[0][2], r[1][0], r[1][1], r[1][2], r[2][0], r[2][1], r[2][2],

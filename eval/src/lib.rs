@@ -17,6 +17,7 @@ pub mod frame;
 pub mod heading;
 pub mod loops;
 pub mod metrics;
+pub mod optional_json;
 pub mod out_dir;
 pub mod plot;
 pub mod report;
