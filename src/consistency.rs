@@ -8,7 +8,7 @@
 
 use std::path::Path;
 
-use eval::{ConsistencyTrack, EstimateSample, EstimatorConsistency};
+use eval::{ConsistencyTrack, EstimateSample, EstimatorConsistency, TrueSample};
 use publishers::Message;
 use publishers::msg::ground_truth::GroundTruth;
 use publishers::msg::state::State;
@@ -38,6 +38,10 @@ impl StampedEstimate {
                 camera_angle: s.camera_angle,
                 camera_angle_var: s.camera_angle_var,
                 camera_heading_var: s.merged_pose_cov[8],
+                robot_twist: s.robot_twist,
+                robot_twist_cov: s.robot_twist_cov,
+                camera_rate: s.camera_rate,
+                camera_rate_var: s.camera_rate_var,
             },
         }
     }
@@ -124,7 +128,16 @@ pub fn estimator_consistency(
             .min_by_key(|g| g.header.stamp_ns.abs_diff(e.stamp_ns));
         match nearest {
             Some(g) if g.header.stamp_ns.abs_diff(e.stamp_ns) <= MAX_PAIRING_NS => {
-                track.push(&e.estimate, g.pose, g.camera_angle);
+                track.push(
+                    &e.estimate,
+                    &TrueSample {
+                        stamp_ns: e.stamp_ns,
+                        pose: g.pose,
+                        twist: g.twist,
+                        camera_angle: g.camera_angle,
+                        camera_rate: g.camera_rate,
+                    },
+                );
             }
             _ => unpaired += 1,
         }

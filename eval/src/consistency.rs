@@ -15,12 +15,24 @@
 //! - `robot_yaw`: θ alone (the gyro bias shows here first);
 //! - `camera_angle`: the camera EKF's joint angle γ relative to the base;
 //! - `camera_heading`: θ + γ with the variance the state hands SLAM (the merged estimate's sum of
-//!   the two yaw variances), the heading every keyframe is posed with.
+//!   the two yaw variances), the heading every keyframe is posed with;
+//! - `robot_twist`: the robot EKF's body twist (vx, vy, ω), 3 degrees of freedom;
+//! - `camera_rate`: the camera EKF's joint rate γ̇.
+//!
+//! An odometry edge integrates the twist between two keyframes, so how long the twist's errors
+//! stay correlated decides how its variance grows (issue 17, item 3): `twist_correlation_s` is
+//! each twist component's integrated autocorrelation time, Σ_{k≥1} ρ(k)·Δt with
+//! ρ(k) = Σ eᵢeᵢ₊ₖ / Σ eᵢ², summed up to the first lag where ρ is no longer positive (at most
+//! [`MAX_CORRELATION_S`]). The errors are not centred: a bias is an error that never decorrelates.
+//! A white error gives 0; an exponentially correlated one with time constant τ gives about τ − Δt/2.
 
 use std::path::Path;
 
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
+
+/// Longest lag the correlation sum reaches, s.
+pub const MAX_CORRELATION_S: f64 = 10.0;
 
 /// The file the in-process executive writes.
 pub const ESTIMATOR_CONSISTENCY_JSON: &str = "estimator_consistency.json";
@@ -147,6 +159,14 @@ pub struct EstimatorConsistency {
     pub robot_yaw: NeesStats,
     pub camera_angle: NeesStats,
     pub camera_heading: NeesStats,
+    /// The body twist (vx, vy, ω); `None` in files written before it was measured.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot_twist: Option<NeesStats>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub camera_rate: Option<NeesStats>,
+    /// Integrated autocorrelation time of the errors of vx, vy, ω and γ̇, s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub twist_correlation_s: Option<[f64; 4]>,
     /// Published states with no truth sample within 5 ms, left out (0 in lockstep).
     #[serde(default)]
     pub unpaired: u64,
@@ -159,6 +179,12 @@ pub struct ConsistencyTrack {
     robot_yaw: NeesTrack,
     camera_angle: NeesTrack,
     camera_heading: NeesTrack,
+    robot_twist: NeesTrack,
+    camera_rate: NeesTrack,
+    /// Twist errors (vx, vy, ω, γ̇) in sample order, for their correlation times.
+    twist_errors: Vec<[f64; 4]>,
+    /// First and last stamp, ns, for the mean sample spacing.
+    span_ns: Option<(u64, u64)>,
 }
 
 impl Default for ConsistencyTrack {
@@ -170,6 +196,10 @@ impl Default for ConsistencyTrack {
             robot_yaw: track(1, (0, 1, deg)),
             camera_angle: track(1, (0, 1, deg)),
             camera_heading: track(1, (0, 1, deg)),
+            robot_twist: track(3, (0, 2, 1.0)),
+            camera_rate: track(1, (0, 1, deg)),
+            twist_errors: Vec::new(),
+            span_ns: None,
         }
     }
 }
@@ -189,11 +219,48 @@ pub struct EstimateSample {
     pub camera_angle_var: f64,
     /// Variance of the heading handed to SLAM (θ + γ).
     pub camera_heading_var: f64,
+    /// Body twist vx, vy, ω and its row-major covariance.
+    pub robot_twist: [f64; 3],
+    pub robot_twist_cov: [f64; 9],
+    /// Joint rate γ̇ and its variance.
+    pub camera_rate: f64,
+    pub camera_rate_var: f64,
+}
+
+/// The truth at an estimate's stamp.
+#[derive(Debug, Clone, Copy)]
+pub struct TrueSample {
+    pub stamp_ns: u64,
+    /// Base pose x, y, θ.
+    pub pose: [f64; 3],
+    /// Body twist vx, vy, ω.
+    pub twist: [f64; 3],
+    /// Joint angle γ and rate γ̇.
+    pub camera_angle: f64,
+    pub camera_rate: f64,
+}
+
+/// Σ_{k≥1} ρ(k)·`dt` of `e`, up to the first lag with ρ ≤ 0 and at most `max_lag` lags.
+pub fn integrated_correlation_time(e: &[f64], dt: f64, max_lag: usize) -> f64 {
+    let energy: f64 = e.iter().map(|x| x * x).sum();
+    if energy <= 0.0 || !energy.is_finite() {
+        return 0.0;
+    }
+    let mut sum = 0.0;
+    for k in 1..=max_lag.min(e.len().saturating_sub(1)) {
+        let rho = e.iter().zip(&e[k..]).map(|(a, b)| a * b).sum::<f64>() / energy;
+        if rho <= 0.0 {
+            break;
+        }
+        sum += rho;
+    }
+    sum * dt
 }
 
 impl ConsistencyTrack {
-    /// Takes an estimate and the truth at its stamp: base pose (x, y, θ) and joint angle γ.
-    pub fn push(&mut self, est: &EstimateSample, true_pose: [f64; 3], true_angle: f64) {
+    /// Takes an estimate and the truth at its stamp (stamps increasing).
+    pub fn push(&mut self, est: &EstimateSample, truth: &TrueSample) {
+        let (true_pose, true_angle) = (truth.pose, truth.camera_angle);
         let e = [
             est.robot_pose[0] - true_pose[0],
             est.robot_pose[1] - true_pose[1],
@@ -205,6 +272,41 @@ impl ConsistencyTrack {
         self.camera_angle.push(&[eg], &[est.camera_angle_var]);
         self.camera_heading
             .push(&[wrap(e[2] + eg)], &[est.camera_heading_var]);
+        let et = [
+            est.robot_twist[0] - truth.twist[0],
+            est.robot_twist[1] - truth.twist[1],
+            est.robot_twist[2] - truth.twist[2],
+        ];
+        self.robot_twist.push(&et, &est.robot_twist_cov);
+        let er = est.camera_rate - truth.camera_rate;
+        self.camera_rate.push(&[er], &[est.camera_rate_var]);
+        self.twist_errors.push([et[0], et[1], et[2], er]);
+        self.span_ns = Some(match self.span_ns {
+            None => (truth.stamp_ns, truth.stamp_ns),
+            Some((first, _)) => (first, truth.stamp_ns),
+        });
+    }
+
+    /// Mean spacing of the samples, s (0 with fewer than two).
+    fn sample_period_s(&self) -> f64 {
+        match self.span_ns {
+            Some((first, last)) if self.twist_errors.len() > 1 => {
+                (last - first) as f64 * 1e-9 / (self.twist_errors.len() - 1) as f64
+            }
+            _ => 0.0,
+        }
+    }
+
+    fn correlation_times(&self) -> [f64; 4] {
+        let dt = self.sample_period_s();
+        if dt <= 0.0 {
+            return [0.0; 4];
+        }
+        let max_lag = (MAX_CORRELATION_S / dt).round() as usize;
+        std::array::from_fn(|i| {
+            let e: Vec<f64> = self.twist_errors.iter().map(|v| v[i]).collect();
+            integrated_correlation_time(&e, dt, max_lag)
+        })
     }
 
     pub fn stats(&self) -> EstimatorConsistency {
@@ -213,6 +315,9 @@ impl ConsistencyTrack {
             robot_yaw: self.robot_yaw.stats(),
             camera_angle: self.camera_angle.stats(),
             camera_heading: self.camera_heading.stats(),
+            robot_twist: Some(self.robot_twist.stats()),
+            camera_rate: Some(self.camera_rate.stats()),
+            twist_correlation_s: Some(self.correlation_times()),
             unpaired: 0,
         }
     }

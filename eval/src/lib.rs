@@ -32,6 +32,7 @@ pub use ate::{Association, AteError, AteStats, associate, ate};
 pub use bac::{Bac, BacError, bac};
 pub use consistency::{
     ConsistencyTrack, ESTIMATOR_CONSISTENCY_JSON, EstimateSample, EstimatorConsistency, NeesStats,
+    TrueSample,
 };
 pub use control::{CONTROL_COUNTERS_JSON, ControlCounters, ControlMetrics};
 pub use edges::{EdgeConsistency, edge_consistency, read_edges_csv};

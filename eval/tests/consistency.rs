@@ -3,7 +3,8 @@
 //! lies above the band, an over-cautious one below.
 
 use eval::consistency::NeesTrack;
-use eval::{ConsistencyTrack, EstimateSample};
+use eval::consistency::integrated_correlation_time;
+use eval::{ConsistencyTrack, EstimateSample, TrueSample};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -77,9 +78,22 @@ fn the_four_quantities_wrap_angles_and_report_degrees() {
         camera_angle: 0.05,
         camera_angle_var: 1e-4,
         camera_heading_var: 2e-4,
+        robot_twist: [0.3, 0.0, 0.1],
+        robot_twist_cov: [1e-2, 0.0, 0.0, 0.0, 1e-2, 0.0, 0.0, 0.0, 1e-2],
+        camera_rate: -0.2,
+        camera_rate_var: 1e-2,
     };
     // True yaw just across −π: the error is 0.02 rad, not 2π − 0.02.
-    t.push(&est, [1.0, 2.0, -std::f64::consts::PI + 0.01], 0.04);
+    t.push(
+        &est,
+        &TrueSample {
+            stamp_ns: 0,
+            pose: [1.0, 2.0, -std::f64::consts::PI + 0.01],
+            twist: [0.2, 0.0, 0.1],
+            camera_angle: 0.04,
+            camera_rate: -0.1,
+        },
+    );
     let s = t.stats();
     assert!(
         (s.robot_yaw.last - (-0.02f64).to_degrees()).abs() < 1e-9,
@@ -97,4 +111,44 @@ fn the_four_quantities_wrap_angles_and_report_degrees() {
     );
     assert!((s.camera_heading.mean_nees - 0.5).abs() < 1e-6, "{s:?}");
     assert_eq!(s.robot_pose.last, 0.0);
+    // Twist: 0.1 m/s off in vx with variance 1e-2 gives NEES 1; γ̇ 0.1 rad/s (5.73°/s) off.
+    let twist = s.robot_twist.unwrap();
+    assert!((twist.mean_nees - 1.0).abs() < 1e-9, "{twist:?}");
+    assert!((twist.last - 0.1).abs() < 1e-12, "{twist:?}");
+    let rate = s.camera_rate.unwrap();
+    assert!(
+        (rate.last - (-0.1f64).to_degrees()).abs() < 1e-9,
+        "{rate:?}"
+    );
+}
+
+/// An AR(1) series e_{k+1} = a·e_k + w_k with a = exp(−Δt/τ): its integrated autocorrelation
+/// time is Σ a^k·Δt = Δt·a/(1 − a) ≈ τ − Δt/2. White noise gives about 0, a constant the cap.
+#[test]
+fn the_correlation_time_of_a_gauss_markov_error_is_its_time_constant() {
+    let dt = 0.01f64;
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    for tau in [0.05f64, 0.2, 1.0] {
+        let a = (-dt / tau).exp();
+        let mut e = 0.0;
+        let series: Vec<f64> = (0..200_000)
+            .map(|_| {
+                let w: f64 = StandardNormal.sample(&mut rng);
+                e = a * e + w;
+                e
+            })
+            .collect();
+        let expected = dt * a / (1.0 - a);
+        let got = integrated_correlation_time(&series, dt, 1000);
+        assert!(
+            (got - expected).abs() < 0.1 * expected + 0.005,
+            "τ {tau}: {got} against {expected}"
+        );
+    }
+    let white: Vec<f64> = (0..100_000)
+        .map(|_| StandardNormal.sample(&mut rng))
+        .collect();
+    assert!(integrated_correlation_time(&white, dt, 1000) < 0.002);
+    let constant = vec![0.5; 2000];
+    assert!((integrated_correlation_time(&constant, dt, 100) - 100.0 * dt * 0.975).abs() < 0.05);
 }

@@ -119,9 +119,18 @@ fn run_metrics_round_trip_through_json() {
                     camera_angle: 0.25,
                     camera_angle_var: 0.015625,
                     camera_heading_var: 0.0625,
+                    robot_twist: [0.5, 0.0, 0.25],
+                    robot_twist_cov: [0.25, 0.0, 0.0, 0.0, 0.25, 0.0, 0.0, 0.0, 0.25],
+                    camera_rate: 0.5,
+                    camera_rate_var: 0.25,
                 },
-                [1.0, 2.0, 0.5],
-                0.125,
+                &eval::TrueSample {
+                    stamp_ns: 1_000_000_000,
+                    pose: [1.0, 2.0, 0.5],
+                    twist: [0.0, 0.0, 0.25],
+                    camera_angle: 0.125,
+                    camera_rate: 0.0,
+                },
             );
             track.stats()
         }),
