@@ -7,9 +7,10 @@
 //! reference whether or not its own match was trusted, so one bad match never spoils the next
 //! interval and the published interval is always the one between two consecutive scans.
 //!
-//! The matcher's covariance is multiplied by `planner.slam.icp_covariance_scale`: on synthetic
-//! scans σ²(JᵀJ)⁻¹ ignores the noise of the reference scan's lines and the beam sampling, and was
-//! measured 2.5–5.6σ too confident.
+//! The matcher's covariance is multiplied by `planner.slam.icp_covariance_scale`: σ²(JᵀJ)⁻¹
+//! ignores the noise of the reference scan's lines and the beam sampling, and was measured
+//! 2.5–5.6σ too confident on analytic synthetic scans; on the simulator's own scans its variance
+//! is 3.4× too small (the root crate's `tests/icp_covariance.rs`, which reproduces it).
 //!
 //! Pure and deterministic: no clock (intervals come from the scan stamps), no allocation per call.
 
