@@ -61,7 +61,6 @@ fn twist_nees(scale: f64) -> (f64, f64, usize) {
         lo[0] + grid.width() as f64 * grid.resolution(),
         lo[1] + grid.height() as f64 * grid.resolution(),
     ];
-    let [low, high] = eval::consistency::chi2_band_95(3).expect("3 dof");
     let (mut sum, mut inside, mut n) = (0.0, 0usize, 0usize);
     let mut scan: Scan = bytemuck::Zeroable::zeroed();
     let mut all = Vec::new();
@@ -117,7 +116,7 @@ fn twist_nees(scale: f64) -> (f64, f64, usize) {
         let cov = nalgebra::Matrix3::from_row_slice(&msg.twist_cov);
         let nees = e.dot(&cov.cholesky().expect("positive-definite").solve(&e));
         sum += nees;
-        if (low..=high).contains(&nees) {
+        if (0.2158..=9.3484).contains(&nees) {
             inside += 1;
         }
         all.push(nees);
@@ -130,7 +129,7 @@ fn twist_nees(scale: f64) -> (f64, f64, usize) {
         all[n * 9 / 10],
         all[n * 99 / 100],
         all[n - 1],
-        100.0 * all.iter().filter(|v| **v < low).count() as f64 / n as f64
+        100.0 * all.iter().filter(|v| **v < 0.2158).count() as f64 / n as f64
     );
     (sum / n as f64, inside as f64 / n as f64, n)
 }
